@@ -1,0 +1,51 @@
+//! One function per subcommand; each turns validated arguments into library calls.
+
+mod bench;
+mod fk;
+mod ik;
+
+use anyhow::Result;
+
+use crate::Outcome;
+use crate::args::{Args, Command};
+use crate::robot_io;
+
+/// Runs the command `args` names.
+pub fn run(args: Args) -> Result<Outcome> {
+    let robot = robot_io::load(args.robot.as_deref())?;
+    match args.command {
+        Command::Robot => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            out.write_all(robot.to_toml_string().as_bytes())?;
+            out.flush()?;
+            Ok(Outcome::Success)
+        }
+        Command::Ik { io } => ik::run(&robot, &io),
+        Command::Fk {
+            method,
+            anchor_radius,
+            length_tolerance,
+            condition_limit,
+            io,
+        } => {
+            let settings = fk::Settings {
+                method: method.parse()?,
+                anchor_radius,
+                length_tolerance,
+                condition_limit,
+            };
+            fk::run(&robot, &settings, &io)
+        }
+        Command::Bench {
+            json,
+            poses,
+            seconds,
+        } => bench::run(&robot, json, poses, seconds),
+    }
+}
+
+/// The names `l1..ln` of the cable-length columns.
+fn length_columns(cable_count: usize) -> Vec<String> {
+    (1..=cable_count).map(|i| format!("l{i}")).collect()
+}

@@ -1,0 +1,176 @@
+//! The one error type of the library.
+//!
+//! Every variant carries the numbers a user needs to fix the problem: the cable (numbered from 1,
+//! as in the robot file, the CSV columns `l1..ln` and the paper), the offending value, the limit
+//! it broke.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in dscr, as a value.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A robot needs at least three cables to fix a point in space.
+    #[error("a robot needs at least 3 cables, found {count}")]
+    TooFewCables {
+        /// Number of cables given.
+        count: usize,
+    },
+    /// An anchor coordinate is NaN or infinite.
+    #[error("cable {cable}: anchor {anchor:?} is not finite")]
+    NonFiniteAnchor {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The anchor as given (m).
+        anchor: [f64; 3],
+    },
+    /// Two cables share an anchor, so they carry the same information.
+    #[error(
+        "cables {first} and {second} have the same anchor {anchor:?}; every cable needs its own anchor"
+    )]
+    DuplicateAnchors {
+        /// First cable number, from 1.
+        first: usize,
+        /// Second cable number, from 1.
+        second: usize,
+        /// The shared anchor (m).
+        anchor: [f64; 3],
+    },
+    /// All anchors lie on one straight line: the end effector could rotate about it unseen.
+    #[error(
+        "all {count} anchors lie on one straight line; no position can be found from such a robot"
+    )]
+    CollinearAnchors {
+        /// Number of cables.
+        count: usize,
+    },
+    /// A cable's length offset is NaN or infinite.
+    #[error("cable {cable}: length_offset {value} is not finite")]
+    NonFiniteLengthOffset {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The offset as given (m).
+        value: f64,
+    },
+    /// A radius, tolerance or other length-like setting is negative or not finite.
+    #[error("{key} = {value} must be a finite number >= 0 (metres)")]
+    InvalidSetting {
+        /// The setting's key, as in the robot file or the option name.
+        key: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A setting that must be positive is zero, negative or not finite.
+    #[error("{key} = {value} must be a finite number > 0")]
+    NonPositiveSetting {
+        /// The setting's key.
+        key: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The home pose lists a different number of cable lengths than the robot has cables.
+    #[error("home.lengths has {found} values but the robot has {expected} cables")]
+    HomeLengthCount {
+        /// Number of cables.
+        expected: usize,
+        /// Number of home lengths given.
+        found: usize,
+    },
+    /// A home length is negative or not finite.
+    #[error("home.lengths[{cable}] = {value} must be a finite length >= 0 (metres)")]
+    InvalidHomeLength {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The value given (m).
+        value: f64,
+    },
+    /// A position (pose, home, workspace corner) is NaN or infinite.
+    #[error("{what} {position:?} is not finite")]
+    NonFinitePosition {
+        /// Which position: "position", "home.position", "workspace.min", ...
+        what: &'static str,
+        /// The position as given (m).
+        position: [f64; 3],
+    },
+    /// The workspace box is empty or inverted along some axis.
+    #[error(
+        "workspace.min {min:?} must be below workspace.max {max:?} in every coordinate (axis {axis})"
+    )]
+    EmptyWorkspace {
+        /// Lower corner (m).
+        min: [f64; 3],
+        /// Upper corner (m).
+        max: [f64; 3],
+        /// The first axis where min >= max: "x", "y" or "z".
+        axis: &'static str,
+    },
+    /// A robot file could not be read: a TOML syntax error, an unknown key, a value of the wrong
+    /// kind, or a value that fails validation.
+    #[error("line {line}, column {column}: {message}")]
+    RobotFile {
+        /// Line of the offending text, from 1 (0 when unknown).
+        line: usize,
+        /// Column of the offending text, from 1 (0 when unknown).
+        column: usize,
+        /// What is wrong and what to do about it.
+        message: String,
+    },
+    /// A method name the library does not know.
+    #[error("unknown method `{name}`; expected one of: {expected}")]
+    UnknownMethod {
+        /// The name given.
+        name: String,
+        /// The known names, comma separated.
+        expected: &'static str,
+    },
+    /// The number of cable lengths given differs from the robot's number of cables.
+    #[error("expected {expected} cable lengths, got {found}")]
+    CableCount {
+        /// Number of cables of the robot.
+        expected: usize,
+        /// Number of lengths given.
+        found: usize,
+    },
+    /// A cable length is NaN, infinite, or negative once the cable's length offset is removed.
+    #[error("cable {cable}: length {reading} (offset {offset}) is not a finite length >= 0")]
+    InvalidCableLength {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The reading as given (m).
+        reading: f64,
+        /// The cable's length offset subtracted from it (m).
+        offset: f64,
+    },
+    /// The closed form's root is imaginary: cable 1 cannot reach the point the other equations
+    /// fix in the anchor plane, so no position has these lengths (THEORY.md eqs. 4 and 19).
+    #[error(
+        "the spheres of cables 1 to {used} do not meet: the squared distance from the anchor plane came out {gap:.6} m^2 short; no position has these lengths"
+    )]
+    NoRealRoot {
+        /// The cables used, counted from cable 1.
+        used: usize,
+        /// How far below zero the squared distance from the anchor plane came out (m^2).
+        gap: f64,
+    },
+    /// No position fits the lengths within the anchor uncertainty and length tolerance.
+    #[error(
+        "inconsistent cable lengths: the best position leaves an RMS residual of {residual_rms:.6} m, more than the {limit:.6} m that the anchor radius and length tolerance allow"
+    )]
+    InconsistentLengths {
+        /// RMS of the length residuals at the best position (m).
+        residual_rms: f64,
+        /// The largest RMS residual that consistent lengths can leave (m).
+        limit: f64,
+    },
+    /// The anchors of the cables a method needs do not fix a position.
+    #[error("{method}: {reason}")]
+    DegenerateGeometry {
+        /// The method that cannot work on this robot.
+        method: &'static str,
+        /// Why, in words.
+        reason: &'static str,
+    },
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

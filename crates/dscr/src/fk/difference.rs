@@ -1,0 +1,277 @@
+//! The cyclic-difference linear system shared by `conventional` (cables 1-3) and
+//! `least-squares` (all cables).
+//!
+//! Subtracting the squared-length equations of cables i and j = i + 1 (cyclically) removes
+//! `|P|^2` (THEORY.md eqs. 13-17, corrected):
+//!
+//! ```text
+//! 2 (A_j - A_i) . P = l_i^2 - l_j^2 - |A_i|^2 + |A_j|^2
+//! ```
+//!
+//! When the anchors used span 3-D these equations give `P` in full by linear least squares.
+//! When they are coplanar (always for three cables; for the paper's robot all anchors share one
+//! height) the equations fix only the in-plane part of `P` (eq. 18), and the distance from the
+//! plane comes from cable 1 (eq. 19), choosing the root below the anchors. In both cases the
+//! least-squares solution is linear in the squared lengths, so it is precomputed as
+//! `P = k0 + sum_i h_i l_i^2` and a solve costs a few multiply-adds per cable.
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use crate::error::{Error, Result};
+use crate::fk::geometry::CableGeometry;
+use crate::fk::solution::{Warning, Warnings};
+
+/// Relative size below which a singular value of the difference matrix counts as zero.
+const RANK_TOLERANCE: f64 = 1e-10;
+
+/// Below this |normal.z| the anchor plane counts as vertical: height cannot pick the root.
+const VERTICAL_PLANE: f64 = 1e-9;
+
+/// The anchor plane of a rank-2 system.
+#[derive(Debug, Clone)]
+struct Plane {
+    /// Unit normal, pointing up (z >= 0).
+    normal: Vector3<f64>,
+    /// Whether the plane is vertical, so that "below" does not decide between the roots.
+    vertical: bool,
+}
+
+/// The precomputed least-squares solution of the cyclic differences of the first `used` cables.
+#[derive(Debug, Clone)]
+pub(crate) struct DifferenceSystem {
+    used: usize,
+    /// `k0` (m, relative to the geometry's origin).
+    constant: Vector3<f64>,
+    /// `h_i` (1/m), one per cable used.
+    coefficients: Vec<Vector3<f64>>,
+    plane: Option<Plane>,
+}
+
+/// What a solve of the system gives before the root is chosen.
+pub(crate) enum Estimate {
+    /// The position (relative to the geometry's origin).
+    Full(Vector3<f64>),
+    /// A point in the anchor plane and the squared distance from it, `t^2` (m^2), which may be
+    /// negative when the lengths are too short for cable 1 to reach.
+    Plane {
+        in_plane: Vector3<f64>,
+        out_of_plane_sq: f64,
+    },
+}
+
+impl DifferenceSystem {
+    /// The system of cables `1..=used`; fails when their anchors lie on one line.
+    pub(crate) fn new(
+        geometry: &CableGeometry,
+        used: usize,
+        method: &'static str,
+    ) -> Result<Self> {
+        let anchors = &geometry.anchors[..used.min(geometry.anchors.len())];
+        let used = anchors.len();
+        let centroid = anchors.iter().sum::<Vector3<f64>>() / used as f64;
+        let rel: Vec<Vector3<f64>> = anchors.iter().map(|a| a - centroid).collect();
+        let pair = |i: usize| rel[(i + 1) % used] - rel[i];
+        let gram: Matrix3<f64> = (0..used).map(|i| pair(i) * pair(i).transpose()).sum();
+
+        let same_height = anchors.iter().all(|a| a.z == anchors[0].z);
+        // Singular values of the difference matrix itself (not eigenvalues of its Gram matrix,
+        // whose round-off would hide a rank deficiency below 1e-8 of the span).
+        let rows = DMatrix::from_fn(used, 3, |i, k| pair(i)[k]);
+        let svd = rows.svd(false, true);
+        let Some(v_t) = svd.v_t else {
+            return Err(Error::DegenerateGeometry {
+                method,
+                reason: "the singular value decomposition of its difference matrix failed",
+            });
+        };
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+        let [smallest, middle, largest] = order.map(|k| svd.singular_values[k]);
+        if !(middle > RANK_TOLERANCE * largest) {
+            return Err(Error::DegenerateGeometry {
+                method,
+                reason: "the anchors of the cables it uses lie on one line",
+            });
+        }
+        // Three anchors are always coplanar, whatever round-off says.
+        let coplanar = used == 3 || smallest <= RANK_TOLERANCE * largest;
+        // The inverse of the Gram matrix restricted to the span of the differences.
+        let (inverse, plane, origin) = if same_height {
+            // The paper's own form: x and y by least squares, z from cable 1 (eqs. 18-19),
+            // with exact axes so that results equal the paper's estimator.
+            let xy = gram.fixed_view::<2, 2>(0, 0).into_owned();
+            let xy_inverse = xy.try_inverse().unwrap_or_default();
+            let mut inverse = Matrix3::zeros();
+            inverse.fixed_view_mut::<2, 2>(0, 0).copy_from(&xy_inverse);
+            let origin = Vector3::new(centroid.x, centroid.y, anchors[0].z);
+            let plane = Plane {
+                normal: Vector3::z(),
+                vertical: false,
+            };
+            (inverse, Some(plane), origin)
+        } else if coplanar {
+            let mut inverse = Matrix3::zeros();
+            for &k in &order[1..] {
+                let v = Vector3::from_iterator(v_t.row(k).iter().copied());
+                inverse += v * v.transpose() / svd.singular_values[k].powi(2);
+            }
+            let mut normal = Vector3::from_iterator(v_t.row(order[0]).iter().copied());
+            if normal.z < 0.0 {
+                normal = -normal;
+            }
+            let vertical = normal.z < VERTICAL_PLANE;
+            (inverse, Some(Plane { normal, vertical }), centroid)
+        } else {
+            (gram.try_inverse().unwrap_or_default(), None, centroid)
+        };
+        // P - origin = sum_p K d_p rhs_p / 2 with rhs_p = l_i^2 - l_j^2 - |a_i|^2 + |a_j|^2
+        // (anchors relative to the system's centroid); collect the terms per cable.
+        let coefficients = (0..used)
+            .map(|i| inverse * (pair(i) - pair((i + used - 1) % used)) / 2.0)
+            .collect();
+        let constant = origin
+            + (0..used)
+                .map(|i| {
+                    let j = (i + 1) % used;
+                    inverse * pair(i) * (rel[j].norm_squared() - rel[i].norm_squared()) / 2.0
+                })
+                .sum::<Vector3<f64>>();
+        Ok(Self {
+            used,
+            constant,
+            coefficients,
+            plane,
+        })
+    }
+
+    /// Cables used, counted from cable 1.
+    pub(crate) fn used(&self) -> usize {
+        self.used
+    }
+
+    /// The least-squares estimate for checked `readings`, before the root is chosen.
+    pub(crate) fn estimate(&self, geometry: &CableGeometry, readings: &[f64]) -> Estimate {
+        let point = self.constant
+            + self
+                .coefficients
+                .iter()
+                .zip(geometry.lengths(readings))
+                .map(|(h, l)| h * (l * l))
+                .sum::<Vector3<f64>>();
+        match &self.plane {
+            None => Estimate::Full(point),
+            Some(_) => {
+                let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
+                let a1 = geometry.anchors.first().copied().unwrap_or_default();
+                Estimate::Plane {
+                    in_plane: point,
+                    out_of_plane_sq: l1 * l1 - (point - a1).norm_squared(),
+                }
+            }
+        }
+    }
+
+    /// The position (relative to the geometry's origin) for checked `readings`: the linear
+    /// solution, or for coplanar anchors its lower root. Fails when the root is imaginary
+    /// beyond round-off.
+    pub(crate) fn solve(
+        &self,
+        geometry: &CableGeometry,
+        readings: &[f64],
+    ) -> Result<(Vector3<f64>, Warnings)> {
+        match self.estimate(geometry, readings) {
+            Estimate::Full(p) => Ok((p, Warnings::NONE)),
+            Estimate::Plane {
+                in_plane,
+                out_of_plane_sq,
+            } => {
+                let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
+                let round_off = 1e-12 * (l1 * l1 + (in_plane).norm_squared());
+                if out_of_plane_sq < -round_off || out_of_plane_sq.is_nan() {
+                    return Err(Error::NoRealRoot {
+                        used: self.used,
+                        gap: -out_of_plane_sq,
+                    });
+                }
+                Ok(self.lower_root(geometry, readings, in_plane, out_of_plane_sq.max(0.0).sqrt()))
+            }
+        }
+    }
+
+    /// Of `in_plane -+ t n`, the one below the anchors; for a vertical plane, the one that fits
+    /// the other cables better.
+    pub(crate) fn lower_root(
+        &self,
+        geometry: &CableGeometry,
+        readings: &[f64],
+        in_plane: Vector3<f64>,
+        t: f64,
+    ) -> (Vector3<f64>, Warnings) {
+        let Some(plane) = &self.plane else {
+            return (in_plane, Warnings::NONE);
+        };
+        let below = in_plane - plane.normal * t;
+        if !plane.vertical || t == 0.0 {
+            return (below, Warnings::NONE);
+        }
+        let above = in_plane + plane.normal * t;
+        let n = geometry.cable_count();
+        let cost_below = geometry.evaluate(&below, readings, n).cost;
+        let cost_above = geometry.evaluate(&above, readings, n).cost;
+        let tie = (cost_below - cost_above).abs() <= 1e-12 * (cost_below + cost_above)
+            || self.used == n;
+        let chosen = if cost_above < cost_below && !tie {
+            above
+        } else {
+            below
+        };
+        (chosen, Warnings::NONE.with_if(Warning::AmbiguousMirror, tie))
+    }
+
+    /// For coplanar anchors, `p` reflected to the lower side of the anchor plane through
+    /// cable 1's anchor when it lies above it; the residuals do not change.
+    pub(crate) fn to_lower_side(&self, geometry: &CableGeometry, p: Vector3<f64>) -> Vector3<f64> {
+        match &self.plane {
+            Some(plane) if !plane.vertical => {
+                let a1 = geometry.anchors.first().copied().unwrap_or_default();
+                let height = (p - a1).dot(&plane.normal);
+                if height > 0.0 {
+                    p - plane.normal * (2.0 * height)
+                } else {
+                    p
+                }
+            }
+            _ => p,
+        }
+    }
+}
+
+/// A closed-form solver: the difference system of the first `used` cables, and the shared
+/// diagnostics. `conventional` and `least-squares` are this with 3 and n cables.
+#[derive(Debug, Clone)]
+pub(crate) struct ClosedForm {
+    pub(crate) geometry: CableGeometry,
+    pub(crate) system: DifferenceSystem,
+}
+
+impl ClosedForm {
+    pub(crate) fn new(
+        robot: &crate::robot::Robot,
+        options: crate::fk::options::FkOptions,
+        used: Option<usize>,
+        method: &'static str,
+    ) -> Result<Self> {
+        let geometry = CableGeometry::new(robot, options);
+        let used = used.unwrap_or(geometry.cable_count());
+        let system = DifferenceSystem::new(&geometry, used, method)?;
+        Ok(Self { geometry, system })
+    }
+
+    pub(crate) fn solve(&self, readings: &[f64]) -> Result<crate::fk::solution::FkSolution> {
+        self.geometry.check(readings)?;
+        let (p, warnings) = self.system.solve(&self.geometry, readings)?;
+        Ok(self
+            .geometry
+            .finish(&p, readings, self.system.used(), 0, true, warnings))
+    }
+}

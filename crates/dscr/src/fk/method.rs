@@ -1,0 +1,116 @@
+//! The interface every forward-kinematics method implements, and the methods by name.
+
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::fk::options::FkOptions;
+use crate::fk::solution::FkSolution;
+use crate::fk::{Conventional, LeastSquares, Nonlinear};
+use crate::robot::Robot;
+
+/// Forward kinematics: end-effector position from cable-length readings.
+///
+/// A solver is built once per robot (it precomputes what depends only on the anchors) and then
+/// solves many times; `solve` allocates nothing for the methods of this crate.
+pub trait ForwardKinematics: Send + Sync {
+    /// Which method this is.
+    fn method(&self) -> Method;
+
+    /// The position for `readings` (m, one per cable, cable 1 first, as the encoders read
+    /// them: each cable's `length_offset` is subtracted before solving).
+    ///
+    /// Fails on a wrong count, a NaN, infinite or negative length, or lengths the method can
+    /// prove no position has.
+    fn solve(&self, readings: &[f64]) -> Result<FkSolution>;
+
+    /// As [`ForwardKinematics::solve`], starting from `previous` (m) where the method can use
+    /// a starting point (tracking a stream); closed forms ignore it.
+    fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
+        let _ = previous;
+        self.solve(readings)
+    }
+
+    /// Solves many poses in parallel; `readings` holds n values per pose, pose after pose.
+    /// One result per pose, in order; a trailing partial pose fails with
+    /// [`Error::CableCount`].
+    fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
+        readings
+            .par_chunks(cable_count.max(1))
+            .map(|pose| self.solve(pose))
+            .collect()
+    }
+}
+
+/// The forward-kinematics methods, by the names the CLI uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Method {
+    /// [`Conventional`]: closed form from cables 1-3 (eq. 4).
+    Conventional,
+    /// [`LeastSquares`]: linear least squares on the cyclic differences (eqs. 13-19).
+    LeastSquares,
+    /// [`Nonlinear`]: Levenberg-Marquardt on all length residuals.
+    Nonlinear,
+}
+
+impl Method {
+    /// Every method, in the order of the paper and the CLI's help.
+    pub const ALL: [Method; 3] = [Method::Conventional, Method::LeastSquares, Method::Nonlinear];
+
+    const NAMES: &'static str = "conventional, least-squares, nonlinear";
+
+    /// The method's name in the CLI and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Conventional => "conventional",
+            Method::LeastSquares => "least-squares",
+            Method::Nonlinear => "nonlinear",
+        }
+    }
+
+    /// A solver of this method for `robot`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use dscr::fk::{FkOptions, Method};
+    ///
+    /// let robot = dscr::robots::aras_cam();
+    /// let method: Method = "least-squares".parse()?;
+    /// let solver = method.solver(&robot, FkOptions::for_robot(&robot))?;
+    /// let solution = solver.solve(&[5.0, 5.0, 5.0, 5.0])?;
+    /// assert!(solution.position.norm() < 1e-12); // 5 m to every corner: the centre of the anchor plane
+    /// # Ok::<(), dscr::Error>(())
+    /// ```
+    pub fn solver(self, robot: &Robot, options: FkOptions) -> Result<Box<dyn ForwardKinematics>> {
+        Ok(match self {
+            Method::Conventional => Box::new(Conventional::with_options(robot, options)?),
+            Method::LeastSquares => Box::new(LeastSquares::with_options(robot, options)?),
+            Method::Nonlinear => Box::new(Nonlinear::with_options(robot, options)?),
+        })
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| Error::UnknownMethod {
+                name: s.to_owned(),
+                expected: Method::NAMES,
+            })
+    }
+}

@@ -1,0 +1,167 @@
+//! `nonlinear`: Levenberg-Marquardt on the length residuals of all cables.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{Error, Result};
+use crate::fk::difference::{ClosedForm, Estimate};
+use crate::fk::method::{ForwardKinematics, Method};
+use crate::fk::options::FkOptions;
+use crate::fk::solution::FkSolution;
+use crate::linalg::cholesky_solve;
+use crate::robot::Robot;
+
+/// Step size, relative to the robot's span, below which the iteration has converged.
+const STEP_TOLERANCE: f64 = 1e-10;
+
+/// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables by Levenberg-Marquardt with the
+/// analytic Jacobian (rows `(P - A_i)^T / |P - A_i|`), started from `least-squares` (which is
+/// `conventional` for three cables) or, when tracking, from the previous pose.
+///
+/// The 3x3 normal equations are formed and solved on the stack: a solve allocates nothing,
+/// whatever the number of cables.
+///
+/// Its minimum certifies consistency: at the true position every residual against the nominal
+/// anchors is at most `R` plus the reading error, so when the best RMS residual exceeds
+/// [`FkOptions::consistency_limit`] no position fits and the solve fails with
+/// [`Error::InconsistentLengths`].
+///
+/// # Example
+///
+/// ```
+/// use dscr::fk::{ForwardKinematics, Nonlinear};
+/// use nalgebra::Vector3;
+///
+/// let robot = dscr::robots::aras_cam();
+/// let truth = Vector3::new(-2.0, 1.5, -3.0);
+/// let mut lengths = robot.inverse_kinematics(&truth)?;
+/// lengths[3] += 0.001; // one encoder 1 mm off
+/// let solution = Nonlinear::new(&robot)?.solve(&lengths)?;
+/// assert!(solution.converged);
+/// assert!((solution.position - truth).norm() < 0.005);
+/// # Ok::<(), dscr::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Nonlinear {
+    start: ClosedForm,
+    step_tolerance: f64,
+}
+
+impl Nonlinear {
+    /// The solver for `robot` with the robot's own options.
+    pub fn new(robot: &Robot) -> Result<Self> {
+        Self::with_options(robot, FkOptions::for_robot(robot))
+    }
+
+    /// The solver for `robot` with `options`.
+    pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
+        let start = ClosedForm::new(robot, options, None, Method::Nonlinear.name())?;
+        Ok(Self {
+            start,
+            step_tolerance: STEP_TOLERANCE * robot.span(),
+        })
+    }
+
+    /// The starting point (relative to the origin): the least-squares estimate, or when its
+    /// root is imaginary a point a little below its in-plane part, which the iteration can
+    /// leave (the anchor plane itself is a stationary set for coplanar anchors).
+    fn cold_start(&self, readings: &[f64]) -> Vector3<f64> {
+        let geometry = &self.start.geometry;
+        match self.start.system.estimate(geometry, readings) {
+            Estimate::Full(p) => p,
+            Estimate::Plane {
+                in_plane,
+                out_of_plane_sq,
+            } => {
+                let mean = geometry.lengths(readings).sum::<f64>() / geometry.cable_count() as f64;
+                let t = out_of_plane_sq.max((0.05 * mean).powi(2)).sqrt();
+                self.start
+                    .system
+                    .lower_root(geometry, readings, in_plane, t)
+                    .0
+            }
+        }
+    }
+
+    /// Levenberg-Marquardt from `p` (relative to the origin): the final point, iterations,
+    /// and whether it converged.
+    fn iterate(&self, readings: &[f64], mut p: Vector3<f64>) -> (Vector3<f64>, u32, bool) {
+        let geometry = &self.start.geometry;
+        let n = geometry.cable_count();
+        let mut e = geometry.evaluate(&p, readings, n);
+        let mut lambda = 1e-9;
+        let max_iterations = geometry.options.max_iterations();
+        for iteration in 1..=max_iterations {
+            let floor = 1e-12 * e.gram.trace().max(1e-300);
+            let damping = Matrix3::from_diagonal(&e.gram.diagonal().map(|d| d.max(floor)));
+            let Some(step) = cholesky_solve(&(e.gram + damping * lambda), &-e.gradient) else {
+                lambda = lambda * 10.0 + 1e-9;
+                continue;
+            };
+            let small = step.norm() <= self.step_tolerance;
+            let candidate = p + step;
+            let trial = geometry.evaluate(&candidate, readings, n);
+            if trial.cost <= e.cost {
+                p = candidate;
+                e = trial;
+                lambda = (lambda * 0.1).max(1e-15);
+            } else {
+                lambda *= 10.0;
+            }
+            // A step below tolerance, taken or not, means the minimum is found to round-off;
+            // so does a damping that no longer lets any step through.
+            if small || lambda > 1e12 {
+                return (p, iteration, true);
+            }
+        }
+        (p, max_iterations, false)
+    }
+
+    fn finish(&self, readings: &[f64], p: Vector3<f64>, iterations: u32, converged: bool) -> Result<FkSolution> {
+        let p = self.start.system.to_lower_side(&self.start.geometry, p);
+        let n = self.start.geometry.cable_count();
+        let solution = self.start.geometry.finish(
+            &p,
+            readings,
+            n,
+            iterations,
+            converged,
+            Default::default(),
+        );
+        let limit = self.start.geometry.options.consistency_limit();
+        if solution.residual_rms > limit {
+            return Err(Error::InconsistentLengths {
+                residual_rms: solution.residual_rms,
+                limit,
+            });
+        }
+        Ok(solution)
+    }
+}
+
+impl ForwardKinematics for Nonlinear {
+    fn method(&self) -> Method {
+        Method::Nonlinear
+    }
+
+    fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
+        self.start.geometry.check(readings)?;
+        let (p, iterations, converged) = self.iterate(readings, self.cold_start(readings));
+        self.finish(readings, p, iterations, converged)
+    }
+
+    /// Starts from `previous` (m) and falls back to a cold start when that does not converge
+    /// to a consistent position.
+    fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
+        self.start.geometry.check(readings)?;
+        let start = previous - self.start.geometry.origin;
+        if start.iter().all(|c| c.is_finite()) {
+            let (p, iterations, converged) = self.iterate(readings, start);
+            if converged {
+                if let Ok(solution) = self.finish(readings, p, iterations, converged) {
+                    return Ok(solution);
+                }
+            }
+        }
+        self.solve(readings)
+    }
+}

@@ -1,0 +1,149 @@
+//! What a forward-kinematics method returns: the position and what the caller needs to trust it.
+
+use std::fmt;
+
+use nalgebra::Vector3;
+
+/// A reason not to trust a solution fully, though a position was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Warning {
+    /// The cable directions at the solution are nearly dependent (the pose is close to a
+    /// singularity, typically near the anchor plane): a small length error moves the estimate
+    /// far. See [`FkSolution::condition`].
+    NearSingular,
+    /// Some cable's length residual at the solution exceeds what the anchor radius and the
+    /// length tolerance allow: the lengths disagree with each other, or the estimate is poor.
+    InconsistentLengths,
+    /// The solution lies outside the robot's workspace box.
+    OutsideWorkspace,
+    /// The iterative method stopped at its iteration limit before converging.
+    NotConverged,
+    /// The two mirror solutions cannot be told apart (the anchors used lie in a vertical plane
+    /// and no other cable decides); the one on the side of the plane's negative normal is
+    /// returned.
+    AmbiguousMirror,
+}
+
+impl Warning {
+    const ALL: [Warning; 5] = [
+        Warning::NearSingular,
+        Warning::InconsistentLengths,
+        Warning::OutsideWorkspace,
+        Warning::NotConverged,
+        Warning::AmbiguousMirror,
+    ];
+
+    /// Short machine-readable code, as in the CLI's `warning` column.
+    pub fn code(self) -> &'static str {
+        match self {
+            Warning::NearSingular => "near-singular",
+            Warning::InconsistentLengths => "inconsistent-lengths",
+            Warning::OutsideWorkspace => "outside-workspace",
+            Warning::NotConverged => "not-converged",
+            Warning::AmbiguousMirror => "ambiguous-mirror",
+        }
+    }
+
+    fn bit(self) -> u8 {
+        1 << (self as u8)
+    }
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.code())
+    }
+}
+
+/// A set of [`Warning`]s, stored without allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Warnings(u8);
+
+impl Warnings {
+    /// No warning.
+    pub const NONE: Warnings = Warnings(0);
+
+    /// Whether there is no warning.
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// Whether `warning` is in the set.
+    pub fn contains(self, warning: Warning) -> bool {
+        self.0 & warning.bit() != 0
+    }
+
+    /// Adds `warning` to the set.
+    pub fn insert(&mut self, warning: Warning) {
+        self.0 |= warning.bit();
+    }
+
+    /// The set with `warning` added when `condition` holds.
+    pub(crate) fn with_if(mut self, warning: Warning, condition: bool) -> Self {
+        if condition {
+            self.insert(warning);
+        }
+        self
+    }
+
+    /// The warnings in the set, in a fixed order.
+    pub fn iter(self) -> impl Iterator<Item = Warning> {
+        Warning::ALL.into_iter().filter(move |w| self.contains(*w))
+    }
+}
+
+impl fmt::Display for Warnings {
+    /// The codes joined by `;`, empty for no warning.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, w) in self.iter().enumerate() {
+            if k > 0 {
+                f.write_str(";")?;
+            }
+            f.write_str(w.code())?;
+        }
+        Ok(())
+    }
+}
+
+/// The result of one forward-kinematics solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FkSolution {
+    /// Estimated end-effector position `P` (m), in the robot's frame.
+    pub position: Vector3<f64>,
+    /// RMS over all cables of the length residual `|P - A_i| - l_i` (m), with the nominal
+    /// anchors and the offset-corrected lengths.
+    pub residual_rms: f64,
+    /// Largest absolute length residual over all cables (m).
+    pub residual_max: f64,
+    /// Condition number of the matrix `J` of unit cable directions of the cables the method
+    /// used, at `position`: how much length errors can grow into position errors. It is
+    /// `sqrt(|H|_F |H^-1|_F)` with `H = J^T J`, which lies between the 2-norm condition
+    /// number of `J` and sqrt(3) times it (sqrt(3) for an ideal pose); infinite at a
+    /// singularity. Large near the anchor plane.
+    pub condition: f64,
+    /// Iterations of an iterative method; 0 for a closed form.
+    pub iterations: u32,
+    /// Whether an iterative method met its tolerance; always true for a closed form.
+    pub converged: bool,
+    /// Reasons not to trust the position fully.
+    pub warnings: Warnings,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn warnings_set_round_trip() {
+        let mut w = Warnings::NONE;
+        assert!(w.is_empty());
+        assert_eq!(w.to_string(), "");
+        w.insert(Warning::OutsideWorkspace);
+        w.insert(Warning::NearSingular);
+        assert!(w.contains(Warning::NearSingular));
+        assert!(!w.contains(Warning::NotConverged));
+        assert_eq!(w.to_string(), "near-singular;outside-workspace");
+        assert_eq!(w.iter().count(), 2);
+    }
+}

@@ -1,0 +1,75 @@
+//! Inverse kinematics (THEORY.md eqs. 1-3): the cable lengths for an end-effector position,
+//! `l_i = |P - A_i|`.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::robot::Robot;
+
+impl Robot {
+    /// Cable-length readings at `position` (m): `|P - A_i|` (eq. 3) plus the cable's
+    /// `length_offset`, so that the readings are what the encoders show and forward kinematics
+    /// of them returns `position`.
+    ///
+    /// Writes into `readings`, one per cable, without allocating. Fails when `position` is not
+    /// finite or `readings` has the wrong length.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    ///
+    /// let robot = dscr::robots::aras_cam();
+    /// let mut lengths = [0.0; 4];
+    /// robot.inverse_kinematics_into(&Vector3::new(0.0, 0.0, -2.0), &mut lengths)?;
+    /// // Every anchor is 5 m from the centre line, so each cable is sqrt(25 + 4) m long.
+    /// assert!((lengths[0] - 29f64.sqrt()).abs() < 1e-15);
+    /// # Ok::<(), dscr::Error>(())
+    /// ```
+    pub fn inverse_kinematics_into(
+        &self,
+        position: &Vector3<f64>,
+        readings: &mut [f64],
+    ) -> Result<()> {
+        check_position(position)?;
+        if readings.len() != self.cable_count() {
+            return Err(Error::CableCount {
+                expected: self.cable_count(),
+                found: readings.len(),
+            });
+        }
+        for (out, cable) in readings.iter_mut().zip(self.cables()) {
+            *out = (position - cable.anchor).norm() + cable.length_offset;
+        }
+        Ok(())
+    }
+
+    /// Cable-length readings at `position` (m), as a new vector; see
+    /// [`Robot::inverse_kinematics_into`].
+    pub fn inverse_kinematics(&self, position: &Vector3<f64>) -> Result<Vec<f64>> {
+        let mut readings = vec![0.0; self.cable_count()];
+        self.inverse_kinematics_into(position, &mut readings)?;
+        Ok(readings)
+    }
+
+    /// Cable-length readings for many positions (m), in parallel, one result per position in
+    /// order: a bad position fails alone.
+    pub fn inverse_kinematics_batch(&self, positions: &[Vector3<f64>]) -> Vec<Result<Vec<f64>>> {
+        positions
+            .par_iter()
+            .map(|p| self.inverse_kinematics(p))
+            .collect()
+    }
+}
+
+fn check_position(position: &Vector3<f64>) -> Result<()> {
+    if position.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinitePosition {
+            what: "position",
+            position: (*position).into(),
+        })
+    }
+}

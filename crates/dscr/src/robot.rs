@@ -1,0 +1,341 @@
+//! The robot model: cables with their anchors, the anchors' uncertainty, a home pose and a
+//! workspace box.
+//!
+//! Frame of the paper (THEORY.md, "Robot and frame"): z up, the anchors high, the end effector
+//! hanging below them. Every length is in metres.
+
+use nalgebra::Vector3;
+
+use crate::error::{Error, Result};
+
+/// Default tolerance on measured cable lengths (m): how far the lengths may disagree with any
+/// single position, beyond what the anchor uncertainty explains, before a forward-kinematics
+/// method calls them inconsistent.
+pub const DEFAULT_LENGTH_TOLERANCE: f64 = 0.01;
+
+/// One cable: the anchor it runs from and its encoder's constant offset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cable {
+    /// Nominal anchor position `A_i` (m): the winch's exit point as surveyed.
+    pub anchor: Vector3<f64>,
+    /// Constant offset of the length reading (m): what the encoder reads minus the true length.
+    pub length_offset: f64,
+    /// Optional label ("north-east winch"); no meaning to the kinematics.
+    pub name: Option<String>,
+}
+
+impl Cable {
+    /// A cable from `anchor` (m) with no length offset and no name.
+    pub fn new(anchor: [f64; 3]) -> Self {
+        Self {
+            anchor: Vector3::from(anchor),
+            length_offset: 0.0,
+            name: None,
+        }
+    }
+
+    /// The same cable with its length offset (m) set.
+    pub fn with_length_offset(mut self, length_offset: f64) -> Self {
+        self.length_offset = length_offset;
+        self
+    }
+
+    /// The same cable with a label.
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = Some(name.into());
+        self
+    }
+}
+
+/// A home pose: a position the end effector was driven to, with the cable lengths read there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Home {
+    /// Home position of the end effector (m).
+    pub position: Vector3<f64>,
+    /// Cable-length readings at the home position, one per cable (m).
+    pub cable_lengths: Vec<f64>,
+}
+
+/// An axis-aligned box the end effector is meant to stay in (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Workspace {
+    /// Lower corner (m).
+    pub min: Vector3<f64>,
+    /// Upper corner (m).
+    pub max: Vector3<f64>,
+}
+
+impl Workspace {
+    /// The box between `min` and `max` (m); every coordinate of `min` must be below `max`.
+    pub fn new(min: [f64; 3], max: [f64; 3]) -> Result<Self> {
+        for (what, p) in [("workspace.min", min), ("workspace.max", max)] {
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(Error::NonFinitePosition { what, position: p });
+            }
+        }
+        if let Some(axis) = (0..3).find(|&k| min[k] >= max[k]) {
+            return Err(Error::EmptyWorkspace {
+                min,
+                max,
+                axis: ["x", "y", "z"][axis],
+            });
+        }
+        Ok(Self {
+            min: Vector3::from(min),
+            max: Vector3::from(max),
+        })
+    }
+
+    /// Whether `position` (m) lies in the box, faces included.
+    pub fn contains(&self, position: &Vector3<f64>) -> bool {
+        (0..3).all(|k| position[k] >= self.min[k] && position[k] <= self.max[k])
+    }
+
+    /// Centre of the box (m).
+    pub fn centre(&self) -> Vector3<f64> {
+        (self.min + self.max) / 2.0
+    }
+}
+
+/// A suspended cable robot: n >= 3 cables, each running from a fixed anchor to the end
+/// effector, modelled as a point.
+///
+/// A `Robot` is always valid: its constructors and setters check every value, so the
+/// kinematics never meet a NaN anchor or a degenerate layout.
+///
+/// # Example
+///
+/// ```
+/// use dscr::{Cable, Robot};
+///
+/// let robot = Robot::new(
+///     "lab",
+///     vec![
+///         Cable::new([-4.0, -3.0, 0.0]),
+///         Cable::new([-4.0, 3.0, 0.0]),
+///         Cable::new([4.0, 3.0, 0.0]),
+///         Cable::new([4.0, -3.0, 0.0]).with_length_offset(0.002),
+///     ],
+/// )?
+/// .with_anchor_radius(0.25)?;
+/// assert_eq!(robot.cable_count(), 4);
+/// # Ok::<(), dscr::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    name: String,
+    cables: Vec<Cable>,
+    anchor_radius: Option<f64>,
+    length_tolerance: Option<f64>,
+    home: Option<Home>,
+    workspace: Option<Workspace>,
+}
+
+impl Robot {
+    /// A robot from its cables, cable i using anchor i.
+    ///
+    /// Fails with the offending cable named when there are fewer than 3 cables, an anchor or a
+    /// length offset is not finite, two anchors coincide, or all anchors lie on one line.
+    pub fn new(name: impl Into<String>, cables: Vec<Cable>) -> Result<Self> {
+        validate_cables(&cables)?;
+        Ok(Self {
+            name: name.into(),
+            cables,
+            anchor_radius: None,
+            length_tolerance: None,
+            home: None,
+            workspace: None,
+        })
+    }
+
+    /// A robot from constants known to be valid (the canonical robots); their validity is
+    /// checked by the tests of `robots`.
+    pub(crate) fn from_valid_constants(
+        name: &str,
+        anchors: &[[f64; 3]],
+        anchor_radius: f64,
+        workspace: Workspace,
+    ) -> Self {
+        Self {
+            name: name.to_owned(),
+            cables: anchors.iter().map(|&a| Cable::new(a)).collect(),
+            anchor_radius: Some(anchor_radius),
+            length_tolerance: None,
+            home: None,
+            workspace: Some(workspace),
+        }
+    }
+
+    /// A robot whose cables have these anchors (m), no offsets and no names.
+    pub fn from_anchors(name: impl Into<String>, anchors: &[[f64; 3]]) -> Result<Self> {
+        Self::new(name, anchors.iter().map(|&a| Cable::new(a)).collect())
+    }
+
+    /// The same robot with anchor-uncertainty radius `R` (m): each true anchor lies within `R`
+    /// of its nominal position.
+    pub fn with_anchor_radius(mut self, radius: f64) -> Result<Self> {
+        self.anchor_radius = Some(non_negative("uncertainty.anchor_radius", radius)?);
+        Ok(self)
+    }
+
+    /// The same robot with a tolerance on its cable-length readings (m), beyond the anchor
+    /// uncertainty, before lengths count as inconsistent.
+    pub fn with_length_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        self.length_tolerance = Some(non_negative("uncertainty.length_tolerance", tolerance)?);
+        Ok(self)
+    }
+
+    /// The same robot with a home pose: a position (m) and the readings (m) taken there.
+    pub fn with_home(mut self, position: [f64; 3], cable_lengths: Vec<f64>) -> Result<Self> {
+        if position.iter().any(|c| !c.is_finite()) {
+            return Err(Error::NonFinitePosition {
+                what: "home.position",
+                position,
+            });
+        }
+        if cable_lengths.len() != self.cables.len() {
+            return Err(Error::HomeLengthCount {
+                expected: self.cables.len(),
+                found: cable_lengths.len(),
+            });
+        }
+        if let Some((i, &value)) = cable_lengths
+            .iter()
+            .enumerate()
+            .find(|(_, l)| !(l.is_finite() && **l >= 0.0))
+        {
+            return Err(Error::InvalidHomeLength {
+                cable: i + 1,
+                value,
+            });
+        }
+        self.home = Some(Home {
+            position: Vector3::from(position),
+            cable_lengths,
+        });
+        Ok(self)
+    }
+
+    /// The same robot with a workspace box.
+    pub fn with_workspace(mut self, workspace: Workspace) -> Self {
+        self.workspace = Some(workspace);
+        self
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The cables, in order (cable 1 first).
+    pub fn cables(&self) -> &[Cable] {
+        &self.cables
+    }
+
+    /// Number of cables n.
+    pub fn cable_count(&self) -> usize {
+        self.cables.len()
+    }
+
+    /// Nominal anchor positions (m), cable 1 first.
+    pub fn anchors(&self) -> impl ExactSizeIterator<Item = Vector3<f64>> + '_ {
+        self.cables.iter().map(|c| c.anchor)
+    }
+
+    /// Anchor-uncertainty radius `R` (m), if the robot has one.
+    pub fn anchor_radius(&self) -> Option<f64> {
+        self.anchor_radius
+    }
+
+    /// Tolerance on the length readings (m), if set.
+    pub fn length_tolerance(&self) -> Option<f64> {
+        self.length_tolerance
+    }
+
+    /// The home pose, if any.
+    pub fn home(&self) -> Option<&Home> {
+        self.home.as_ref()
+    }
+
+    /// The workspace box, if any.
+    pub fn workspace(&self) -> Option<&Workspace> {
+        self.workspace.as_ref()
+    }
+
+    /// Largest distance between two anchors (m): the robot's span.
+    pub fn span(&self) -> f64 {
+        let mut span: f64 = 0.0;
+        for (i, a) in self.cables.iter().enumerate() {
+            for b in &self.cables[i + 1..] {
+                span = span.max((a.anchor - b.anchor).norm());
+            }
+        }
+        span
+    }
+
+    /// Mean of the anchors (m).
+    pub fn anchor_centroid(&self) -> Vector3<f64> {
+        self.anchors().sum::<Vector3<f64>>() / self.cables.len() as f64
+    }
+}
+
+pub(crate) fn non_negative(key: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidSetting { key, value })
+    }
+}
+
+fn validate_cables(cables: &[Cable]) -> Result<()> {
+    if cables.len() < 3 {
+        return Err(Error::TooFewCables {
+            count: cables.len(),
+        });
+    }
+    for (i, c) in cables.iter().enumerate() {
+        if c.anchor.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteAnchor {
+                cable: i + 1,
+                anchor: c.anchor.into(),
+            });
+        }
+        if !c.length_offset.is_finite() {
+            return Err(Error::NonFiniteLengthOffset {
+                cable: i + 1,
+                value: c.length_offset,
+            });
+        }
+    }
+    let first = cables[0].anchor;
+    let far = cables
+        .iter()
+        .map(|c| c.anchor)
+        .max_by(|a, b| (a - first).norm().total_cmp(&(b - first).norm()))
+        .unwrap_or(first);
+    let span = (far - first).norm();
+    // Relative tolerances: a layout is degenerate when it is so to round-off at its own scale.
+    let tiny = 1e-9 * span.max(f64::MIN_POSITIVE);
+    for (i, a) in cables.iter().enumerate() {
+        for (j, b) in cables.iter().enumerate().skip(i + 1) {
+            if (a.anchor - b.anchor).norm() <= tiny {
+                return Err(Error::DuplicateAnchors {
+                    first: i + 1,
+                    second: j + 1,
+                    anchor: a.anchor.into(),
+                });
+            }
+        }
+    }
+    let axis = far - first;
+    let off_line = cables
+        .iter()
+        .map(|c| (c.anchor - first).cross(&axis).norm() / span)
+        .fold(0.0, f64::max);
+    if !(off_line > tiny) {
+        return Err(Error::CollinearAnchors {
+            count: cables.len(),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,170 @@
+//! Random robots and poses shared by the integration tests.
+//!
+//! A layout puts 3 to 8 anchors on an ellipse (so no three are collinear: the layout is in
+//! general position) at increasing, jittered angles, with a span from 2 m to 100 m, a centre up
+//! to 1000 m from the origin, and the anchors either at one height or spread over up to 30 %
+//! of the span. Poses hang below the lowest anchor, horizontally within 60 % of the ellipse.
+
+// Each test file uses its own subset of these helpers.
+#![allow(dead_code)]
+
+use std::f64::consts::TAU;
+
+use dscr::{Cable, Robot};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+/// Anchors on a jittered ellipse, and the ellipse they were drawn from.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// Anchor positions (m), cable 1 first.
+    pub anchors: Vec<[f64; 3]>,
+    /// Centre of the ellipse (m); its z is the height the anchors are spread around.
+    pub centre: Vector3<f64>,
+    /// Semi-axes of the ellipse along x and y (m).
+    pub radii: [f64; 2],
+}
+
+impl Layout {
+    /// The robot with these anchors, no offsets, no radius, no workspace.
+    pub fn robot(&self) -> Robot {
+        Robot::from_anchors("random", &self.anchors).expect("a layout on an ellipse is valid")
+    }
+
+    /// Height of the lowest anchor (m).
+    pub fn lowest(&self) -> f64 {
+        self.anchors.iter().map(|a| a[2]).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Largest distance between two anchors (m).
+    pub fn span(&self) -> f64 {
+        self.robot().span()
+    }
+
+    /// Whether the anchors share one height.
+    pub fn flat(&self) -> bool {
+        self.anchors.iter().all(|a| a[2] == self.anchors[0][2])
+    }
+}
+
+/// Span (m), log-uniform from 2 m to 100 m.
+fn span() -> impl Strategy<Value = f64> {
+    (2f64.ln()..100f64.ln()).prop_map(f64::exp)
+}
+
+/// A random layout; `flat` forces one height (`Some(true)`), different heights
+/// (`Some(false)`) or either (`None`).
+pub fn layout_with(cables: std::ops::RangeInclusive<usize>, flat: Option<bool>) -> impl Strategy<Value = Layout> {
+    let flat = match flat {
+        Some(f) => Just(f).boxed(),
+        None => any::<bool>().boxed(),
+    };
+    (
+        cables,
+        span(),
+        proptest::array::uniform3(-1000.0f64..1000.0),
+        0.6f64..1.0,
+        0.0..TAU,
+        flat,
+    )
+        .prop_flat_map(|(n, span, centre, aspect, rotation, flat)| {
+            (
+                Just((span, centre, aspect, rotation, flat)),
+                proptest::collection::vec(-0.35f64..0.35, n),
+                proptest::collection::vec(-0.15f64..0.15, n),
+            )
+        })
+        .prop_map(|((span, centre, aspect, rotation, flat), jitter, heights)| {
+            let n = jitter.len();
+            let rx = span / 2.0;
+            let ry = rx * aspect;
+            let anchors = jitter
+                .iter()
+                .zip(&heights)
+                .enumerate()
+                .map(|(k, (j, h))| {
+                    // Jitter below half the spacing keeps the angles increasing.
+                    let angle = rotation + (k as f64 + j) * TAU / n as f64;
+                    let z = if flat { centre[2] } else { centre[2] + h * span };
+                    [
+                        centre[0] + rx * angle.cos(),
+                        centre[1] + ry * angle.sin(),
+                        z,
+                    ]
+                })
+                .collect();
+            Layout {
+                anchors,
+                centre: Vector3::from(centre),
+                radii: [rx, ry],
+            }
+        })
+}
+
+/// A random layout of 3 to 8 cables, flat or not.
+pub fn layout() -> impl Strategy<Value = Layout> {
+    layout_with(3..=8, None)
+}
+
+/// A pose below `layout`: horizontally within 60 % of the ellipse, and from
+/// `depth.start` to `depth.end` spans (fractions of the span) below the lowest anchor.
+pub fn position_below(layout: &Layout, depth: std::ops::Range<f64>) -> impl Strategy<Value = Vector3<f64>> + use<> {
+    let centre = layout.centre;
+    let [rx, ry] = layout.radii;
+    let lowest = layout.lowest();
+    let span = layout.span();
+    (0.0f64..0.6, 0.0..TAU, depth).prop_map(move |(rho, angle, depth)| {
+        Vector3::new(
+            centre.x + rho * rx * angle.cos(),
+            centre.y + rho * ry * angle.sin(),
+            lowest - depth * span,
+        )
+    })
+}
+
+/// A random layout and a pose from 5 % to 150 % of the span below its lowest anchor.
+pub fn layout_and_position() -> impl Strategy<Value = (Layout, Vector3<f64>)> {
+    layout().prop_flat_map(|l| {
+        let p = position_below(&l, 0.05..1.5);
+        (Just(l), p)
+    })
+}
+
+/// A random robot and a pose below it.
+pub fn robot_and_position() -> impl Strategy<Value = (Robot, Vector3<f64>)> {
+    layout_and_position().prop_map(|(l, p)| (l.robot(), p))
+}
+
+/// Distance (m) of `p` below the plane through anchors 1-3 (normal pointing up); negative
+/// when `p` is above it.
+pub fn depth_below_first_three(robot: &Robot, p: &Vector3<f64>) -> f64 {
+    let a: Vec<Vector3<f64>> = robot.anchors().take(3).collect();
+    let mut normal = (a[1] - a[0]).cross(&(a[2] - a[0])).normalize();
+    if normal.z < 0.0 {
+        normal = -normal;
+    }
+    -(p - a[0]).dot(&normal)
+}
+
+/// A robot with `layout`'s anchors and a length offset per cable (m).
+pub fn with_offsets(layout: &Layout, offsets: &[f64]) -> Robot {
+    let cables = layout
+        .anchors
+        .iter()
+        .zip(offsets)
+        .map(|(&a, &o)| Cable::new(a).with_length_offset(o))
+        .collect();
+    Robot::new("offsets", cables).expect("a layout on an ellipse is valid")
+}
+
+/// `|p - a|` for every anchor of `robot` (m), computed here rather than by the library.
+pub fn distances(robot: &Robot, p: &Vector3<f64>) -> Vec<f64> {
+    robot
+        .cables()
+        .iter()
+        .map(|c| {
+            let d = p - c.anchor;
+            (d.x * d.x + d.y * d.y + d.z * d.z).sqrt()
+        })
+        .collect()
+}
