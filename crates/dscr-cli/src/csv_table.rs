@@ -50,7 +50,11 @@ pub fn process(
         .enumerate()
         .map(|(k, f)| {
             let name = String::from_utf8_lossy(f);
-            let name = if k == 0 { name.trim_start_matches('\u{feff}') } else { &name };
+            let name = if k == 0 {
+                name.trim_start_matches('\u{feff}')
+            } else {
+                &name
+            };
             name.trim().to_owned()
         })
         .collect();
@@ -64,7 +68,12 @@ pub fn process(
                 needed.join(", ")
             );
         };
-        if names.iter().filter(|n| n.eq_ignore_ascii_case(name)).count() > 1 {
+        if names
+            .iter()
+            .filter(|n| n.eq_ignore_ascii_case(name))
+            .count()
+            > 1
+        {
             bail!("{source} has column `{name}` more than once; which one to use is unclear");
         }
         inputs.push(k);
@@ -157,8 +166,8 @@ fn open_input(path: Option<&Path>) -> Result<(String, Box<dyn Read>)> {
             Ok(("standard input".to_owned(), Box::new(io::stdin().lock())))
         }
         Some(p) => {
-            let file = File::open(p)
-                .with_context(|| format!("cannot open input file {}", p.display()))?;
+            let file =
+                File::open(p).with_context(|| format!("cannot open input file {}", p.display()))?;
             Ok((p.display().to_string(), Box::new(BufReader::new(file))))
         }
     }

@@ -28,8 +28,20 @@ mod tests {
     #[test]
     fn formatted_numbers_read_back_exactly() {
         for v in [
-            0.0, -0.0, 1.0, -4.0, 0.1, 1.0 / 3.0, 5.385164807134504, 1e-7, 1e300, -2.5e-300,
-            f64::MIN_POSITIVE, 4.9e-324, 1e16, 123456789.123,
+            0.0,
+            -0.0,
+            1.0,
+            -4.0,
+            0.1,
+            1.0 / 3.0,
+            5.385164807134504,
+            1e-7,
+            1e300,
+            -2.5e-300,
+            f64::MIN_POSITIVE,
+            4.9e-324,
+            1e16,
+            123456789.123,
         ] {
             let text = format(v);
             assert_eq!(text.parse::<f64>().ok(), Some(v), "{v} -> {text}");
@@ -42,7 +54,10 @@ mod tests {
     #[test]
     fn bad_fields_are_named() {
         assert_eq!(parse("l2", " "), Err("l2 is empty".to_owned()));
-        assert_eq!(parse("x", "abc"), Err("x = \"abc\" is not a number".to_owned()));
+        assert_eq!(
+            parse("x", "abc"),
+            Err("x = \"abc\" is not a number".to_owned())
+        );
         assert_eq!(parse("x", " 1.5 "), Ok(1.5));
     }
 }

@@ -110,7 +110,12 @@ fn robot_prints_toml_that_round_trips() {
     assert_eq!(stdout(&again), text);
 
     let custom = write(dir.path(), "five.toml", FIVE_CABLES);
-    let printed = dscr().arg("--robot").arg(&custom).arg("robot").output().expect("runs");
+    let printed = dscr()
+        .arg("--robot")
+        .arg(&custom)
+        .arg("robot")
+        .output()
+        .expect("runs");
     let reread = write(dir.path(), "five-again.toml", &stdout(&printed));
     assert_eq!(
         dscr::Robot::from_toml_str(FIVE_CABLES),
@@ -150,7 +155,9 @@ fn ik_then_fk_recovers_every_position_with_every_method() {
         // Full precision: the printed readings are exactly the library's.
         let expected = robot.inverse_kinematics(truth).expect("ik");
         for (i, e) in expected.iter().enumerate() {
-            let printed: f64 = row[column(&header, &format!("l{}", i + 1))].parse().expect("f64");
+            let printed: f64 = row[column(&header, &format!("l{}", i + 1))]
+                .parse()
+                .expect("f64");
             assert_eq!(printed, *e);
         }
     }
@@ -164,7 +171,13 @@ fn ik_then_fk_recovers_every_position_with_every_method() {
     }
     for method in ["conventional", "least-squares", "nonlinear"] {
         let out = run(
-            &["fk", "--robot", robot_file.to_str().expect("utf-8"), "--method", method],
+            &[
+                "fk",
+                "--robot",
+                robot_file.to_str().expect("utf-8"),
+                "--method",
+                method,
+            ],
             &only_lengths,
         );
         assert!(out.status.success(), "{method}: {}", stderr(&out));
@@ -199,9 +212,24 @@ fn bad_rows_keep_their_place_and_say_why() {
         let out = run(&["fk", "-m", method], input);
         assert_eq!(out.status.code(), Some(1), "{method}");
         let (h, rows) = table(&stdout(&out));
-        assert_eq!(rows.len(), 7, "{method}: every input row gives one output row");
+        assert_eq!(
+            rows.len(),
+            7,
+            "{method}: every input row gives one output row"
+        );
         let ids: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
-        assert_eq!(ids, ["ok", "nan", "negative", "empty", "text", "impossible", "short"]);
+        assert_eq!(
+            ids,
+            [
+                "ok",
+                "nan",
+                "negative",
+                "empty",
+                "text",
+                "impossible",
+                "short"
+            ]
+        );
         let error = column(&h, "error");
         let z: f64 = rows[0][column(&h, "z")].parse().expect("z");
         assert!((z + 2.0).abs() < 1e-12, "{method}: {z}");
@@ -215,11 +243,18 @@ fn bad_rows_keep_their_place_and_say_why() {
         assert!(rows[1][error].contains("cable 1"), "{}", rows[1][error]);
         assert!(rows[2][error].contains("cable 2"), "{}", rows[2][error]);
         assert!(rows[3][error].contains("l3 is empty"), "{}", rows[3][error]);
-        assert!(rows[4][error].contains("\"five\" is not a number"), "{}", rows[4][error]);
+        assert!(
+            rows[4][error].contains("\"five\" is not a number"),
+            "{}",
+            rows[4][error]
+        );
         assert!(rows[6][error].contains("3 fields"), "{}", rows[6][error]);
         let err = stderr(&out);
         for (row, line) in [(2, 3), (3, 4), (4, 5), (5, 6), (6, 7), (7, 8)] {
-            assert!(err.contains(&format!("row {row} (line {line})")), "{method}: {err}");
+            assert!(
+                err.contains(&format!("row {row} (line {line})")),
+                "{method}: {err}"
+            );
         }
     }
 }
@@ -269,7 +304,10 @@ fn fatal_input_problems_stop_with_status_2() {
     let out = run(&["robot", "--robot", bad.to_str().expect("utf-8")], "");
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
-    assert!(err.contains("bad.toml") && err.contains("line 4") && err.contains("anchr"), "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("line 4") && err.contains("anchr"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -285,7 +323,10 @@ fn columns_already_in_the_input_are_replaced_not_duplicated() {
 
 #[test]
 fn bench_json_reports_every_task() {
-    let out = run(&["bench", "--json", "--poses", "50", "--seconds", "0.01"], "");
+    let out = run(
+        &["bench", "--json", "--poses", "50", "--seconds", "0.01"],
+        "",
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let lines: Vec<serde_json::Value> = stdout(&out)
         .lines()
@@ -293,7 +334,12 @@ fn bench_json_reports_every_task() {
         .collect();
     let tasks: Vec<(String, String)> = lines
         .iter()
-        .map(|v| (v["task"].as_str().unwrap_or("").into(), v["method"].as_str().unwrap_or("").into()))
+        .map(|v| {
+            (
+                v["task"].as_str().unwrap_or("").into(),
+                v["method"].as_str().unwrap_or("").into(),
+            )
+        })
         .collect();
     assert_eq!(
         tasks,

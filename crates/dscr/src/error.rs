@@ -77,7 +77,10 @@ pub enum Error {
         found: usize,
     },
     /// A home length is negative or not finite.
-    #[error("home.lengths[{cable}] = {value} must be a finite length >= 0 (metres)")]
+    #[error(
+        "home.lengths[{}] (cable {cable}) = {value} must be a finite length >= 0 (metres)",
+        .cable.saturating_sub(1)
+    )]
     InvalidHomeLength {
         /// Cable number, from 1.
         cable: usize,
@@ -108,9 +111,9 @@ pub enum Error {
     /// kind, or a value that fails validation.
     #[error("line {line}, column {column}: {message}")]
     RobotFile {
-        /// Line of the offending text, from 1 (0 when unknown).
+        /// Line of the offending text, from 1 (0 when TOML gave no place).
         line: usize,
-        /// Column of the offending text, from 1 (0 when unknown).
+        /// Column of the offending text, from 1 (0 when TOML gave no place).
         column: usize,
         /// What is wrong and what to do about it.
         message: String,

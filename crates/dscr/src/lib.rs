@@ -23,6 +23,8 @@
 //! ```
 
 #![deny(missing_docs)]
+// Checks are written `!(x > limit)` on purpose: they also reject NaN, which `x <= limit` lets by.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod error;
 pub mod fk;

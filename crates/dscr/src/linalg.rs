@@ -18,11 +18,8 @@ pub(crate) fn condition_from_gram(h: &Matrix3<f64>) -> f64 {
     let c22 = h[(0, 0)] * h[(1, 1)] - h[(0, 1)] * h[(0, 1)];
     let det = h[(0, 0)] * c00 + h[(0, 1)] * c01 + h[(0, 2)] * c02;
     let norm_h = h.norm();
-    let norm_c = (c00 * c00
-        + c11 * c11
-        + c22 * c22
-        + 2.0 * (c01 * c01 + c02 * c02 + c12 * c12))
-        .sqrt();
+    let norm_c =
+        (c00 * c00 + c11 * c11 + c22 * c22 + 2.0 * (c01 * c01 + c02 * c02 + c12 * c12)).sqrt();
     // det <= l_min * |H|_F^2; below round-off of |H|_F^3 the matrix is singular.
     if !(det > 1e-15 * norm_h * norm_h * norm_h) {
         return f64::INFINITY;
@@ -110,7 +107,9 @@ mod tests {
         let singular = Matrix3::from_diagonal(&Vector3::new(2.0, 1.0, 0.0));
         assert_eq!(condition_from_gram(&singular), f64::INFINITY);
         let diag = Matrix3::from_diagonal(&Vector3::new(4.0, 1.0, 0.25));
-        assert!(condition_from_gram(&diag) >= 4.0 && condition_from_gram(&diag) <= 4.0 * 3f64.sqrt());
+        assert!(
+            condition_from_gram(&diag) >= 4.0 && condition_from_gram(&diag) <= 4.0 * 3f64.sqrt()
+        );
         assert!(cholesky_solve(&singular, &Vector3::x()).is_none());
     }
 }

@@ -208,18 +208,14 @@ impl Robot {
         };
         let mut robot = Robot::new(file.name.clone().unwrap_or_default(), cables).map_err(|e| {
             let span = match &e {
-                Error::NonFiniteAnchor { cable, .. } | Error::NonFiniteLengthOffset { cable, .. } => {
-                    cable_span(*cable)
-                }
+                Error::NonFiniteAnchor { cable, .. }
+                | Error::NonFiniteLengthOffset { cable, .. } => cable_span(*cable),
                 Error::DuplicateAnchors { second, .. } => cable_span(*second),
                 _ => whole.clone(),
             };
+            // A fault of the cables as a whole (too few, all on one line) has no one place.
             if span == whole {
-                Error::RobotFile {
-                    line: 0,
-                    column: 0,
-                    message: e.to_string(),
-                }
+                e
             } else {
                 located(text, span, e)
             }
@@ -288,8 +284,6 @@ impl Robot {
             }),
         };
         let body = toml::to_string(&file).unwrap_or_default();
-        format!(
-            "# dscr robot file: lengths in metres, z up, cable i runs from anchor i\n{body}"
-        )
+        format!("# dscr robot file: lengths in metres, z up, cable i runs from anchor i\n{body}")
     }
 }

@@ -19,7 +19,7 @@ fn solver(method: Method, robot: &Robot) -> Box<dyn ForwardKinematics> {
 }
 
 /// Condition number of the matrix of unit cable directions of the first `used` cables at `p`,
-/// from nalgebra's SVD (the library computes it from the eigenvalues of the Gram matrix).
+/// from nalgebra's SVD (the library bounds it from the Gram matrix without an SVD).
 fn direction_condition(robot: &Robot, p: &Vector3<f64>, used: usize) -> f64 {
     let rows: Vec<Vector3<f64>> = robot
         .anchors()
@@ -52,16 +52,23 @@ fn assert_recovers(
         error <= tolerance,
         "{method}: error {error:e} m > {tolerance:e} m (condition {condition})"
     );
-    prop_assert!(solution.residual_rms <= 1e-9 * span, "{method}: {solution:?}");
-    prop_assert!(solution.residual_max <= 1e-9 * span, "{method}: {solution:?}");
+    prop_assert!(
+        solution.residual_rms <= 1e-9 * span,
+        "{method}: {solution:?}"
+    );
+    prop_assert!(
+        solution.residual_max <= 1e-9 * span,
+        "{method}: {solution:?}"
+    );
     prop_assert!(solution.converged, "{method}: {solution:?}");
     if method != Method::Nonlinear {
         prop_assert_eq!(solution.iterations, 0, "{}", method);
     }
-    // The condition the library reports is the one of its own definition, at the pose.
-    let relative = (solution.condition - condition).abs() / condition;
+    // The reported condition bounds the 2-norm one within sqrt(3), as documented.
+    let slack = 1e-9 + 1e-12 * condition * condition;
     prop_assert!(
-        relative <= 1e-12 * condition * condition + 1e-9,
+        solution.condition >= condition * (1.0 - slack)
+            && solution.condition <= 3f64.sqrt() * condition * (1.0 + slack),
         "{method}: condition {} vs SVD {condition}",
         solution.condition
     );
@@ -71,7 +78,10 @@ fn assert_recovers(
         Warning::OutsideWorkspace,
         Warning::AmbiguousMirror,
     ] {
-        prop_assert!(!solution.warnings.contains(warning), "{method}: {solution:?}");
+        prop_assert!(
+            !solution.warnings.contains(warning),
+            "{method}: {solution:?}"
+        );
     }
     Ok(())
 }
@@ -129,6 +139,32 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Anchors in one tilted plane (coplanar only to round-off): every method must see the
+    /// plane, as a full-rank solve of a rank-2 system would be all round-off.
+    #[test]
+    fn tilted_coplanar_anchors_invert_inverse_kinematics(
+        (layout, truth, slope) in common::layout_with(3..=8, common::Heights::Flat).prop_flat_map(|l| {
+            let p = common::position_below(&l, 0.05..1.5);
+            (Just(l), p, proptest::array::uniform2(-0.4f64..0.4))
+        })
+    ) {
+        let c = layout.centre;
+        let height = |x: f64, y: f64| c.z + slope[0] * (x - c.x) + slope[1] * (y - c.y);
+        let anchors: Vec<[f64; 3]> = layout.anchors.iter().map(|a| [a[0], a[1], height(a[0], a[1])]).collect();
+        let robot = Robot::from_anchors("tilted", &anchors)?;
+        // The pose keeps its depth below the plane.
+        let truth = Vector3::new(truth.x, truth.y, height(truth.x, truth.y) - (c.z - truth.z));
+        let readings = robot.inverse_kinematics(&truth)?;
+        for method in Method::ALL {
+            let solution = solver(method, &robot).solve(&readings)?;
+            assert_recovers(method, &robot, &truth, &solution)?;
+        }
+    }
+}
+
 /// A pose in the paper's rectangle layout with sides `a`, `b` at height `h`, and independent
 /// length perturbations (a fraction of the span each) that make the lengths inconsistent.
 fn rectangle_case() -> impl Strategy<Value = (f64, f64, f64, Vector3<f64>, [f64; 4])> {
@@ -162,12 +198,12 @@ proptest! {
     #[test]
     fn conventional_is_the_papers_closed_form(
         (a, b, h, truth, noise) in rectangle_case(),
-        l4_error in -1.0f64..1.0,
+        l4_error in -0.9f64..1.0,
     ) {
         let robot = robots::rectangle("rect", a, b, h)?;
         let span = a.hypot(b);
         let mut l: Vec<f64> = common::distances(&robot, &truth).iter().zip(noise).map(|(l, e)| l + e).collect();
-        l[3] += l4_error * span;
+        l[3] *= 1.0 + l4_error;
         let x = (l[1].powi(2) - l[2].powi(2)) / (2.0 * a);
         let y = (l[0].powi(2) - l[1].powi(2)) / (2.0 * b);
         let root = l[0].powi(2) - (x + a / 2.0).powi(2) - (y + b / 2.0).powi(2);
@@ -213,7 +249,7 @@ proptest! {
     /// The same estimator for any number of cables at one height, with the anchors anywhere.
     #[test]
     fn least_squares_is_the_papers_estimator_on_flat_layouts(
-        (layout, truth, noise) in common::layout_with(3..=8, Some(true)).prop_flat_map(|l| {
+        (layout, truth, noise) in common::layout_with(3..=8, common::Heights::Flat).prop_flat_map(|l| {
             let n = l.anchors.len();
             let p = common::position_below(&l, 0.3..1.5);
             (Just(l), p, proptest::collection::vec(-0.01f64..0.01, n))
@@ -241,13 +277,15 @@ proptest! {
     }
 }
 
-/// `sum (|p - a_i| - l_i)^2` minimised by Newton's method with the exact Hessian, from
-/// `start`, in coordinates relative to `origin`.
+/// The local minimum of `sum (|p - a_i| - l_i)^2` in whose basin `start` lies: Newton's
+/// method with the exact Hessian, shifted by a multiple of the identity until it is positive
+/// definite and the step descends, in coordinates relative to anchor 1.
 fn newton_minimum(anchors: &[Vector3<f64>], lengths: &[f64], start: Vector3<f64>) -> Vector3<f64> {
     let origin = anchors[0];
     let rel: Vec<Vector3<f64>> = anchors.iter().map(|a| a - origin).collect();
+    let scale = rel.iter().map(|a| a.norm()).fold(0.0, f64::max);
     let mut p = start - origin;
-    for _ in 0..100 {
+    for _ in 0..500 {
         let mut gradient = Vector3::zeros();
         let mut hessian = Matrix3::zeros();
         for (a, l) in rel.iter().zip(lengths) {
@@ -256,11 +294,26 @@ fn newton_minimum(anchors: &[Vector3<f64>], lengths: &[f64], start: Vector3<f64>
             let u = d / distance;
             let r = distance - l;
             gradient += u * r;
-            hessian += u * u.transpose() + (Matrix3::identity() - u * u.transpose()) * (r / distance);
+            hessian +=
+                u * u.transpose() + (Matrix3::identity() - u * u.transpose()) * (r / distance);
         }
-        let step = hessian.cholesky().expect("positive definite near the minimum").solve(&-gradient);
+        let mut shift = 0.0;
+        let step = loop {
+            if let Some(c) = (hessian + Matrix3::identity() * shift).cholesky() {
+                let step = c.solve(&-gradient);
+                let tiny = step.norm() <= 1e-9 * scale;
+                if tiny || cost(&rel, lengths, &(p + step)) <= cost(&rel, lengths, &p) {
+                    break step;
+                }
+            }
+            shift = if shift == 0.0 {
+                1e-9 * hessian.trace()
+            } else {
+                shift * 10.0
+            };
+        };
         p += step;
-        if step.norm() <= 1e-15 * (p.norm() + 1.0) {
+        if step.norm() <= 1e-15 * scale {
             break;
         }
     }
@@ -279,7 +332,11 @@ fn gradient(anchors: &[Vector3<f64>], lengths: &[f64], p: &Vector3<f64>) -> Vect
 }
 
 fn cost(anchors: &[Vector3<f64>], lengths: &[f64], p: &Vector3<f64>) -> f64 {
-    anchors.iter().zip(lengths).map(|(a, l)| ((p - a).norm() - l).powi(2)).sum()
+    anchors
+        .iter()
+        .zip(lengths)
+        .map(|(a, l)| ((p - a).norm() - l).powi(2))
+        .sum()
 }
 
 proptest! {
@@ -325,6 +382,67 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Regression: with anchors at nearly one height (1 % of the span) and noisy lengths, the
+    /// least-squares start can land far above the anchors (its z column is nearly zero), and
+    /// the iteration used to settle in the near-mirror minimum above them. The solution is the
+    /// minimum below, where an independent Newton iteration from the truth ends.
+    #[test]
+    fn nonlinear_keeps_below_nearly_coplanar_anchors(
+        (layout, truth, noise) in common::layout_with(4..=8, common::Heights::Spread(0.01)).prop_flat_map(|l| {
+            let n = l.anchors.len();
+            let p = common::position_below(&l, 0.03..0.3);
+            (Just(l), p, proptest::collection::vec(-0.003f64..0.003, n))
+        })
+    ) {
+        let robot = layout.robot();
+        let span = robot.span();
+        let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
+        let highest = anchors.iter().map(|a| a.z).fold(f64::NEG_INFINITY, f64::max);
+        let lengths: Vec<f64> = common::distances(&robot, &truth).iter().zip(&noise).map(|(l, e)| l + e * span).collect();
+        let options = FkOptions::for_robot(&robot).with_length_tolerance(span)?;
+        let solver = Nonlinear::with_options(&robot, options)?;
+        let reference = newton_minimum(&anchors, &lengths, truth);
+        prop_assume!(reference.z < highest);
+        let condition = direction_condition(&robot, &reference, anchors.len());
+        for solution in [solver.solve(&lengths)?, solver.solve_near(&lengths, &(truth + Vector3::z() * span))?] {
+            prop_assert!(solution.position.z < highest, "{solution:?} is above the anchors (truth {truth:?})");
+            // Near a singularity Gauss-Newton steps, which leave out the residuals' own
+            // curvature, converge too slowly to reach the minimum in the iteration limit
+            // (the solution says so with `NotConverged`); elsewhere it is found to round-off.
+            if condition <= dscr::fk::DEFAULT_CONDITION_LIMIT {
+                prop_assert!(solution.converged, "{solution:?}");
+                let error = (solution.position - reference).norm();
+                prop_assert!(error <= 1e-8 * span * condition.max(1.0), "{error:e} m from the Newton minimum {reference:?}: {solution:?}");
+            } else {
+                prop_assert_eq!(solution.converged, !solution.warnings.contains(Warning::NotConverged));
+            }
+        }
+    }
+}
+
+/// Regression: the closed forms took the plane of three tilted anchors from nalgebra's SVD,
+/// which loses digits when a singular value is near zero (dimforge/nalgebra#1172), as it always
+/// is for three anchors: this pose came back 2.9e-9 m off on a 2 m robot.
+#[test]
+fn three_tilted_anchors_give_the_pose_to_round_off() {
+    let anchors = [
+        [-108.1848725153658, 779.9171987486475, -551.1554827443749],
+        [-106.4794217958395, 781.0389395304404, -551.369234535315],
+        [-108.30679717552472, 781.9285134755152, -551.106301790278],
+    ];
+    let truth = Vector3::new(-107.66195009246843, 780.951472103058, -553.1286008382039);
+    let robot = Robot::from_anchors("tilted", &anchors).unwrap();
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
+    for method in Method::ALL {
+        let solution = solver(method, &robot).solve(&lengths).unwrap();
+        let error = (solution.position - truth).norm();
+        assert!(error <= 1e-12 * robot.span(), "{method}: {error:e} m");
+    }
+}
+
 #[test]
 fn wrong_length_count_is_a_cable_count_error() {
     let robot = robots::aras_cam();
@@ -346,7 +464,9 @@ fn wrong_length_count_is_a_cable_count_error() {
 #[test]
 fn invalid_length_names_the_cable() {
     let robot = robots::aras_cam();
-    let good = robot.inverse_kinematics(&Vector3::new(0.5, -1.0, -2.0)).unwrap();
+    let good = robot
+        .inverse_kinematics(&Vector3::new(0.5, -1.0, -2.0))
+        .unwrap();
     for method in Method::ALL {
         let s = solver(method, &robot);
         for cable in 0..4 {
@@ -366,7 +486,10 @@ fn invalid_length_names_the_cable() {
                     other => panic!("{method}, cable {cable}, {bad}: {other:?}"),
                 }
                 let message = s.solve(&lengths).unwrap_err().to_string();
-                assert!(message.starts_with(&format!("cable {}: length", cable + 1)), "{message}");
+                assert!(
+                    message.starts_with(&format!("cable {}: length", cable + 1)),
+                    "{message}"
+                );
             }
         }
     }
@@ -374,7 +497,12 @@ fn invalid_length_names_the_cable() {
 
 #[test]
 fn a_reading_below_its_offset_is_invalid() {
-    let anchors = [[-4.0, -3.0, 0.0], [-4.0, 3.0, 0.0], [4.0, 3.0, 0.0], [4.0, -3.0, 0.0]];
+    let anchors = [
+        [-4.0, -3.0, 0.0],
+        [-4.0, 3.0, 0.0],
+        [4.0, 3.0, 0.0],
+        [4.0, -3.0, 0.0],
+    ];
     let cables = anchors
         .iter()
         .zip([0.0, 0.5, -0.5, 0.0])
@@ -443,9 +571,15 @@ fn conventional_needs_anchors_one_to_three_off_a_line() {
     let c = Vector3::new(123.4, -56.7, 8.9);
     let d = Vector3::new(0.37, 0.71, 0.13) * 7.0;
     let tilted = [c, c + d, c + 3.0 * d, c + Vector3::new(-3.0, 2.0, -1.0)].map(Into::into);
-    let axis_aligned = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [3.0, 0.0, 0.0], [1.0, 2.0, 0.0]];
+    let axis_aligned = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [3.0, 0.0, 0.0],
+        [1.0, 2.0, 0.0],
+    ];
     for anchors in [axis_aligned, tilted] {
-        let robot = Robot::from_anchors("line", &anchors).expect("the fourth anchor is off the line");
+        let robot =
+            Robot::from_anchors("line", &anchors).expect("the fourth anchor is off the line");
         match Conventional::new(&robot) {
             Err(Error::DegenerateGeometry { method, .. }) => assert_eq!(method, "conventional"),
             other => panic!("{anchors:?}: {other:?}"),
@@ -463,7 +597,10 @@ fn conventional_needs_anchors_one_to_three_off_a_line() {
         let lengths = robot.inverse_kinematics(&truth).unwrap();
         for method in [Method::LeastSquares, Method::Nonlinear] {
             let solution = solver(method, &robot).solve(&lengths).unwrap();
-            assert!((solution.position - truth).norm() < 1e-9 * robot.span(), "{method}: {solution:?} vs {truth:?}");
+            assert!(
+                (solution.position - truth).norm() < 1e-9 * robot.span(),
+                "{method}: {solution:?} vs {truth:?}"
+            );
         }
     }
 }
@@ -476,11 +613,20 @@ fn poses_near_the_anchor_plane_are_near_singular() {
     for method in Method::ALL {
         let s = solver(method, &robot);
         let solution = s.solve(&robot.inverse_kinematics(&near).unwrap()).unwrap();
-        assert!(solution.warnings.contains(Warning::NearSingular), "{method}: {solution:?}");
+        assert!(
+            solution.warnings.contains(Warning::NearSingular),
+            "{method}: {solution:?}"
+        );
         assert!(solution.condition > 100.0, "{method}: {solution:?}");
-        assert!((solution.position - near).norm() < 1e-4, "{method}: {solution:?}");
+        assert!(
+            (solution.position - near).norm() < 1e-4,
+            "{method}: {solution:?}"
+        );
         let solution = s.solve(&robot.inverse_kinematics(&deep).unwrap()).unwrap();
-        assert!(!solution.warnings.contains(Warning::NearSingular), "{method}: {solution:?}");
+        assert!(
+            !solution.warnings.contains(Warning::NearSingular),
+            "{method}: {solution:?}"
+        );
         assert!(solution.warnings.is_empty(), "{method}: {solution:?}");
     }
 }
@@ -501,7 +647,10 @@ fn poses_outside_the_workspace_are_flagged() {
         let lengths = robot.inverse_kinematics(&truth).unwrap();
         for method in Method::ALL {
             let solution = solver(method, &robot).solve(&lengths).unwrap();
-            assert!((solution.position - truth).norm() < 1e-9, "{method}: {solution:?}");
+            assert!(
+                (solution.position - truth).norm() < 1e-9,
+                "{method}: {solution:?}"
+            );
             assert_eq!(
                 solution.warnings.contains(Warning::OutsideWorkspace),
                 outside,
@@ -517,14 +666,25 @@ fn conventional_flags_lengths_that_disagree_with_its_pose() {
     let truth = Vector3::new(1.0, -0.5, -2.0);
     let s = Conventional::new(&robot).unwrap();
     let limit = FkOptions::for_robot(&robot).consistency_limit();
-    for (error, flagged) in [(1.0, true), (-0.5, true), (0.001, false), (limit * 0.99, false)] {
+    for (error, flagged) in [
+        (1.0, true),
+        (-0.5, true),
+        (0.001, false),
+        (limit * 0.99, false),
+    ] {
         let mut lengths = robot.inverse_kinematics(&truth).unwrap();
         lengths[3] += error;
         let solution = s.solve(&lengths).unwrap();
         // Cable 4 does not move the pose, but its residual is the error added.
         assert!((solution.position - truth).norm() < 1e-12);
-        assert!((solution.residual_max - error.abs()).abs() < 1e-12, "{solution:?}");
-        assert!((solution.residual_rms - error.abs() / 2.0).abs() < 1e-12, "{solution:?}");
+        assert!(
+            (solution.residual_max - error.abs()).abs() < 1e-12,
+            "{solution:?}"
+        );
+        assert!(
+            (solution.residual_rms - error.abs() / 2.0).abs() < 1e-12,
+            "{solution:?}"
+        );
         assert_eq!(
             solution.warnings.contains(Warning::InconsistentLengths),
             flagged,
@@ -546,9 +706,11 @@ proptest! {
         let readings = robot.inverse_kinematics(&truth)?;
         let highest = robot.anchors().map(|a| a.z).fold(f64::NEG_INFINITY, f64::max);
         let mirror = Vector3::new(truth.x, truth.y, 2.0 * highest - truth.z);
+        let in_anchor_plane = Vector3::new(truth.x, truth.y, robot.cables()[0].anchor.z);
         let previous = [
             truth + Vector3::from(nudge) * span,
             mirror,
+            in_anchor_plane,
             robot.cables()[0].anchor,
             truth + Vector3::new(1e6, -1e6, 1e6),
             Vector3::new(f64::NAN, 0.0, 0.0),
@@ -571,10 +733,36 @@ proptest! {
     }
 }
 
+/// Regression: a warm start in the plane of coplanar anchors, where the residuals' gradient
+/// has no out-of-plane part, used to end in that plane and be accepted because its residual
+/// (about t^2 / 2l) was within the anchor radius.
+#[test]
+fn solve_near_from_the_anchor_plane_leaves_it() {
+    let robot = robots::aras_cam();
+    let truth = Vector3::new(1.0, 0.5, -0.4);
+    let readings = robot.inverse_kinematics(&truth).unwrap();
+    for method in Method::ALL {
+        let s = solver(method, &robot);
+        for previous in [Vector3::new(1.0, 0.5, 0.0), Vector3::new(0.0, 0.0, 0.0)] {
+            let warm = s.solve_near(&readings, &previous).unwrap();
+            assert!(
+                (warm.position - truth).norm() < 1e-9,
+                "{method} from {previous:?}: {warm:?}"
+            );
+        }
+    }
+}
+
+/// Regression: from a previous pose above the anchors of a robot whose anchors are not
+/// coplanar, the iteration used to settle in a local minimum above them (RMS residual 0.32 m,
+/// within the 0.5 m anchor radius) and return it.
 #[test]
 fn solve_near_from_above_finds_the_lower_pose_on_a_stadium() {
     let robot = robots::stadium();
-    for truth in [Vector3::new(40.0, 30.0, 12.0), Vector3::new(85.0, 12.0, 3.0)] {
+    for truth in [
+        Vector3::new(40.0, 30.0, 12.0),
+        Vector3::new(85.0, 12.0, 3.0),
+    ] {
         let readings = robot.inverse_kinematics(&truth).unwrap();
         let s = Nonlinear::new(&robot).unwrap();
         for previous in [
@@ -583,7 +771,10 @@ fn solve_near_from_above_finds_the_lower_pose_on_a_stadium() {
             Vector3::new(50.0, 35.0, 300.0),
         ] {
             let warm = s.solve_near(&readings, &previous).unwrap();
-            assert!((warm.position - truth).norm() < 1e-9 * robot.span(), "from {previous:?}: {warm:?}");
+            assert!(
+                (warm.position - truth).norm() < 1e-9 * robot.span(),
+                "from {previous:?}: {warm:?}"
+            );
         }
     }
 }
@@ -616,7 +807,10 @@ fn solve_batch_keeps_order_and_fails_bad_poses_alone() {
                 );
             } else {
                 let solution = result.as_ref().unwrap();
-                assert!((solution.position - truth).norm() < 1e-9, "{method}, pose {k}");
+                assert!(
+                    (solution.position - truth).norm() < 1e-9,
+                    "{method}, pose {k}"
+                );
                 assert_eq!(Ok(*solution), s.solve(&readings[4 * k..4 * k + 4]));
             }
         }

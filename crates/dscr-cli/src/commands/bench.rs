@@ -84,8 +84,12 @@ fn random_poses(robot: &dscr::Robot, count: usize) -> Vec<Vector3<f64>> {
     let (min, max) = match robot.workspace() {
         Some(w) => (w.min, w.max),
         None => {
-            let lo = robot.anchors().fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(&b));
-            let hi = robot.anchors().fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(&b));
+            let lo = robot
+                .anchors()
+                .fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(&b));
+            let hi = robot
+                .anchors()
+                .fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(&b));
             let centre = (lo + hi) / 2.0;
             let half = (hi - lo) * 0.3;
             let span = robot.span();

@@ -37,7 +37,9 @@ pub fn options(robot: &dscr::Robot, settings: &Settings) -> Result<FkOptions> {
         options = options.with_anchor_radius(r).context("--anchor-radius")?;
     }
     if let Some(t) = settings.length_tolerance {
-        options = options.with_length_tolerance(t).context("--length-tolerance")?;
+        options = options
+            .with_length_tolerance(t)
+            .context("--length-tolerance")?;
     }
     Ok(options)
 }

@@ -15,7 +15,7 @@
 //! least-squares solution is linear in the squared lengths, so it is precomputed as
 //! `P = k0 + sum_i h_i l_i^2` and a solve costs a few multiply-adds per cable.
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::error::{Error, Result};
 use crate::fk::geometry::CableGeometry;
@@ -61,11 +61,7 @@ pub(crate) enum Estimate {
 
 impl DifferenceSystem {
     /// The system of cables `1..=used`; fails when their anchors lie on one line.
-    pub(crate) fn new(
-        geometry: &CableGeometry,
-        used: usize,
-        method: &'static str,
-    ) -> Result<Self> {
+    pub(crate) fn new(geometry: &CableGeometry, used: usize, method: &'static str) -> Result<Self> {
         let anchors = &geometry.anchors[..used.min(geometry.anchors.len())];
         let used = anchors.len();
         let centroid = anchors.iter().sum::<Vector3<f64>>() / used as f64;
@@ -75,18 +71,21 @@ impl DifferenceSystem {
 
         let same_height = anchors.iter().all(|a| a.z == anchors[0].z);
         // Singular values of the difference matrix itself (not eigenvalues of its Gram matrix,
-        // whose round-off would hide a rank deficiency below 1e-8 of the span).
-        let rows = DMatrix::from_fn(used, 3, |i, k| pair(i)[k]);
-        let svd = rows.svd(false, true);
-        let Some(v_t) = svd.v_t else {
-            return Err(Error::DegenerateGeometry {
-                method,
-                reason: "the singular value decomposition of its difference matrix failed",
-            });
-        };
+        // whose round-off would hide a rank deficiency below 1e-8 of the span), as the lengths
+        // of the differences along the Gram matrix's eigenvectors, which are accurate.
+        // nalgebra's SVD is not used: with a singular value near zero, as always for three
+        // anchors, it can lose half the digits (dimforge/nalgebra#1172).
+        let axes = SymmetricEigen::new(gram).eigenvectors;
+        let singular_values: [f64; 3] = std::array::from_fn(|k| {
+            let axis = axes.column(k);
+            (0..used)
+                .map(|i| pair(i).dot(&axis).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        });
         let mut order = [0usize, 1, 2];
-        order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
-        let [smallest, middle, largest] = order.map(|k| svd.singular_values[k]);
+        order.sort_by(|&a, &b| singular_values[a].total_cmp(&singular_values[b]));
+        let [smallest, middle, largest] = order.map(|k| singular_values[k]);
         if !(middle > RANK_TOLERANCE * largest) {
             return Err(Error::DegenerateGeometry {
                 method,
@@ -112,10 +111,10 @@ impl DifferenceSystem {
         } else if coplanar {
             let mut inverse = Matrix3::zeros();
             for &k in &order[1..] {
-                let v = Vector3::from_iterator(v_t.row(k).iter().copied());
-                inverse += v * v.transpose() / svd.singular_values[k].powi(2);
+                let v = axes.column(k);
+                inverse += v * v.transpose() / singular_values[k].powi(2);
             }
-            let mut normal = Vector3::from_iterator(v_t.row(order[0]).iter().copied());
+            let mut normal: Vector3<f64> = axes.column(order[0]).into_owned();
             if normal.z < 0.0 {
                 normal = -normal;
             }
@@ -193,7 +192,12 @@ impl DifferenceSystem {
                         gap: -out_of_plane_sq,
                     });
                 }
-                Ok(self.lower_root(geometry, readings, in_plane, out_of_plane_sq.max(0.0).sqrt()))
+                Ok(self.lower_root(
+                    geometry,
+                    readings,
+                    in_plane,
+                    out_of_plane_sq.max(0.0).sqrt(),
+                ))
             }
         }
     }
@@ -218,14 +222,17 @@ impl DifferenceSystem {
         let n = geometry.cable_count();
         let cost_below = geometry.evaluate(&below, readings, n).cost;
         let cost_above = geometry.evaluate(&above, readings, n).cost;
-        let tie = (cost_below - cost_above).abs() <= 1e-12 * (cost_below + cost_above)
-            || self.used == n;
+        let tie =
+            (cost_below - cost_above).abs() <= 1e-12 * (cost_below + cost_above) || self.used == n;
         let chosen = if cost_above < cost_below && !tie {
             above
         } else {
             below
         };
-        (chosen, Warnings::NONE.with_if(Warning::AmbiguousMirror, tie))
+        (
+            chosen,
+            Warnings::NONE.with_if(Warning::AmbiguousMirror, tie),
+        )
     }
 
     /// For coplanar anchors, `p` reflected to the lower side of the anchor plane through

@@ -59,7 +59,11 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order of the paper and the CLI's help.
-    pub const ALL: [Method; 3] = [Method::Conventional, Method::LeastSquares, Method::Nonlinear];
+    pub const ALL: [Method; 3] = [
+        Method::Conventional,
+        Method::LeastSquares,
+        Method::Nonlinear,
+    ];
 
     const NAMES: &'static str = "conventional, least-squares, nonlinear";
 

@@ -1,6 +1,6 @@
 //! `nonlinear`: Levenberg-Marquardt on the length residuals of all cables.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::error::{Error, Result};
 use crate::fk::difference::{ClosedForm, Estimate};
@@ -16,6 +16,11 @@ const STEP_TOLERANCE: f64 = 1e-10;
 /// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables by Levenberg-Marquardt with the
 /// analytic Jacobian (rows `(P - A_i)^T / |P - A_i|`), started from `least-squares` (which is
 /// `conventional` for three cables) or, when tracking, from the previous pose.
+///
+/// A suspended end effector cannot hang above its highest anchor (gravity and every cable
+/// pull it down there), but with nearly coplanar anchors the residuals have a second,
+/// near-mirror minimum up there; an iteration that ends above the highest anchor is restarted
+/// from its mirror image across the anchors' best-fit plane.
 ///
 /// The 3x3 normal equations are formed and solved on the stack: a solve allocates nothing,
 /// whatever the number of cables.
@@ -44,6 +49,11 @@ const STEP_TOLERANCE: f64 = 1e-10;
 pub struct Nonlinear {
     start: ClosedForm,
     step_tolerance: f64,
+    /// Unit normal of the anchors' best-fit plane (through their centroid, the origin),
+    /// pointing up.
+    fit_normal: Vector3<f64>,
+    /// Height of the highest anchor (m, relative to the origin).
+    highest: f64,
 }
 
 impl Nonlinear {
@@ -55,25 +65,62 @@ impl Nonlinear {
     /// The solver for `robot` with `options`.
     pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
         let start = ClosedForm::new(robot, options, None, Method::Nonlinear.name())?;
+        let anchors = &start.geometry.anchors;
+        let scatter: Matrix3<f64> = anchors.iter().map(|a| a * a.transpose()).sum();
+        let eigen = SymmetricEigen::new(scatter);
+        let mut fit_normal = eigen
+            .eigenvectors
+            .column(eigen.eigenvalues.imin())
+            .into_owned();
+        if fit_normal.z < 0.0 {
+            fit_normal = -fit_normal;
+        }
+        let highest = anchors
+            .iter()
+            .map(|a| a.z)
+            .fold(f64::NEG_INFINITY, f64::max);
         Ok(Self {
-            start,
             step_tolerance: STEP_TOLERANCE * robot.span(),
+            fit_normal,
+            highest,
+            start,
         })
     }
 
     /// The starting point (relative to the origin): the least-squares estimate, or when its
     /// root is imaginary a point a little below its in-plane part, which the iteration can
     /// leave (the anchor plane itself is a stationary set for coplanar anchors).
+    ///
+    /// For anchors that are not coplanar but nearly so, the z column of the least-squares
+    /// system is nearly zero and noise can put its estimate hundreds of metres off, where
+    /// the cables are nearly parallel and the iteration loses its way; the same construction
+    /// on the anchors' best-fit plane (the in-plane part, then cable 1's root below it) is
+    /// then the start, whichever of the two fits the lengths better.
     fn cold_start(&self, readings: &[f64]) -> Vector3<f64> {
         let geometry = &self.start.geometry;
+        let mean = geometry.lengths(readings).sum::<f64>() / geometry.cable_count() as f64;
+        let min_depth_sq = (0.05 * mean).powi(2);
         match self.start.system.estimate(geometry, readings) {
-            Estimate::Full(p) => p,
+            Estimate::Full(p) => {
+                let normal = self.fit_normal;
+                let in_plane = p - normal * p.dot(&normal);
+                let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
+                let a1 = geometry.anchors.first().copied().unwrap_or_default();
+                let t_sq = l1 * l1 - (in_plane - a1).norm_squared();
+                let planar = in_plane - normal * t_sq.max(min_depth_sq).sqrt();
+                let n = geometry.cable_count();
+                let planar_cost = geometry.evaluate(&planar, readings, n).cost;
+                if planar_cost < geometry.evaluate(&p, readings, n).cost {
+                    planar
+                } else {
+                    p
+                }
+            }
             Estimate::Plane {
                 in_plane,
                 out_of_plane_sq,
             } => {
-                let mean = geometry.lengths(readings).sum::<f64>() / geometry.cable_count() as f64;
-                let t = out_of_plane_sq.max((0.05 * mean).powi(2)).sqrt();
+                let t = out_of_plane_sq.max(min_depth_sq).sqrt();
                 self.start
                     .system
                     .lower_root(geometry, readings, in_plane, t)
@@ -116,17 +163,35 @@ impl Nonlinear {
         (p, max_iterations, false)
     }
 
-    fn finish(&self, readings: &[f64], p: Vector3<f64>, iterations: u32, converged: bool) -> Result<FkSolution> {
+    /// [`Self::iterate`] from `start`, and again from the mirror image of its end across the
+    /// anchors' best-fit plane when that end lies above the highest anchor.
+    fn descend(&self, readings: &[f64], start: Vector3<f64>) -> (Vector3<f64>, u32, bool) {
+        let (p, iterations, converged) = self.iterate(readings, start);
+        if !(p.z > self.highest) {
+            return (p, iterations, converged);
+        }
+        let mirror = p - self.fit_normal * (2.0 * p.dot(&self.fit_normal));
+        let (q, more, q_converged) = self.iterate(readings, mirror);
+        if q.z <= self.highest {
+            (q, iterations + more, q_converged)
+        } else {
+            (p, iterations, converged)
+        }
+    }
+
+    fn finish(
+        &self,
+        readings: &[f64],
+        p: Vector3<f64>,
+        iterations: u32,
+        converged: bool,
+    ) -> Result<FkSolution> {
         let p = self.start.system.to_lower_side(&self.start.geometry, p);
         let n = self.start.geometry.cable_count();
-        let solution = self.start.geometry.finish(
-            &p,
-            readings,
-            n,
-            iterations,
-            converged,
-            Default::default(),
-        );
+        let solution =
+            self.start
+                .geometry
+                .finish(&p, readings, n, iterations, converged, Default::default());
         let limit = self.start.geometry.options.consistency_limit();
         if solution.residual_rms > limit {
             return Err(Error::InconsistentLengths {
@@ -145,21 +210,31 @@ impl ForwardKinematics for Nonlinear {
 
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
         self.start.geometry.check(readings)?;
-        let (p, iterations, converged) = self.iterate(readings, self.cold_start(readings));
+        let (p, iterations, converged) = self.descend(readings, self.cold_start(readings));
         self.finish(readings, p, iterations, converged)
     }
 
     /// Starts from `previous` (m) and falls back to a cold start when that does not converge
-    /// to a consistent position.
+    /// to a consistent position at least as good as where a cold start begins.
     fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
-        self.start.geometry.check(readings)?;
-        let start = previous - self.start.geometry.origin;
+        let geometry = &self.start.geometry;
+        geometry.check(readings)?;
+        let start = previous - geometry.origin;
         if start.iter().all(|c| c.is_finite()) {
-            let (p, iterations, converged) = self.iterate(readings, start);
-            if converged {
-                if let Ok(solution) = self.finish(readings, p, iterations, converged) {
-                    return Ok(solution);
-                }
+            let (p, iterations, converged) = self.descend(readings, start);
+            // From a poor start the iteration can stop in another local minimum, or in the
+            // plane of coplanar anchors (a stationary set); either is worse than the cold
+            // start's own starting point.
+            let n = geometry.cable_count();
+            let round_off = n as f64 * self.step_tolerance.powi(2);
+            let cold = geometry
+                .evaluate(&self.cold_start(readings), readings, n)
+                .cost;
+            if converged
+                && geometry.evaluate(&p, readings, n).cost <= cold + round_off
+                && let Ok(solution) = self.finish(readings, p, iterations, converged)
+            {
+                return Ok(solution);
             }
         }
         self.solve(readings)

@@ -38,9 +38,7 @@ impl FkOptions {
     pub fn for_robot(robot: &Robot) -> Self {
         Self {
             anchor_radius: robot.anchor_radius().unwrap_or(0.0),
-            length_tolerance: robot
-                .length_tolerance()
-                .unwrap_or(DEFAULT_LENGTH_TOLERANCE),
+            length_tolerance: robot.length_tolerance().unwrap_or(DEFAULT_LENGTH_TOLERANCE),
             condition_limit: DEFAULT_CONDITION_LIMIT,
             max_iterations: DEFAULT_MAX_ITERATIONS,
         }

@@ -33,17 +33,15 @@ impl Layout {
 
     /// Height of the lowest anchor (m).
     pub fn lowest(&self) -> f64 {
-        self.anchors.iter().map(|a| a[2]).fold(f64::INFINITY, f64::min)
+        self.anchors
+            .iter()
+            .map(|a| a[2])
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Largest distance between two anchors (m).
     pub fn span(&self) -> f64 {
         self.robot().span()
-    }
-
-    /// Whether the anchors share one height.
-    pub fn flat(&self) -> bool {
-        self.anchors.iter().all(|a| a[2] == self.anchors[0][2])
     }
 }
 
@@ -52,12 +50,26 @@ fn span() -> impl Strategy<Value = f64> {
     (2f64.ln()..100f64.ln()).prop_map(f64::exp)
 }
 
-/// A random layout; `flat` forces one height (`Some(true)`), different heights
-/// (`Some(false)`) or either (`None`).
-pub fn layout_with(cables: std::ops::RangeInclusive<usize>, flat: Option<bool>) -> impl Strategy<Value = Layout> {
-    let flat = match flat {
-        Some(f) => Just(f).boxed(),
-        None => any::<bool>().boxed(),
+/// How the anchor heights of a layout differ.
+#[derive(Debug, Clone, Copy)]
+pub enum Heights {
+    /// All anchors at one height.
+    Flat,
+    /// Heights spread uniformly over this fraction of the span (centred on the layout's).
+    Spread(f64),
+    /// Flat or spread over 30 % of the span, at random.
+    Any,
+}
+
+/// A random layout of `cables` anchors with `heights`.
+pub fn layout_with(
+    cables: std::ops::RangeInclusive<usize>,
+    heights: Heights,
+) -> impl Strategy<Value = Layout> {
+    let spread = match heights {
+        Heights::Flat => Just(0.0).boxed(),
+        Heights::Spread(s) => Just(s).boxed(),
+        Heights::Any => prop_oneof![Just(0.0), Just(0.3)].boxed(),
     };
     (
         cables,
@@ -65,50 +77,59 @@ pub fn layout_with(cables: std::ops::RangeInclusive<usize>, flat: Option<bool>) 
         proptest::array::uniform3(-1000.0f64..1000.0),
         0.6f64..1.0,
         0.0..TAU,
-        flat,
+        spread,
     )
-        .prop_flat_map(|(n, span, centre, aspect, rotation, flat)| {
+        .prop_flat_map(|(n, span, centre, aspect, rotation, spread)| {
             (
-                Just((span, centre, aspect, rotation, flat)),
+                Just((span, centre, aspect, rotation, spread)),
                 proptest::collection::vec(-0.35f64..0.35, n),
-                proptest::collection::vec(-0.15f64..0.15, n),
+                proptest::collection::vec(-0.5f64..0.5, n),
             )
         })
-        .prop_map(|((span, centre, aspect, rotation, flat), jitter, heights)| {
-            let n = jitter.len();
-            let rx = span / 2.0;
-            let ry = rx * aspect;
-            let anchors = jitter
-                .iter()
-                .zip(&heights)
-                .enumerate()
-                .map(|(k, (j, h))| {
-                    // Jitter below half the spacing keeps the angles increasing.
-                    let angle = rotation + (k as f64 + j) * TAU / n as f64;
-                    let z = if flat { centre[2] } else { centre[2] + h * span };
-                    [
-                        centre[0] + rx * angle.cos(),
-                        centre[1] + ry * angle.sin(),
-                        z,
-                    ]
-                })
-                .collect();
-            Layout {
-                anchors,
-                centre: Vector3::from(centre),
-                radii: [rx, ry],
-            }
-        })
+        .prop_map(
+            |((span, centre, aspect, rotation, spread), jitter, heights)| {
+                let n = jitter.len();
+                let rx = span / 2.0;
+                let ry = rx * aspect;
+                let anchors = jitter
+                    .iter()
+                    .zip(&heights)
+                    .enumerate()
+                    .map(|(k, (j, h))| {
+                        // Jitter below half the spacing keeps the angles increasing.
+                        let angle = rotation + (k as f64 + j) * TAU / n as f64;
+                        let z = if spread == 0.0 {
+                            centre[2]
+                        } else {
+                            centre[2] + h * spread * span
+                        };
+                        [
+                            centre[0] + rx * angle.cos(),
+                            centre[1] + ry * angle.sin(),
+                            z,
+                        ]
+                    })
+                    .collect();
+                Layout {
+                    anchors,
+                    centre: Vector3::from(centre),
+                    radii: [rx, ry],
+                }
+            },
+        )
 }
 
 /// A random layout of 3 to 8 cables, flat or not.
 pub fn layout() -> impl Strategy<Value = Layout> {
-    layout_with(3..=8, None)
+    layout_with(3..=8, Heights::Any)
 }
 
 /// A pose below `layout`: horizontally within 60 % of the ellipse, and from
 /// `depth.start` to `depth.end` spans (fractions of the span) below the lowest anchor.
-pub fn position_below(layout: &Layout, depth: std::ops::Range<f64>) -> impl Strategy<Value = Vector3<f64>> + use<> {
+pub fn position_below(
+    layout: &Layout,
+    depth: std::ops::Range<f64>,
+) -> impl Strategy<Value = Vector3<f64>> + use<> {
     let centre = layout.centre;
     let [rx, ry] = layout.radii;
     let lowest = layout.lowest();
