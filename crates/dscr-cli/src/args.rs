@@ -11,7 +11,15 @@ use clap::{Parser, Subcommand};
 /// Without --robot every command uses the built-in ARAS-CAM: anchors at (-4,-3,0), (-4,3,0),
 /// (4,3,0), (4,-3,0), anchor radius 0.25 m (`dscr robot` prints it).
 #[derive(Debug, Parser)]
-#[command(name = "dscr", version, about, long_about)]
+#[command(
+    name = "dscr",
+    version,
+    about,
+    long_about,
+    after_help = "Exit status: 0 success; 1 some rows could not be computed (every row is still \
+                  written, with an `error` column); 2 the command could not run (bad arguments, \
+                  input file or robot file)."
+)]
 pub struct Args {
     /// Robot file (TOML; see the README or `dscr robot` for the format). May stand before or
     /// after the subcommand.

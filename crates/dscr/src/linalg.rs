@@ -17,14 +17,13 @@ pub(crate) fn condition_from_gram(h: &Matrix3<f64>) -> f64 {
     let c12 = h[(0, 1)] * h[(0, 2)] - h[(0, 0)] * h[(1, 2)];
     let c22 = h[(0, 0)] * h[(1, 1)] - h[(0, 1)] * h[(0, 1)];
     let det = h[(0, 0)] * c00 + h[(0, 1)] * c01 + h[(0, 2)] * c02;
-    let norm_h = h.norm();
-    let norm_c =
-        (c00 * c00 + c11 * c11 + c22 * c22 + 2.0 * (c01 * c01 + c02 * c02 + c12 * c12)).sqrt();
+    let norm_h_sq = h.norm_squared();
+    let norm_c_sq = c00 * c00 + c11 * c11 + c22 * c22 + 2.0 * (c01 * c01 + c02 * c02 + c12 * c12);
     // det <= l_min * |H|_F^2; below round-off of |H|_F^3 the matrix is singular.
-    if !(det > 1e-15 * norm_h * norm_h * norm_h) {
+    if !(det * det > 1e-30 * norm_h_sq * norm_h_sq * norm_h_sq) || !(det > 0.0) {
         return f64::INFINITY;
     }
-    (norm_h * norm_c / det).sqrt()
+    ((norm_h_sq * norm_c_sq).sqrt() / det).sqrt()
 }
 
 /// Solves `a x = b` for symmetric positive-definite `a` by Cholesky; `None` when `a` is not
