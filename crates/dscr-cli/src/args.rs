@@ -84,6 +84,60 @@ pub enum Command {
         io: Io,
     },
 
+    /// Kinematic sensitivity (THEORY.md eqs. 5-12): how far the end effector moves per unit
+    /// error of the robot's geometric parameters, at each position or as workspace maps.
+    ///
+    /// Without --map: CSV with columns x,y,z (m) -> adds `sigma` (with several --params, one
+    /// `sigma_<set>` column per set), in metres of position error per metre (or per unit) of
+    /// parameter error. With --anchor-bound and --length-bound, also `error_bound` (or
+    /// `error_bound_<set>`): the worst-case position error (m) when every anchor coordinate is
+    /// within +-anchor-bound and every length within +-length-bound. An infinite index (`inf`)
+    /// marks a singular position.
+    ///
+    /// With --map: the index on an (x, y) grid over the workspace at several heights, written
+    /// to DIR as map.csv, one PNG per parameter set (sensitivity-<set>.png, one panel per
+    /// height) and height-profile.png (the index along the vertical through the workspace
+    /// centre).
+    Sensitivity {
+        /// Parameter sets, comma separated: lengths, anchor-x, anchor-y, anchor-z, anchors
+        /// (all anchor coordinates), all (default: all; with --map: lengths, anchor-x,
+        /// anchor-y, anchor-z, all).
+        #[arg(long, short, value_delimiter = ',', value_name = "SETS")]
+        params: Vec<String>,
+        /// Norm on the parameter errors: `inf` (the paper's: every parameter off by up to its
+        /// bound at once) or `2`.
+        #[arg(long, default_value = "inf", value_parser = ["inf", "2"])]
+        norm: String,
+        /// Bound on each anchor coordinate's error (m), for the error_bound column.
+        #[arg(long, value_name = "M", requires = "length_bound")]
+        anchor_bound: Option<f64>,
+        /// Bound on each cable length's error (m), for the error_bound column.
+        #[arg(long, value_name = "M", requires = "anchor_bound")]
+        length_bound: Option<f64>,
+        /// Write workspace maps instead of reading positions.
+        #[arg(long, requires = "out")]
+        map: bool,
+        /// Heights of the map panels (m), comma separated (default: four heights evenly
+        /// spread over the workspace's z range).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            value_name = "Z,...",
+            requires = "map",
+            allow_hyphen_values = true
+        )]
+        heights: Vec<f64>,
+        /// Grid step of the map (m) (default: 1/140 of the workspace's x extent; 0.05 m for
+        /// the built-in robot, a 141 x 101 grid).
+        #[arg(long, value_name = "M", requires = "map")]
+        step: Option<f64>,
+        /// Output folder of --map (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        io: Io,
+    },
+
     /// Measure the speed of ik and of each fk method on this machine, over random poses in the
     /// robot's workspace.
     Bench {

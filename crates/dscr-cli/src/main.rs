@@ -3,10 +3,14 @@
 //! Exit status: 0 on success, 1 when some input rows could not be solved (every row is still
 //! written), 2 when the command could not run at all (bad arguments, file or robot).
 
+// Checks are written `!(x > limit)` on purpose: they also reject NaN, which `x <= limit` lets by.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod args;
 mod commands;
 mod csv_table;
 mod number;
+mod plot;
 mod robot_io;
 
 use std::io::ErrorKind;

@@ -19,12 +19,12 @@ fn run(args: &[&str], stdin: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("dscr starts");
-    child
+    // dscr may stop before reading its input (a bad argument): then the pipe is closed.
+    let _ = child
         .stdin
         .take()
         .expect("stdin")
-        .write_all(stdin.as_bytes())
-        .expect("write stdin");
+        .write_all(stdin.as_bytes());
     child.wait_with_output().expect("dscr runs")
 }
 
@@ -347,7 +347,10 @@ fn bench_json_reports_every_task() {
             ("ik".into(), "ik".into()),
             ("fk".into(), "conventional".into()),
             ("fk".into(), "least-squares".into()),
-            ("fk".into(), "nonlinear".into())
+            ("fk".into(), "nonlinear".into()),
+            ("sensitivity".into(), "zonotope".into()),
+            ("sensitivity".into(), "brute-force".into()),
+            ("sensitivity-map".into(), "zonotope".into())
         ]
     );
     for v in &lines {
@@ -356,6 +359,12 @@ fn bench_json_reports_every_task() {
         assert_eq!(v["failures"], 0);
         assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 1e-9));
     }
+    // The exact index agrees with corner enumeration.
+    assert!(
+        lines[4]["max_relative_deviation"]
+            .as_f64()
+            .is_some_and(|d| d < 1e-12)
+    );
 }
 
 #[test]

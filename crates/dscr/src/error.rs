@@ -173,6 +173,77 @@ pub enum Error {
         /// Why, in words.
         reason: &'static str,
     },
+    /// A position coincides with a cable's anchor, where the cable has no direction.
+    #[error(
+        "position {position:?} is at the anchor of cable {cable}; the cable has no direction there, so the sensitivity is undefined"
+    )]
+    PositionAtAnchor {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The position as given (m).
+        position: [f64; 3],
+    },
+    /// A position is on or above the anchors' best-fit plane, where no suspended end effector
+    /// hangs.
+    #[error(
+        "position {position:?} is not below the anchors: it is {height} m above their best-fit plane (0 = in it); a suspended end effector hangs below its anchors"
+    )]
+    PositionNotBelowAnchors {
+        /// The position as given (m).
+        position: [f64; 3],
+        /// Its signed height above the anchors' best-fit plane (m).
+        height: f64,
+    },
+    /// A parameter-set name the library does not know.
+    #[error("unknown parameter set `{name}`; expected one of: {expected}")]
+    UnknownParameterSet {
+        /// The name given.
+        name: String,
+        /// The known names, comma separated.
+        expected: &'static str,
+    },
+    /// A norm name the library does not know.
+    #[error("unknown norm `{name}`; expected one of: {expected}")]
+    UnknownNorm {
+        /// The name given.
+        name: String,
+        /// The known names, comma separated.
+        expected: &'static str,
+    },
+    /// The number of parameter bounds differs from the robot's 4 parameters per cable.
+    #[error("expected {expected} parameter bounds (x, y, z, l of each cable in turn), got {found}")]
+    BoundCount {
+        /// Four per cable.
+        expected: usize,
+        /// Number of bounds given.
+        found: usize,
+    },
+    /// A parameter bound is negative or not finite.
+    #[error("bound on {component}{cable} = {value} must be a finite number >= 0 (metres)")]
+    InvalidBound {
+        /// Cable number, from 1.
+        cable: usize,
+        /// Which parameter of the cable: "x", "y", "z" (its anchor) or "l" (its length).
+        component: &'static str,
+        /// The value given (m).
+        value: f64,
+    },
+    /// A coordinate of a map's grid is NaN or infinite.
+    #[error("sensitivity map: {axis}[{index}] = {value} is not finite")]
+    NonFiniteGrid {
+        /// Which axis of the grid: "xs", "ys" or "heights".
+        axis: &'static str,
+        /// Position in that axis, from 0.
+        index: usize,
+        /// The value given (m).
+        value: f64,
+    },
+    /// No point of a map's grid at this height is below the anchors.
+    #[error("sensitivity map: height {height} m is not below the anchors at any point of the grid")]
+    HeightNotBelowAnchors {
+        /// The height (m).
+        height: f64,
+    },
 }
 
 /// The library's result type.

@@ -33,6 +33,7 @@ mod linalg;
 mod robot;
 pub mod robot_file;
 pub mod robots;
+pub mod sensitivity;
 
 pub use error::{Error, Result};
 pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, Robot, Workspace};

@@ -262,6 +262,28 @@ impl Robot {
         self.workspace.as_ref()
     }
 
+    /// The workspace box, or without one a default box below the anchors: the middle 60 % of
+    /// the anchors' horizontal extent, from 5 % to 50 % of the span below the lowest anchor.
+    pub fn workspace_or_default(&self) -> Workspace {
+        if let Some(w) = self.workspace {
+            return w;
+        }
+        let lo = self
+            .anchors()
+            .fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(&b));
+        let hi = self
+            .anchors()
+            .fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(&b));
+        let centre = (lo + hi) / 2.0;
+        let span = self.span();
+        // Anchors aligned along x or y still give the box some width.
+        let half = ((hi - lo) * 0.3).sup(&Vector3::repeat(0.05 * span));
+        Workspace {
+            min: Vector3::new(centre.x - half.x, centre.y - half.y, lo.z - 0.5 * span),
+            max: Vector3::new(centre.x + half.x, centre.y + half.y, lo.z - 0.05 * span),
+        }
+    }
+
     /// Largest distance between two anchors (m): the robot's span.
     pub fn span(&self) -> f64 {
         let mut span: f64 = 0.0;

@@ -24,6 +24,9 @@ struct Measurement<'a> {
     solves: u64,
     failures: u64,
     max_error_m: f64,
+    /// For the exact sensitivity index: the largest deviation from brute force, relative.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_relative_deviation: Option<f64>,
     robot: &'a str,
 }
 
@@ -55,6 +58,7 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
         solves,
         failures: 0,
         max_error_m: 0.0,
+        max_relative_deviation: None,
         robot: robot.name(),
     });
     let options = FkOptions::for_robot(robot);
@@ -72,33 +76,118 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
             solves,
             failures,
             max_error_m: max_error,
+            max_relative_deviation: None,
             robot: robot.name(),
         });
     }
+    sensitivity_tasks(robot, &truths, budget, &mut results)?;
     print(&results, json)?;
     Ok(Outcome::Success)
 }
 
-/// Uniform random poses in the robot's workspace; without one, in a box below the anchors.
-fn random_poses(robot: &dscr::Robot, count: usize) -> Vec<Vector3<f64>> {
-    let (min, max) = match robot.workspace() {
-        Some(w) => (w.min, w.max),
-        None => {
-            let lo = robot
-                .anchors()
-                .fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(&b));
-            let hi = robot
-                .anchors()
-                .fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(&b));
-            let centre = (lo + hi) / 2.0;
-            let half = (hi - lo) * 0.3;
-            let span = robot.span();
-            (
-                Vector3::new(centre.x - half.x, centre.y - half.y, lo.z - 0.5 * span),
-                Vector3::new(centre.x + half.x, centre.y + half.y, lo.z - 0.05 * span),
-            )
-        }
+/// The exact index of all 4n parameters (inf-norm) by the zonotope and by corner enumeration,
+/// and a whole default map (141 x 101 x 4 points for the built-in robot).
+fn sensitivity_tasks<'a>(
+    robot: &'a dscr::Robot,
+    truths: &[Vector3<f64>],
+    budget: Duration,
+    results: &mut Vec<Measurement<'a>>,
+) -> Result<()> {
+    use dscr::sensitivity::{
+        BRUTE_FORCE_MAX_GENERATORS, Norm, ParameterSet, brute_force_max_norm, jacobians,
+        sensitivity_map, zonotope_max_norm,
     };
+    let n = robot.cable_count();
+    let generators: Vec<Vec<Vector3<f64>>> = truths
+        .iter()
+        .take(200)
+        .filter_map(|p| jacobians(robot, p).ok())
+        .filter(|j| !j.singular)
+        .map(|j| {
+            j.j.column_iter()
+                .map(|c| Vector3::new(c[0], c[1], c[2]))
+                .collect()
+        })
+        .collect();
+    if generators.is_empty() {
+        bail!("no pose of the workspace gives a regular Jacobian");
+    }
+    let (ns, solves) = repeat(budget, generators.len(), |k| {
+        black_box(zonotope_max_norm(black_box(&generators[k])));
+    });
+    let mut zonotope = Measurement {
+        task: "sensitivity",
+        method: "zonotope",
+        n,
+        ns_per_solve: ns,
+        solves,
+        failures: 0,
+        max_error_m: 0.0,
+        max_relative_deviation: None,
+        robot: robot.name(),
+    };
+    // Corner enumeration doubles with every parameter: measure it up to 5 cables (2^20
+    // corners, milliseconds per index), as the reference the zonotope is compared with.
+    if 4 * n <= BRUTE_FORCE_MAX_GENERATORS.min(20) {
+        // The zonotope's deviation from the reference, relative to the index.
+        let deviation = generators
+            .iter()
+            .filter_map(|g| brute_force_max_norm(g).map(|b| (zonotope_max_norm(g) - b).abs() / b))
+            .fold(0.0, f64::max);
+        zonotope.max_relative_deviation = Some(deviation);
+        let (ns, solves) = repeat(budget, generators.len(), |k| {
+            black_box(brute_force_max_norm(black_box(&generators[k])));
+        });
+        results.push(zonotope);
+        results.push(Measurement {
+            task: "sensitivity",
+            method: "brute-force",
+            n,
+            ns_per_solve: ns,
+            solves,
+            failures: 0,
+            max_error_m: 0.0,
+            max_relative_deviation: None,
+            robot: robot.name(),
+        });
+    } else {
+        results.push(zonotope);
+    }
+    let (xs, ys, heights) = super::sensitivity::map_grid(robot, &[], None)?;
+    let points = xs.len() * ys.len() * heights.len();
+    let start = Instant::now();
+    let mut rounds = 0u64;
+    while rounds == 0 || start.elapsed() < budget {
+        let map = sensitivity_map(
+            robot,
+            ParameterSet::All,
+            Norm::Infinity,
+            &xs,
+            &ys,
+            &heights,
+            &|_| {},
+        )?;
+        black_box(map);
+        rounds += 1;
+    }
+    results.push(Measurement {
+        task: "sensitivity-map",
+        method: "zonotope",
+        n,
+        ns_per_solve: start.elapsed().as_nanos() as f64 / (rounds as f64 * points as f64),
+        solves: rounds * points as u64,
+        failures: 0,
+        max_error_m: 0.0,
+        max_relative_deviation: None,
+        robot: robot.name(),
+    });
+    Ok(())
+}
+
+/// Uniform random poses in the robot's workspace (or the default box below the anchors).
+fn random_poses(robot: &dscr::Robot, count: usize) -> Vec<Vector3<f64>> {
+    let box_ = robot.workspace_or_default();
+    let (min, max) = (box_.min, box_.max);
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     (0..count)
         .map(|_| Vector3::from_fn(|k, _| rng.random_range(min[k]..=max[k])))
@@ -147,16 +236,26 @@ fn print(results: &[Measurement], json: bool) -> Result<()> {
     } else {
         writeln!(
             out,
-            "{:<5} {:<14} {:>3} {:>12} {:>12} {:>9} {:>14}",
-            "task", "method", "n", "ns/solve", "solves", "failures", "max error (m)"
+            "{:<15} {:<14} {:>3} {:>12} {:>12} {:>9} {:>14}",
+            "task", "method", "n", "ns/solve", "solves", "failures", "max error"
         )?;
         for m in results {
             writeln!(
                 out,
-                "{:<5} {:<14} {:>3} {:>12.1} {:>12} {:>9} {:>14.3e}",
-                m.task, m.method, m.n, m.ns_per_solve, m.solves, m.failures, m.max_error_m
+                "{:<15} {:<14} {:>3} {:>12.1} {:>12} {:>9} {:>14.3e}",
+                m.task,
+                m.method,
+                m.n,
+                m.ns_per_solve,
+                m.solves,
+                m.failures,
+                m.max_relative_deviation.unwrap_or(m.max_error_m)
             )?;
         }
+        writeln!(
+            out,
+            "max error: ik/fk, metres from the true pose; sensitivity, relative to brute force"
+        )?;
     }
     out.flush()?;
     Ok(())

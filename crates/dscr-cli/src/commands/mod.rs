@@ -3,6 +3,7 @@
 mod bench;
 mod fk;
 mod ik;
+pub mod sensitivity;
 
 use anyhow::Result;
 
@@ -36,6 +37,24 @@ pub fn run(args: Args) -> Result<Outcome> {
                 condition_limit,
             };
             fk::run(&robot, &settings, &io)
+        }
+        Command::Sensitivity {
+            params,
+            norm,
+            anchor_bound,
+            length_bound,
+            map,
+            heights,
+            step,
+            out,
+            io,
+        } => {
+            let settings =
+                sensitivity::Settings::new(&params, &norm, anchor_bound.zip(length_bound), map)?;
+            match out {
+                Some(dir) if map => sensitivity::run_map(&robot, &settings, &heights, step, &dir),
+                _ => sensitivity::run_points(&robot, &settings, &io),
+            }
         }
         Command::Bench {
             json,

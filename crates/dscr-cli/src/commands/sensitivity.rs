@@ -1,0 +1,386 @@
+//! `dscr sensitivity`: the kinematic-sensitivity index at given positions, or as workspace maps
+//! with pictures (the paper's Figs. 3-5).
+
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use dscr::sensitivity::{self, Norm, ParameterSet, SensitivityMap};
+use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::Vector3;
+
+use crate::Outcome;
+use crate::args::Io;
+use crate::csv_table;
+use crate::number;
+use crate::plot;
+
+/// Parameter sets of a map when none are named: the paper's figures and the whole set.
+const MAP_SETS: [ParameterSet; 5] = [
+    ParameterSet::Lengths,
+    ParameterSet::AnchorX,
+    ParameterSet::AnchorY,
+    ParameterSet::AnchorZ,
+    ParameterSet::All,
+];
+
+/// Largest number of grid points along one axis of a map.
+const MAX_GRID: usize = 4001;
+
+/// Number of heights of a map when none are given (the paper uses four).
+const DEFAULT_HEIGHTS: usize = 4;
+
+/// Samples of the height profile.
+const PROFILE_SAMPLES: usize = 200;
+
+/// The validated settings of one `sensitivity` run.
+pub struct Settings {
+    sets: Vec<ParameterSet>,
+    norm: Norm,
+    /// Bounds on each anchor coordinate and each length (m).
+    bounds: Option<(f64, f64)>,
+}
+
+impl Settings {
+    pub fn new(
+        params: &[String],
+        norm: &str,
+        bounds: Option<(f64, f64)>,
+        map: bool,
+    ) -> Result<Self> {
+        let mut sets = Vec::new();
+        for name in params {
+            let set: ParameterSet = name.trim().parse().context("--params")?;
+            if !sets.contains(&set) {
+                sets.push(set);
+            }
+        }
+        if sets.is_empty() {
+            sets = if map {
+                MAP_SETS.to_vec()
+            } else {
+                vec![ParameterSet::All]
+            };
+        }
+        if let Some((anchor, length)) = bounds {
+            for (flag, value) in [("--anchor-bound", anchor), ("--length-bound", length)] {
+                if !(value.is_finite() && value >= 0.0) {
+                    bail!("{flag} {value} must be a finite length >= 0 (m)");
+                }
+            }
+        }
+        Ok(Self {
+            sets,
+            norm: norm.parse().context("--norm")?,
+            bounds,
+        })
+    }
+
+    /// The name of `prefix`'s column for `set`: plain with one set, suffixed with several.
+    fn column(&self, prefix: &str, set: ParameterSet) -> String {
+        if self.sets.len() == 1 {
+            prefix.to_owned()
+        } else {
+            format!("{prefix}_{set}")
+        }
+    }
+}
+
+/// The index at each position of a CSV.
+pub fn run_points(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome> {
+    let needed = ["x", "y", "z"].map(str::to_owned);
+    let mut columns: Vec<String> = settings
+        .sets
+        .iter()
+        .map(|&s| settings.column("sigma", s))
+        .collect();
+    let bounds = settings.bounds.map(|(anchor, length)| {
+        (0..robot.cable_count())
+            .flat_map(|_| [anchor, anchor, anchor, length])
+            .collect::<Vec<f64>>()
+    });
+    if bounds.is_some() {
+        columns.extend(
+            settings
+                .sets
+                .iter()
+                .map(|&s| settings.column("error_bound", s)),
+        );
+    }
+    let added: Vec<&str> = columns.iter().map(String::as_str).collect();
+    csv_table::process(io, &needed, &added, |xyz| {
+        let position = Vector3::from_column_slice(xyz);
+        let mut cells = Vec::with_capacity(added.len());
+        for &set in &settings.sets {
+            let sigma = sensitivity::sensitivity(robot, &position, set, settings.norm)
+                .map_err(|e| e.to_string())?;
+            cells.push(number::format(sigma));
+        }
+        if let Some(bounds) = &bounds {
+            for &set in &settings.sets {
+                let bound =
+                    sensitivity::worst_case_error(robot, &position, set, bounds, settings.norm)
+                        .map_err(|e| e.to_string())?;
+                cells.push(number::format(bound));
+            }
+        }
+        Ok(cells)
+    })
+}
+
+/// Workspace maps: map.csv, one PNG per set, and the height profile.
+pub fn run_map(
+    robot: &dscr::Robot,
+    settings: &Settings,
+    heights: &[f64],
+    step: Option<f64>,
+    dir: &Path,
+) -> Result<Outcome> {
+    let workspace = robot.workspace_or_default();
+    let (xs, ys, heights) = map_grid(robot, heights, step)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+
+    let total = settings.sets.len() * heights.len() * xs.len() * ys.len();
+    let bar = progress_bar(total as u64);
+    let mut maps = Vec::with_capacity(settings.sets.len());
+    for &set in &settings.sets {
+        bar.set_message(set.name());
+        let map =
+            sensitivity::sensitivity_map(robot, set, settings.norm, &xs, &ys, &heights, &|done| {
+                bar.inc(done as u64)
+            })
+            .with_context(|| format!("map of {set}"))?;
+        maps.push(map);
+    }
+    bar.finish_and_clear();
+
+    let csv_path = dir.join("map.csv");
+    write_map_csv(&csv_path, &maps)?;
+    let mut written = vec![csv_path];
+    let anchors: Vec<(f64, f64)> = robot.anchors().map(|a| (a.x, a.y)).collect();
+    for map in &maps {
+        let path = dir.join(format!("sensitivity-{}.png", map.set));
+        plot::heatmap(&path, &heatmap_figure(robot, map, &anchors))
+            .with_context(|| format!("cannot draw {}", path.display()))?;
+        written.push(path);
+    }
+    let profile = dir.join("height-profile.png");
+    plot::line_plot(&profile, &height_profile(robot, settings, &workspace)?)
+        .with_context(|| format!("cannot draw {}", profile.display()))?;
+    written.push(profile);
+    print_summary(&maps, &written)?;
+    Ok(Outcome::Success)
+}
+
+/// The grid of a map: x and y over the workspace with `step` (default 1/140 of its x extent),
+/// and `heights` (default four, evenly spread over its z range).
+pub fn map_grid(
+    robot: &dscr::Robot,
+    heights: &[f64],
+    step: Option<f64>,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let workspace = robot.workspace_or_default();
+    let heights: Vec<f64> = if heights.is_empty() {
+        let (top, bottom) = (workspace.max.z, workspace.min.z);
+        (0..DEFAULT_HEIGHTS)
+            // Rounded to the centimetre for readable panel titles and CSV values.
+            .map(|k| {
+                let z = top + (bottom - top) * k as f64 / (DEFAULT_HEIGHTS - 1) as f64;
+                (z * 100.0).round() / 100.0
+            })
+            .collect()
+    } else {
+        heights.to_vec()
+    };
+    if let Some(z) = heights.iter().find(|z| !z.is_finite()) {
+        bail!("--heights: {z} is not a finite height (m)");
+    }
+    let step = step.unwrap_or((workspace.max.x - workspace.min.x) / 140.0);
+    if !(step.is_finite() && step > 0.0) {
+        bail!("--step {step} must be a finite length > 0 (m)");
+    }
+    let xs = grid(workspace.min.x, workspace.max.x, step)?;
+    let ys = grid(workspace.min.y, workspace.max.y, step)?;
+    Ok((xs, ys, heights))
+}
+
+/// `min, min + step, ...` up to `max` (within round-off), at least one point.
+fn grid(min: f64, max: f64, step: f64) -> Result<Vec<f64>> {
+    let count = ((max - min) / step + 1e-9).floor() + 1.0;
+    if !(count <= MAX_GRID as f64) {
+        bail!(
+            "--step {step} gives {count} grid points along an axis of the workspace; at most {MAX_GRID}"
+        );
+    }
+    // Rounded to the nanometre so that the CSV reads -3.45, not -3.4499999999999997.
+    Ok((0..count as usize)
+        .map(|k| ((min + step * k as f64) * 1e9).round() / 1e9)
+        .collect())
+}
+
+fn progress_bar(total: u64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} points ({eta} left)")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+fn write_map_csv(path: &Path, maps: &[SensitivityMap]) -> Result<()> {
+    let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut out = BufWriter::new(file);
+    writeln!(out, "set,norm,x,y,z,sigma")?;
+    for map in maps {
+        for (h, z) in map.heights.iter().enumerate() {
+            for (iy, y) in map.ys.iter().enumerate() {
+                for (ix, x) in map.xs.iter().enumerate() {
+                    let sigma = map.get(h, iy, ix).unwrap_or(f64::NAN);
+                    writeln!(
+                        out,
+                        "{},{},{},{},{},{}",
+                        map.set,
+                        map.norm,
+                        number::format(*x),
+                        number::format(*y),
+                        number::format(*z),
+                        number::format(sigma)
+                    )?;
+                }
+            }
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// What a parameter set is, in a title.
+fn describe(set: ParameterSet) -> &'static str {
+    match set {
+        ParameterSet::Lengths => "cable lengths",
+        ParameterSet::AnchorX => "anchor x coordinates",
+        ParameterSet::AnchorY => "anchor y coordinates",
+        ParameterSet::AnchorZ => "anchor z coordinates",
+        ParameterSet::Anchors => "all anchor coordinates",
+        ParameterSet::All => "all parameters (anchors and lengths)",
+    }
+}
+
+fn norm_words(norm: Norm) -> &'static str {
+    match norm {
+        Norm::Infinity => "inf-norm",
+        Norm::Two => "2-norm",
+    }
+}
+
+fn heatmap_figure<'a>(
+    robot: &dscr::Robot,
+    map: &'a SensitivityMap,
+    anchors: &[(f64, f64)],
+) -> plot::HeatmapFigure<'a> {
+    let cells = map.xs.len() * map.ys.len();
+    let panels = map
+        .heights
+        .iter()
+        .enumerate()
+        .map(|(h, z)| plot::HeatmapPanel {
+            title: format!("z = {z:.2} m"),
+            xs: &map.xs,
+            ys: &map.ys,
+            values: &map.values[h * cells..(h + 1) * cells],
+        })
+        .collect();
+    plot::HeatmapFigure {
+        title: format!(
+            "Kinematic sensitivity to {} ({}), {}",
+            describe(map.set),
+            norm_words(map.norm),
+            robot.name()
+        ),
+        colour_bar_label: "sigma (m of position per m of parameter error)".to_owned(),
+        x_label: "x (m)".to_owned(),
+        y_label: "y (m)".to_owned(),
+        panels,
+        markers: anchors.to_vec(),
+        scale: plot::ColourScale::Log,
+        shared_scale: true,
+    }
+}
+
+/// The index along the vertical through the workspace centre, from just below the anchors to
+/// the bottom of the workspace, one line per set.
+fn height_profile(
+    robot: &dscr::Robot,
+    settings: &Settings,
+    workspace: &dscr::Workspace,
+) -> Result<plot::LineFigure> {
+    let centre = workspace.centre();
+    let lowest_anchor = robot.anchors().map(|a| a.z).fold(f64::INFINITY, f64::min);
+    let top = lowest_anchor - 0.005 * robot.span();
+    let bottom = workspace.min.z.min(top - 0.01 * robot.span());
+    let mut series = Vec::with_capacity(settings.sets.len());
+    for &set in &settings.sets {
+        let mut points = Vec::with_capacity(PROFILE_SAMPLES);
+        for k in 0..PROFILE_SAMPLES {
+            let z = top + (bottom - top) * k as f64 / (PROFILE_SAMPLES - 1) as f64;
+            let p = Vector3::new(centre.x, centre.y, z);
+            let sigma = sensitivity::sensitivity(robot, &p, set, settings.norm)
+                .with_context(|| format!("height profile at z = {z} m"))?;
+            points.push((z, sigma));
+        }
+        series.push(plot::Series {
+            label: set.name().to_owned(),
+            points,
+        });
+    }
+    Ok(plot::LineFigure {
+        title: format!(
+            "Kinematic sensitivity ({}) along x = {} m, y = {} m, {}",
+            norm_words(settings.norm),
+            number::format(centre.x),
+            number::format(centre.y),
+            robot.name()
+        ),
+        x_label: "z (m)".to_owned(),
+        y_label: "sigma (m per m)".to_owned(),
+        series,
+        log_y: true,
+    })
+}
+
+fn print_summary(maps: &[SensitivityMap], written: &[std::path::PathBuf]) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{:<10} {:>10} {:>12} {:>12} {:>12}",
+        "set", "z (m)", "min", "median", "max"
+    )?;
+    let cells = |m: &SensitivityMap| m.xs.len() * m.ys.len();
+    for map in maps {
+        for (h, z) in map.heights.iter().enumerate() {
+            let mut values: Vec<f64> = map.values[h * cells(map)..(h + 1) * cells(map)].to_vec();
+            values.sort_by(f64::total_cmp);
+            let median = values.get(values.len() / 2).copied().unwrap_or(f64::NAN);
+            writeln!(
+                out,
+                "{:<10} {:>10.3} {:>12.4e} {:>12.4e} {:>12.4e}",
+                map.set.name(),
+                z,
+                values.first().copied().unwrap_or(f64::NAN),
+                median,
+                values.last().copied().unwrap_or(f64::NAN)
+            )?;
+        }
+    }
+    for path in written {
+        writeln!(out, "wrote {}", path.display())?;
+    }
+    out.flush()?;
+    Ok(())
+}

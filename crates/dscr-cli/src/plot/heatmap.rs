@@ -1,0 +1,793 @@
+//! Colour maps of a value over the x-y plane, one panel per slice (the paper's Figs. 3-5:
+//! the kinematic sensitivity over the workspace at four heights).
+
+use std::ops::Range;
+use std::path::Path;
+
+use anyhow::{Result, bail};
+use plotters::prelude::{ChartBuilder, PathElement, Rectangle, TriangleMarker};
+use plotters::style::text_anchor::{HPos, VPos};
+use plotters::style::{BLACK, Color, RGBColor, TextStyle, WHITE};
+
+use super::axis::Axis;
+use super::canvas::{self, Canvas, Rect};
+use super::colour::{ColourRange, ColourScale, NOT_FINITE};
+use super::font;
+
+/// One panel of a colour map: `values[iy * xs.len() + ix]` is the value at
+/// `(xs[ix], ys[iy])`, in metres.
+///
+/// Each value fills the cell around its sample point, from halfway to the previous sample
+/// to halfway to the next one (the outer cells are as wide again on their outer side; a
+/// single sample gets a cell 1 m wide). Infinite and NaN values (an index at a singularity)
+/// are drawn light grey and take no part in the colour range.
+pub struct HeatmapPanel<'a> {
+    /// Shown above the panel, e.g. "z = -1.5 m".
+    pub title: String,
+    /// The sample abscissae (m), finite and increasing.
+    pub xs: &'a [f64],
+    /// The sample ordinates (m), finite and increasing.
+    pub ys: &'a [f64],
+    /// One value per sample, row by row (`ys.len()` rows of `xs.len()` values).
+    pub values: &'a [f64],
+}
+
+/// A figure of colour maps over the x-y plane, drawn by [`heatmap`].
+pub struct HeatmapFigure<'a> {
+    /// Shown above the panels, e.g. "Kinematic sensitivity to anchor x (inf-norm), ARAS-CAM".
+    pub title: String,
+    /// The quantity and unit of the colour bar, e.g. "sigma (m per m)".
+    pub colour_bar_label: String,
+    /// The horizontal axis, e.g. "x (m)".
+    pub x_label: String,
+    /// The vertical axis, e.g. "y (m)".
+    pub y_label: String,
+    /// The panels, laid out in rows: 1 as 1 x 1, 2 as 1 x 2, 3-4 as 2 x 2, 5-6 as 2 x 3, ...
+    /// All share one pair of axes, spanning every panel and every marker.
+    pub panels: Vec<HeatmapPanel<'a>>,
+    /// Points (x, y) in metres, e.g. the anchors, drawn as black triangles on every panel
+    /// and named "anchor" in the legend.
+    pub markers: Vec<(f64, f64)>,
+    /// How values are spread over the colours.
+    pub scale: ColourScale,
+    /// One colour range and colour bar for all panels, so that they compare (`true`), or
+    /// one per panel.
+    pub shared_scale: bool,
+}
+
+/// Draws `figure` to `path` as a PNG 1600 pixels wide, about 1200 high for four panels:
+/// the height follows from drawing x and y to the same scale.
+///
+/// Fails, before writing anything, when there is no panel, a panel's grid and values do
+/// not agree, a coordinate is not finite, or no value can be coloured (every value
+/// infinite or NaN, or not positive on a log scale); and when `path` cannot be written.
+pub fn heatmap(path: &Path, figure: &HeatmapFigure) -> Result<()> {
+    let layout = Layout::of(figure)?;
+    canvas::write_png(path, layout.size, |canvas| layout.draw(canvas, figure))
+}
+
+/// The canvas width (pixels).
+const WIDTH: i32 = 1600;
+/// The tallest canvas (pixels); taller data is drawn narrower.
+const MAX_HEIGHT: i32 = 1800;
+/// The smallest plotting area, in either direction, worth drawing (pixels).
+const MIN_PLOT: i32 = 60;
+/// Empty border around the figure.
+const MARGIN: i32 = 20;
+/// Height of the band with the figure title, from the top of the canvas.
+const TITLE_BAND: i32 = 80;
+/// Height above each plot for its title.
+const CAPTION: i32 = 44;
+/// Width left of each plot for its tick labels and y label.
+const LEFT_LABELS: i32 = 84;
+/// Height below each plot for its tick labels and x label.
+const BOTTOM_LABELS: i32 = 70;
+/// Space right of each plot, for the last tick label.
+const RIGHT_PAD: i32 = 30;
+/// Space between a plot (or the panels) and its colour bar.
+const BAR_GAP: i32 = 30;
+const BAR_WIDTH: i32 = 32;
+/// Width right of a colour bar for its tick labels and label.
+const BAR_LABELS: i32 = 120;
+/// Height of the legend band at the bottom.
+const LEGEND_BAND: i32 = 48;
+/// Colour bar ticks are about this far apart (pixels), at least.
+const TICK_SPACING: i32 = 60;
+
+const TITLE_SIZE: f64 = 34.0;
+const PANEL_TITLE_SIZE: f64 = 26.0;
+const LABEL_SIZE: f64 = 24.0;
+const TICK_SIZE: f64 = 20.0;
+const LEGEND_SIZE: f64 = 22.0;
+const MARKER_SIZE: i32 = 11;
+/// Length of the tick marks (pixels); tick labels stand twice as far from the axis.
+const TICK_MARK: i32 = 6;
+
+/// Where every part of a figure goes, worked out (and the figure checked) before drawing.
+#[derive(Debug)]
+struct Layout {
+    size: (u32, u32),
+    x: Range<f64>,
+    y: Range<f64>,
+    /// The plotting area of each panel.
+    plots: Vec<Rect>,
+    /// Each colour bar (one when the scale is shared, else one per panel) and its range;
+    /// `None` for a panel without a value to colour.
+    bars: Vec<(Rect, Option<ColourRange>)>,
+    /// Legend entries and the height of their centre line.
+    legend: Option<(Vec<LegendEntry>, i32)>,
+    /// The tick steps on x and y (m): equal when the scales are.
+    step: (f64, f64),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LegendEntry {
+    Marker,
+    NotFinite,
+}
+
+impl Layout {
+    fn of(figure: &HeatmapFigure) -> Result<Layout> {
+        check(figure)?;
+        let (x, y) = extent(figure);
+        let n = figure.panels.len() as i32;
+        let cols = (f64::from(n).sqrt().ceil() as i32).max(1);
+        let rows = (n + cols - 1) / cols;
+
+        let bar_column = BAR_GAP + BAR_WIDTH + BAR_LABELS;
+        let (grid_w, panel_bar) = if figure.shared_scale {
+            (WIDTH - 2 * MARGIN - bar_column, 0)
+        } else {
+            (WIDTH - 2 * MARGIN, bar_column)
+        };
+        let cell_w = grid_w / cols;
+        let room_w = cell_w - LEFT_LABELS - RIGHT_PAD - panel_bar;
+        // Equal scales on x and y unless that would make a panel a sliver.
+        let data_aspect = (y.end - y.start) / (x.end - x.start);
+        let aspect = data_aspect.clamp(0.2, 5.0);
+        let equal_scales = aspect == data_aspect;
+
+        let legend = legend_entries(figure);
+        let legend_band = if legend.is_empty() { 0 } else { LEGEND_BAND };
+        let fixed_h = TITLE_BAND + legend_band + MARGIN + rows * (CAPTION + BOTTOM_LABELS);
+        let mut plot_w = room_w;
+        let mut plot_h = (f64::from(plot_w) * aspect).round() as i32;
+        if fixed_h + rows * plot_h > MAX_HEIGHT {
+            plot_h = (MAX_HEIGHT - fixed_h) / rows;
+            plot_w = (f64::from(plot_h) / aspect).round() as i32;
+        }
+        if plot_w < MIN_PLOT || plot_h < MIN_PLOT {
+            bail!(
+                "{n} panels do not fit in one figure ({rows} rows of {cols}); draw fewer at a time"
+            );
+        }
+        let height = fixed_h + rows * plot_h;
+        let row_h = CAPTION + plot_h + BOTTOM_LABELS;
+
+        let plots: Vec<Rect> = (0..n)
+            .map(|k| Rect {
+                x: MARGIN + (k % cols) * cell_w + LEFT_LABELS + (room_w - plot_w) / 2,
+                y: TITLE_BAND + (k / cols) * row_h + CAPTION,
+                w: plot_w,
+                h: plot_h,
+            })
+            .collect();
+        let bars = if figure.shared_scale {
+            let values = figure.panels.iter().flat_map(|p| p.values.iter().copied());
+            let range = ColourRange::of(figure.scale, values);
+            let bar = Rect {
+                x: MARGIN + grid_w + BAR_GAP,
+                y: plots[0].y,
+                w: BAR_WIDTH,
+                h: (rows - 1) * row_h + plot_h,
+            };
+            vec![(bar, range)]
+        } else {
+            figure
+                .panels
+                .iter()
+                .zip(&plots)
+                .map(|(panel, plot)| {
+                    let bar = Rect {
+                        x: plot.x + plot.w + BAR_GAP,
+                        w: BAR_WIDTH,
+                        ..*plot
+                    };
+                    (
+                        bar,
+                        ColourRange::of(figure.scale, panel.values.iter().copied()),
+                    )
+                })
+                .collect()
+        };
+        if bars.iter().all(|(_, range)| range.is_none()) {
+            bail!(
+                "no value can be coloured: every value is infinite or NaN{}",
+                match figure.scale {
+                    ColourScale::Log => ", or not positive on a log scale",
+                    ColourScale::Linear => "",
+                }
+            );
+        }
+        let mut step = (
+            Axis::fitting_step(&x, plot_w, TICK_SIZE),
+            Axis::fitting_step(&y, plot_h, TICK_SIZE),
+        );
+        if equal_scales {
+            step = (step.0.max(step.1), step.0.max(step.1));
+        }
+        Ok(Layout {
+            size: (WIDTH as u32, height as u32),
+            step,
+            x,
+            y,
+            plots,
+            bars,
+            legend: (!legend.is_empty()).then(|| (legend, height - MARGIN - LEGEND_BAND / 2)),
+        })
+    }
+
+    /// The colour range of panel `k`.
+    fn colours(&self, k: usize) -> Option<&ColourRange> {
+        self.bars.get(k).or(self.bars.first())?.1.as_ref()
+    }
+
+    fn draw(&self, canvas: &Canvas, figure: &HeatmapFigure) -> Result<()> {
+        let title = fitted(
+            font::bold(TITLE_SIZE, &BLACK),
+            &figure.title,
+            WIDTH - 2 * MARGIN,
+            canvas,
+        );
+        canvas::text(
+            canvas,
+            &figure.title,
+            &title,
+            (HPos::Center, VPos::Center),
+            (WIDTH / 2, (MARGIN + TITLE_BAND - CAPTION / 2) / 2),
+            true,
+        )?;
+        let x_axis = Axis::linear_with_step(self.x.clone(), self.step.0);
+        let y_axis = Axis::linear_with_step(self.y.clone(), self.step.1);
+        for (k, (panel, plot)) in figure.panels.iter().zip(&self.plots).enumerate() {
+            self.draw_panel(
+                canvas,
+                figure,
+                panel,
+                *plot,
+                (&x_axis, &y_axis),
+                self.colours(k),
+            )?;
+        }
+        for (bar, range) in &self.bars {
+            if let Some(range) = range {
+                draw_colour_bar(canvas, *bar, range, &figure.colour_bar_label)?;
+            }
+        }
+        if let Some((entries, y)) = &self.legend {
+            draw_legend(canvas, entries, *y)?;
+        }
+        Ok(())
+    }
+
+    fn draw_panel(
+        &self,
+        canvas: &Canvas,
+        figure: &HeatmapFigure,
+        panel: &HeatmapPanel,
+        plot: Rect,
+        (x_axis, y_axis): (&Axis, &Axis),
+        colours: Option<&ColourRange>,
+    ) -> Result<()> {
+        let area = plot.area(canvas, [0, RIGHT_PAD, BOTTOM_LABELS, LEFT_LABELS]);
+        let mut chart = ChartBuilder::on(&area)
+            .margin_right(RIGHT_PAD)
+            .x_label_area_size(BOTTOM_LABELS)
+            .y_label_area_size(LEFT_LABELS)
+            .build_cartesian_2d(x_axis.coord(), y_axis.coord())?;
+        let x_label = |v: &f64| x_axis.label(v);
+        let y_label = |v: &f64| y_axis.label(v);
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&figure.x_label)
+            .y_desc(&figure.y_label)
+            .x_label_formatter(&x_label)
+            .y_label_formatter(&y_label)
+            .label_style(font::text(TICK_SIZE, &BLACK))
+            .axis_desc_style(font::text(LABEL_SIZE, &BLACK))
+            .y_label_offset(canvas::text_drop(TICK_SIZE))
+            .set_all_tick_mark_size(TICK_MARK)
+            .draw()?;
+
+        let xe = edges(panel.xs);
+        let ye = edges(panel.ys);
+        let nx = panel.xs.len();
+        let cells = panel.values.iter().enumerate().map(|(k, &value)| {
+            let (ix, iy) = (k % nx, k / nx);
+            let colour = colours.map_or(NOT_FINITE, |c| c.colour(value));
+            Rectangle::new(
+                [(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])],
+                colour.filled(),
+            )
+        });
+        chart.draw_series(cells)?;
+        chart.plotting_area().draw(&Rectangle::new(
+            [(self.x.start, self.y.start), (self.x.end, self.y.end)],
+            BLACK.stroke_width(1),
+        ))?;
+        for &(x, y) in &figure.markers {
+            chart.plotting_area().draw(&TriangleMarker::new(
+                (x, y),
+                MARKER_SIZE + 3,
+                WHITE.filled(),
+            ))?;
+            chart.plotting_area().draw(&TriangleMarker::new(
+                (x, y),
+                MARKER_SIZE,
+                BLACK.filled(),
+            ))?;
+        }
+
+        let style = fitted(
+            font::bold(PANEL_TITLE_SIZE, &BLACK),
+            &panel.title,
+            plot.w,
+            canvas,
+        );
+        canvas::text(
+            canvas,
+            &panel.title,
+            &style,
+            (HPos::Center, VPos::Center),
+            (plot.x + plot.w / 2, plot.y - CAPTION / 2),
+            true,
+        )
+    }
+}
+
+/// Checks what drawing relies on, naming the panel and the offending value.
+fn check(figure: &HeatmapFigure) -> Result<()> {
+    if figure.panels.is_empty() {
+        bail!("a heat map needs at least one panel");
+    }
+    for (k, panel) in figure.panels.iter().enumerate() {
+        let name = format!("panel {} ({:?})", k + 1, panel.title);
+        for (axis, samples) in [("x", panel.xs), ("y", panel.ys)] {
+            if samples.is_empty() {
+                bail!("{name} has no {axis} values");
+            }
+            if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
+                bail!("{name}: {axis}[{i}] = {} is not finite", samples[i]);
+            }
+            if let Some(i) = samples.windows(2).position(|w| w[1] <= w[0]) {
+                bail!(
+                    "{name}: the {axis} values must increase, but {axis}[{}] = {} follows {}",
+                    i + 1,
+                    samples[i + 1],
+                    samples[i]
+                );
+            }
+        }
+        let expected = panel.xs.len() * panel.ys.len();
+        if panel.values.len() != expected {
+            bail!(
+                "{name} has {} values for a grid of {} x by {} y ({expected} expected)",
+                panel.values.len(),
+                panel.xs.len(),
+                panel.ys.len()
+            );
+        }
+    }
+    if let Some((x, y)) = figure
+        .markers
+        .iter()
+        .find(|(x, y)| !x.is_finite() || !y.is_finite())
+    {
+        bail!("the marker at ({x}, {y}) is not finite");
+    }
+    Ok(())
+}
+
+/// The x and y ranges of the axes: every cell of every panel, and every marker with a
+/// margin so that its symbol is not cut.
+fn extent(figure: &HeatmapFigure) -> (Range<f64>, Range<f64>) {
+    let span = |ends: Vec<f64>| {
+        ends.into_iter()
+            .fold(f64::INFINITY..f64::NEG_INFINITY, |r, v| {
+                r.start.min(v)..r.end.max(v)
+            })
+    };
+    let outer = |samples: &[f64]| {
+        let e = edges(samples);
+        [e[0], e[e.len() - 1]]
+    };
+    let mut x = span(
+        figure
+            .panels
+            .iter()
+            .flat_map(|p| outer(p.xs))
+            .chain(figure.markers.iter().map(|m| m.0))
+            .collect(),
+    );
+    let mut y = span(
+        figure
+            .panels
+            .iter()
+            .flat_map(|p| outer(p.ys))
+            .chain(figure.markers.iter().map(|m| m.1))
+            .collect(),
+    );
+    if !figure.markers.is_empty() {
+        let pad = 0.04 * (x.end - x.start).max(y.end - y.start);
+        x = x.start - pad..x.end + pad;
+        y = y.start - pad..y.end + pad;
+    }
+    (x, y)
+}
+
+/// The cell edges around increasing samples: the midpoints, and the outer cells as wide
+/// again outside (1 m wide for a single sample).
+fn edges(samples: &[f64]) -> Vec<f64> {
+    match samples {
+        [] => Vec::new(),
+        [only] => vec![only - 0.5, only + 0.5],
+        [first, second, ..] => {
+            let n = samples.len();
+            let last = samples[n - 1];
+            let before_last = samples[n - 2];
+            std::iter::once(first - 0.5 * (second - first))
+                .chain(samples.windows(2).map(|w| 0.5 * (w[0] + w[1])))
+                .chain(std::iter::once(last + 0.5 * (last - before_last)))
+                .collect()
+        }
+    }
+}
+
+fn legend_entries(figure: &HeatmapFigure) -> Vec<LegendEntry> {
+    let mut entries = Vec::new();
+    if !figure.markers.is_empty() {
+        entries.push(LegendEntry::Marker);
+    }
+    if figure
+        .panels
+        .iter()
+        .any(|p| p.values.iter().any(|v| !v.is_finite()))
+    {
+        entries.push(LegendEntry::NotFinite);
+    }
+    entries
+}
+
+/// A vertical colour bar in `bar` with ticks and `label` on its right.
+fn draw_colour_bar(canvas: &Canvas, bar: Rect, colours: &ColourRange, label: &str) -> Result<()> {
+    let axis = colours.axis((bar.h / TICK_SPACING).max(2) as usize);
+    let area = bar.area(canvas, [0, BAR_LABELS, 0, 0]);
+    let range = colours.range();
+    let mut chart = ChartBuilder::on(&area)
+        .right_y_label_area_size(BAR_LABELS)
+        .build_cartesian_2d(0.0..1.0, axis.coord())?;
+    let tick_label = |v: &f64| axis.label(v);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&tick_label)
+        .label_style(font::text(TICK_SIZE, &BLACK))
+        .y_label_offset(canvas::text_drop(TICK_SIZE))
+        .set_all_tick_mark_size(TICK_MARK)
+        .draw()?;
+    // The label beside the widest tick label, reading upwards.
+    let tick_style = font::text(TICK_SIZE, &BLACK);
+    let widest = axis
+        .labels()
+        .iter()
+        .filter_map(|l| canvas.estimate_text_size(l, &tick_style).ok())
+        .map(|(w, _)| w as i32)
+        .max()
+        .unwrap_or(0);
+    let style = fitted(font::text(LABEL_SIZE, &BLACK), label, bar.h, canvas);
+    let x = bar.x + bar.w + 3 * TICK_MARK + widest + 12 + (LABEL_SIZE / 2.0) as i32;
+    canvas::text(
+        canvas,
+        label,
+        &style,
+        (HPos::Center, VPos::Center),
+        (x, bar.y + bar.h / 2),
+        false,
+    )?;
+    let strips = bar.h.max(1);
+    let span = range.end - range.start;
+    chart.draw_series((0..strips).map(|k| {
+        let low = range.start + span * f64::from(k) / f64::from(strips);
+        let high = range.start + span * f64::from(k + 1) / f64::from(strips);
+        Rectangle::new(
+            [(0.0, low), (1.0, high)],
+            colours.colour_at(0.5 * (low + high)).filled(),
+        )
+    }))?;
+    chart.plotting_area().draw(&Rectangle::new(
+        [(0.0, range.start), (1.0, range.end)],
+        BLACK.stroke_width(1),
+    ))?;
+    for &c in axis.light() {
+        let (x, y) = chart.backend_coord(&(1.0, c));
+        canvas.draw(&PathElement::new(
+            vec![(x, y), (x + TICK_MARK / 2, y)],
+            BLACK.stroke_width(1),
+        ))?;
+    }
+    Ok(())
+}
+
+/// The legend entries side by side, centred on the canvas at height `y`.
+fn draw_legend(canvas: &Canvas, entries: &[LegendEntry], y: i32) -> Result<()> {
+    const SYMBOL: i32 = 22;
+    const GAP: i32 = 10;
+    const SPACING: i32 = 48;
+    let style = font::text(LEGEND_SIZE, &BLACK);
+    let labelled: Vec<(LegendEntry, &str, i32)> = entries
+        .iter()
+        .map(|&entry| {
+            let text = match entry {
+                LegendEntry::Marker => "anchor",
+                LegendEntry::NotFinite => "infinite or undefined",
+            };
+            let width = canvas
+                .estimate_text_size(text, &style)
+                .map_or(0, |(w, _)| w as i32);
+            (entry, text, width)
+        })
+        .collect();
+    let total: i32 = labelled
+        .iter()
+        .map(|(_, _, w)| SYMBOL + GAP + w)
+        .sum::<i32>()
+        + SPACING * (labelled.len() as i32 - 1);
+    let mut x = (WIDTH - total) / 2;
+    for (entry, text, width) in labelled {
+        let centre = (x + SYMBOL / 2, y);
+        match entry {
+            LegendEntry::Marker => {
+                canvas.draw(&TriangleMarker::new(centre, MARKER_SIZE, BLACK.filled()))?
+            }
+            LegendEntry::NotFinite => {
+                let half = SYMBOL / 2 - 2;
+                let corners = [(centre.0 - half, y - half), (centre.0 + half, y + half)];
+                canvas.draw(&Rectangle::new(corners, NOT_FINITE.filled()))?;
+                canvas.draw(&Rectangle::new(
+                    corners,
+                    RGBColor(120, 120, 120).stroke_width(1),
+                ))?;
+            }
+        }
+        canvas::text(
+            canvas,
+            text,
+            &style,
+            (HPos::Left, VPos::Center),
+            (x + SYMBOL + GAP, y),
+            true,
+        )?;
+        x += SYMBOL + GAP + width + SPACING;
+    }
+    Ok(())
+}
+
+/// `style`, made smaller (down to half its size) when `text` would be wider than `width`.
+fn fitted<'a>(style: TextStyle<'a>, text: &str, width: i32, canvas: &Canvas) -> TextStyle<'a> {
+    let size = style.font.get_size();
+    let Ok((w, _)) = canvas.estimate_text_size(text, &style) else {
+        return style;
+    };
+    if w as i32 <= width {
+        return style;
+    }
+    let smaller = (size * f64::from(width) / f64::from(w as i32)).max(0.5 * size);
+    let font = style.font.resize(smaller);
+    TextStyle { font, ..style }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::colour::colour_map;
+    use super::super::tests::{ANCHORS, figure, peak, read_png, samples};
+    use super::*;
+
+    /// The pixel where panel `k` of `layout` draws `(x, y)` (m).
+    fn pixel(layout: &Layout, k: usize, (x, y): (f64, f64)) -> (i32, i32) {
+        let plot = layout.plots[k];
+        let fx = (x - layout.x.start) / (layout.x.end - layout.x.start);
+        let fy = (layout.y.end - y) / (layout.y.end - layout.y.start);
+        (
+            plot.x + (fx * f64::from(plot.w)).round() as i32,
+            plot.y + (fy * f64::from(plot.h)).round() as i32,
+        )
+    }
+
+    fn rgb(colour: RGBColor) -> [u8; 3] {
+        [colour.0, colour.1, colour.2]
+    }
+
+    fn near(a: [u8; 3], b: [u8; 3]) -> bool {
+        a.iter().zip(b).all(|(a, b)| a.abs_diff(b) <= 4)
+    }
+
+    /// Four panels over the ARAS-CAM workspace, panel k peaking at k + 1 at the origin;
+    /// panel 2 infinite at (2.45, 0).
+    fn four_panels() -> (Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
+        let xs = samples(-3.5, 3.5, 41);
+        let ys = samples(-2.5, 2.5, 31);
+        let mut values: Vec<Vec<f64>> = (1..=4).map(|k| peak(&xs, &ys, f64::from(k))).collect();
+        values[1][15 * 41 + 34] = f64::INFINITY;
+        (xs, ys, values)
+    }
+
+    #[test]
+    fn a_shared_log_map_is_a_png_with_the_top_colour_at_the_peak_and_grey_at_infinity() {
+        let (xs, ys, values) = four_panels();
+        let figure = figure(&xs, &ys, &values, ColourScale::Log, true);
+        let layout = Layout::of(&figure).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.png");
+        heatmap(&path, &figure).unwrap();
+
+        let image = read_png(&path);
+        assert_eq!((image.width, image.height), layout.size);
+        assert_eq!(image.width, 1600);
+        assert!((1000..=1400).contains(&image.height), "{}", image.height);
+        assert!(image.colours() > 500, "{} colours", image.colours());
+        let at = |k, point| {
+            let (x, y) = pixel(&layout, k, point);
+            image.pixel(x, y)
+        };
+        // The highest value of all (panel 4 at the origin) and the lowest (panel 1 in a
+        // corner) take the ends of the colour map; panel 1's peak, a quarter of panel 4's,
+        // does not reach the top: the scale is shared.
+        assert_eq!(at(3, (0.0, 0.0)), rgb(colour_map(1.0)));
+        assert_eq!(at(0, (-3.5, -2.5)), rgb(colour_map(0.0)));
+        assert_eq!(at(0, (3.5, 2.5)), rgb(colour_map(0.0)));
+        assert_ne!(at(0, (0.0, 0.0)), rgb(colour_map(1.0)));
+        // On the log scale panel 1's peak (10) sits at log10(10 / lowest) / log10(40 / lowest)
+        // of the colour map.
+        let finite = || values.iter().flatten().copied().filter(|v| v.is_finite());
+        let lowest = finite().fold(f64::INFINITY, f64::min).log10();
+        let highest = finite().fold(0.0, f64::max).log10();
+        let fraction = (values[0][15 * 41 + 20].log10() - lowest) / (highest - lowest);
+        assert!((fraction - 0.79).abs() < 0.01, "{fraction}");
+        assert_eq!(at(0, (0.0, 0.0)), rgb(colour_map(fraction)));
+        assert_eq!(at(1, (xs[34], 0.0)), rgb(NOT_FINITE));
+        assert_ne!(at(1, (xs[30], 0.0)), rgb(NOT_FINITE));
+        for anchor in ANCHORS {
+            assert_eq!(at(2, anchor), [0, 0, 0], "anchor {anchor:?}");
+        }
+
+        let (bar, _) = layout.bars[0];
+        assert_eq!(layout.bars.len(), 1);
+        let middle = bar.x + bar.w / 2;
+        assert!(near(image.pixel(middle, bar.y + 1), rgb(colour_map(1.0))));
+        assert!(near(
+            image.pixel(middle, bar.y + bar.h - 2),
+            rgb(colour_map(0.0))
+        ));
+        // The bar is as tall as the panels, top of the first row to bottom of the last.
+        assert_eq!(bar.y, layout.plots[0].y);
+        assert_eq!(bar.y + bar.h, layout.plots[3].y + layout.plots[3].h);
+    }
+
+    #[test]
+    fn per_panel_scales_give_every_panel_the_whole_colour_map() {
+        let (xs, ys, values) = four_panels();
+        let figure = figure(&xs, &ys, &values, ColourScale::Linear, false);
+        let layout = Layout::of(&figure).unwrap();
+        assert_eq!(layout.bars.len(), 4);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.png");
+        heatmap(&path, &figure).unwrap();
+        let image = read_png(&path);
+        for k in 0..4 {
+            let (x, y) = pixel(&layout, k, (0.0, 0.0));
+            assert_eq!(image.pixel(x, y), rgb(colour_map(1.0)), "panel {k}");
+            let (x, y) = pixel(&layout, k, (-3.5, 2.5));
+            assert_eq!(image.pixel(x, y), rgb(colour_map(0.0)), "panel {k}");
+        }
+    }
+
+    #[test]
+    fn the_panels_are_laid_out_in_rows_with_x_and_y_to_the_same_scale() {
+        let xs = samples(-3.5, 3.5, 8);
+        let ys = samples(-2.5, 2.5, 6);
+        for (n, rows, cols) in [
+            (1, 1, 1),
+            (2, 1, 2),
+            (3, 2, 2),
+            (4, 2, 2),
+            (5, 2, 3),
+            (6, 2, 3),
+        ] {
+            let values = vec![peak(&xs, &ys, 1.0); n];
+            let layout = Layout::of(&figure(&xs, &ys, &values, ColourScale::Log, true)).unwrap();
+            let distinct = |key: fn(&Rect) -> i32| {
+                let mut keys: Vec<i32> = layout.plots.iter().map(key).collect();
+                keys.sort_unstable();
+                keys.dedup();
+                keys.len()
+            };
+            assert_eq!(
+                (distinct(|p| p.y), distinct(|p| p.x)),
+                (rows, cols),
+                "{n} panels"
+            );
+            let plot = layout.plots[0];
+            let x_scale = f64::from(plot.w) / (layout.x.end - layout.x.start);
+            let y_scale = f64::from(plot.h) / (layout.y.end - layout.y.start);
+            assert!((x_scale / y_scale - 1.0).abs() < 0.01, "{n} panels");
+            // Every anchor is inside the axes.
+            assert!(layout.x.start < -4.0 && layout.x.end > 4.0 && layout.y.start < -3.0);
+            assert_eq!(layout.step.0, layout.step.1);
+        }
+    }
+
+    #[test]
+    fn bad_figures_are_errors_that_name_the_problem_and_write_nothing() {
+        let xs = [0.0, 1.0];
+        let ys = [0.0, 1.0];
+        let values = [vec![1.0, 2.0, 3.0, 4.0]];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.png");
+        let error = |change: &dyn Fn(&mut HeatmapFigure)| {
+            let mut figure = figure(&xs, &ys, &values, ColourScale::Log, true);
+            change(&mut figure);
+            let message = heatmap(&path, &figure).unwrap_err().to_string();
+            assert!(!path.exists(), "{message}");
+            message
+        };
+        assert_eq!(
+            error(&|f| f.panels.clear()),
+            "a heat map needs at least one panel"
+        );
+        assert_eq!(
+            error(&|f| f.panels[0].values = &[1.0, 2.0, 3.0]),
+            "panel 1 (\"z = -0.5 m\") has 3 values for a grid of 2 x by 2 y (4 expected)"
+        );
+        assert_eq!(
+            error(&|f| f.panels[0].xs = &[]),
+            "panel 1 (\"z = -0.5 m\") has no x values"
+        );
+        assert_eq!(
+            error(&|f| f.panels[0].ys = &[1.0, 0.0]),
+            "panel 1 (\"z = -0.5 m\"): the y values must increase, but y[1] = 0 follows 1"
+        );
+        assert_eq!(
+            error(&|f| f.panels[0].xs = &[0.0, f64::NAN]),
+            "panel 1 (\"z = -0.5 m\"): x[1] = NaN is not finite"
+        );
+        assert_eq!(
+            error(&|f| f.markers.push((f64::INFINITY, 0.0))),
+            "the marker at (inf, 0) is not finite"
+        );
+        assert_eq!(
+            error(&|f| f.panels[0].values = &[f64::INFINITY, 0.0, -1.0, f64::NAN]),
+            "no value can be coloured: every value is infinite or NaN, or not positive on a log scale"
+        );
+
+        let many = vec![values[0].clone(); 17];
+        let too_many = figure(&xs, &ys, &many, ColourScale::Log, false);
+        let message = heatmap(&path, &too_many).unwrap_err().to_string();
+        assert_eq!(
+            message,
+            "17 panels do not fit in one figure (4 rows of 5); draw fewer at a time"
+        );
+
+        let figure = figure(&xs, &ys, &values, ColourScale::Linear, true);
+        let missing = dir.path().join("no such folder").join("map.png");
+        let message = format!("{:#}", heatmap(&missing, &figure).unwrap_err());
+        assert!(message.starts_with("cannot create "), "{message}");
+    }
+
+    #[test]
+    fn cells_are_centred_on_the_samples() {
+        assert_eq!(edges(&[0.0, 1.0, 3.0]), [-0.5, 0.5, 2.0, 4.0]);
+        assert_eq!(edges(&[2.0]), [1.5, 2.5]);
+    }
+}

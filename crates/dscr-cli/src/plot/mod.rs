@@ -1,0 +1,18 @@
+//! Report-quality PNG figures: colour maps over the workspace and line plots.
+//!
+//! Every figure is drawn with the DejaVu Sans embedded in the binary, so plotting needs no
+//! system fonts.
+
+mod axis;
+mod canvas;
+mod colour;
+mod font;
+mod heatmap;
+mod line;
+
+#[cfg(test)]
+mod tests;
+
+pub use colour::ColourScale;
+pub use heatmap::{HeatmapFigure, HeatmapPanel, heatmap};
+pub use line::{LineFigure, Series, line_plot};

@@ -1,0 +1,190 @@
+//! What the figure tests share: synthetic figures, reading a PNG back, and the demo that
+//! draws every kind of figure for a look by eye.
+
+use std::fs::File;
+use std::path::Path;
+
+use super::{ColourScale, HeatmapFigure, HeatmapPanel, LineFigure, Series, heatmap, line_plot};
+
+/// A decoded RGB image.
+pub(super) struct Image {
+    pub width: u32,
+    pub height: u32,
+    pixels: Vec<u8>,
+}
+
+impl Image {
+    pub(super) fn pixel(&self, x: i32, y: i32) -> [u8; 3] {
+        let at = 3 * (y as usize * self.width as usize + x as usize);
+        [self.pixels[at], self.pixels[at + 1], self.pixels[at + 2]]
+    }
+
+    /// How many pixels have exactly this colour.
+    pub(super) fn count(&self, colour: [u8; 3]) -> usize {
+        self.pixels
+            .chunks_exact(3)
+            .filter(|p| **p == colour)
+            .count()
+    }
+
+    /// How many distinct colours the image has.
+    pub(super) fn colours(&self) -> usize {
+        let mut colours: Vec<&[u8]> = self.pixels.chunks_exact(3).collect();
+        colours.sort_unstable();
+        colours.dedup();
+        colours.len()
+    }
+}
+
+/// Reads the 8-bit RGB PNG at `path`, failing the test on anything else.
+pub(super) fn read_png(path: &Path) -> Image {
+    let mut signature = [0u8; 8];
+    std::io::Read::read_exact(&mut File::open(path).unwrap(), &mut signature).unwrap();
+    assert_eq!(
+        signature,
+        *b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        path.display()
+    );
+    let mut reader = png::Decoder::new(File::open(path).unwrap())
+        .read_info()
+        .unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!(
+        (info.color_type, info.bit_depth),
+        (png::ColorType::Rgb, png::BitDepth::Eight)
+    );
+    pixels.truncate(info.buffer_size());
+    Image {
+        width: info.width,
+        height: info.height,
+        pixels,
+    }
+}
+
+/// The samples from `start` to `end` with `n` points.
+pub(super) fn samples(start: f64, end: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| start + (end - start) * k as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// `1 / (x^2 + y^2 + 0.1)`, times `scale`, over `xs` and `ys`: highest at the origin.
+pub(super) fn peak(xs: &[f64], ys: &[f64], scale: f64) -> Vec<f64> {
+    ys.iter()
+        .flat_map(|y| xs.iter().map(move |x| scale / (x * x + y * y + 0.1)))
+        .collect()
+}
+
+/// The ARAS-CAM anchors: the corners of an 8 m x 6 m rectangle.
+pub(super) const ANCHORS: [(f64, f64); 4] = [(-4.0, -3.0), (4.0, -3.0), (4.0, 3.0), (-4.0, 3.0)];
+
+/// A figure of `values.len()` panels over `xs` x `ys`.
+pub(super) fn figure<'a>(
+    xs: &'a [f64],
+    ys: &'a [f64],
+    values: &'a [Vec<f64>],
+    scale: ColourScale,
+    shared_scale: bool,
+) -> HeatmapFigure<'a> {
+    HeatmapFigure {
+        title: "Kinematic sensitivity to anchor x (inf-norm), ARAS-CAM".to_owned(),
+        colour_bar_label: "sigma (m of position per m of parameter error)".to_owned(),
+        x_label: "x (m)".to_owned(),
+        y_label: "y (m)".to_owned(),
+        panels: values
+            .iter()
+            .enumerate()
+            .map(|(k, values)| HeatmapPanel {
+                title: format!("z = {} m", -0.5 - 0.5 * k as f64),
+                xs,
+                ys,
+                values,
+            })
+            .collect(),
+        markers: ANCHORS.to_vec(),
+        scale,
+        shared_scale,
+    }
+}
+
+/// Draws every kind of figure into /tmp/dscr-plot-demo/ to be looked at, and times the
+/// paper's map (141 x 101 cells at four heights):
+/// `cargo test --release -p dscr-cli plot::tests::demo -- --ignored --nocapture`.
+#[test]
+#[ignore = "writes /tmp/dscr-plot-demo/*.png to be looked at"]
+fn demo() {
+    let dir = Path::new("/tmp/dscr-plot-demo");
+    std::fs::create_dir_all(dir).unwrap();
+
+    // Something like the sensitivity over the ARAS-CAM workspace: small in the middle,
+    // growing towards the anchors and the anchor plane, infinite on a line at the top.
+    let xs = samples(-3.5, 3.5, 141);
+    let ys = samples(-2.5, 2.5, 101);
+    let heights = [-0.2, -1.0, -2.0, -3.0];
+    let maps: Vec<Vec<f64>> = heights
+        .iter()
+        .map(|&z: &f64| {
+            ys.iter()
+                .flat_map(|&y| {
+                    xs.iter().map(move |&x| {
+                        let edge = ((x / 4.0).powi(2) + (y / 3.0).powi(2)).min(0.999);
+                        if z > -0.5 && y.abs() < 0.02 && x > 1.0 {
+                            f64::INFINITY
+                        } else {
+                            0.3 * (1.0 + 2.0 * edge) / (1.0 - edge) / (-z).powf(1.5)
+                        }
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let mut map = figure(&xs, &ys, &maps, ColourScale::Log, true);
+    for (panel, z) in map.panels.iter_mut().zip(heights) {
+        panel.title = format!("z = {z} m");
+    }
+    let start = std::time::Instant::now();
+    heatmap(&dir.join("heatmap-4-shared-log.png"), &map).unwrap();
+    println!("141 x 101 x 4 heat map: {:?}", start.elapsed());
+
+    map.scale = ColourScale::Linear;
+    map.shared_scale = false;
+    heatmap(&dir.join("heatmap-4-per-panel-linear.png"), &map).unwrap();
+
+    let one = figure(&xs, &ys, &maps[1..2], ColourScale::Log, true);
+    heatmap(&dir.join("heatmap-1.png"), &one).unwrap();
+    let two = figure(&xs, &ys, &maps[..2], ColourScale::Log, true);
+    heatmap(&dir.join("heatmap-2.png"), &two).unwrap();
+    let six: Vec<Vec<f64>> = (0..6).map(|k| maps[k % 4].clone()).collect();
+    let mut six = figure(&xs, &ys, &six, ColourScale::Log, true);
+    six.markers.clear();
+    heatmap(&dir.join("heatmap-6-no-markers.png"), &six).unwrap();
+
+    let zs = samples(-0.01, -3.0, 300);
+    let profile = |scale: f64| Series {
+        label: format!("anchor set {scale}"),
+        points: zs
+            .iter()
+            .map(|&z| (z, scale * 0.3 / (-z).powf(1.5)))
+            .collect(),
+    };
+    let mut broken = profile(4.0);
+    broken.points[100].1 = f64::NAN;
+    broken.points[150].1 = f64::INFINITY;
+    broken.label = "with a gap".to_owned();
+    let mut lines = LineFigure {
+        title: "Kinematic sensitivity (inf-norm) along x = 0 m, y = 0 m, ARAS-CAM".to_owned(),
+        x_label: "z (m)".to_owned(),
+        y_label: "sigma (m per m)".to_owned(),
+        series: vec![profile(1.0), profile(2.0), broken],
+        log_y: true,
+    };
+    line_plot(&dir.join("line-log.png"), &lines).unwrap();
+    lines.log_y = false;
+    lines.series.truncate(2);
+    for series in &mut lines.series {
+        series.points.retain(|p| p.0 < -0.5);
+    }
+    line_plot(&dir.join("line-linear.png"), &lines).unwrap();
+}

@@ -1,0 +1,182 @@
+//! `dscr sensitivity`, run as a user runs it.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+use dscr::sensitivity::{Norm, ParameterSet, sensitivity, worst_case_error};
+use nalgebra::Vector3;
+
+fn run(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dscr"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("dscr starts");
+    // dscr may stop before reading its input (a bad argument): then the pipe is closed.
+    let _ = child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(stdin.as_bytes());
+    child.wait_with_output().expect("dscr runs")
+}
+
+fn rows(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| r.expect("row").iter().map(str::to_owned).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+#[test]
+fn points_get_the_library_index_in_full_precision() {
+    let robot = dscr::robots::aras_cam();
+    let positions = [
+        Vector3::new(0.0, 0.0, -2.0),
+        Vector3::new(1.5, -1.0, -0.5),
+        Vector3::new(-3.0, 2.0, -3.0),
+    ];
+    let mut input = String::from("id,x,y,z\n");
+    for (k, p) in positions.iter().enumerate() {
+        input += &format!("{k},{},{},{}\n", p.x, p.y, p.z);
+    }
+    let out = run(
+        &[
+            "sensitivity",
+            "--params",
+            "lengths,anchor-x",
+            "--anchor-bound",
+            "0.2",
+            "--length-bound",
+            "0.001",
+        ],
+        &input,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (h, table) = rows(&String::from_utf8_lossy(&out.stdout));
+    let n = robot.cable_count();
+    let bounds: Vec<f64> = (0..n).flat_map(|_| [0.2, 0.2, 0.2, 0.001]).collect();
+    for (row, p) in table.iter().zip(&positions) {
+        for set in [ParameterSet::Lengths, ParameterSet::AnchorX] {
+            let expected = sensitivity(&robot, p, set, Norm::Infinity).expect("index");
+            let printed: f64 = row[col(&h, &format!("sigma_{set}"))].parse().expect("f64");
+            assert_eq!(printed, expected);
+            let bound = worst_case_error(&robot, p, set, &bounds, Norm::Infinity).expect("bound");
+            let printed: f64 = row[col(&h, &format!("error_bound_{set}"))]
+                .parse()
+                .expect("f64");
+            assert_eq!(printed, bound);
+        }
+    }
+    // One set: a plain `sigma` column, here with the 2-norm.
+    let out = run(&["sensitivity", "--norm", "2"], "x,y,z\n0.5,0.5,-1\n");
+    let (h, table) = rows(&String::from_utf8_lossy(&out.stdout));
+    let expected = sensitivity(
+        &robot,
+        &Vector3::new(0.5, 0.5, -1.0),
+        ParameterSet::All,
+        Norm::Two,
+    )
+    .expect("index");
+    assert_eq!(
+        table[0][col(&h, "sigma")].parse::<f64>().ok(),
+        Some(expected)
+    );
+}
+
+#[test]
+fn bad_positions_are_row_errors_and_bad_sets_stop() {
+    let out = run(
+        &["sensitivity"],
+        "x,y,z\n0,0,-1\n0,0,1\nnan,0,-1\n-4,-3,0\n0,0,0\n",
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let (h, table) = rows(&String::from_utf8_lossy(&out.stdout));
+    assert_eq!(table.len(), 5);
+    let error = col(&h, "error");
+    assert_eq!(table[0][error], "");
+    for row in &table[1..] {
+        assert!(!row[error].is_empty(), "{row:?}");
+        assert_eq!(row[col(&h, "sigma")], "");
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+
+    let out = run(&["sensitivity", "--params", "anchor-w"], "x,y,z\n0,0,-1\n");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("anchor-w"), "{err}");
+}
+
+#[test]
+fn a_map_writes_its_grid_and_pictures() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = run(
+        &[
+            "sensitivity",
+            "--map",
+            "--params",
+            "lengths,anchor-z",
+            "--heights",
+            "-0.5,-2",
+            "--step",
+            "0.5",
+            "--out",
+            dir.path().to_str().expect("utf-8"),
+        ],
+        "",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("map.csv")).expect("map.csv");
+    let (h, table) = rows(&csv);
+    // The workspace [-3.5, 3.5] x [-2.5, 2.5] at 0.5 m: 15 x 11 points, 2 heights, 2 sets.
+    assert_eq!(table.len(), 2 * 2 * 15 * 11);
+    let robot = dscr::robots::aras_cam();
+    for row in table.iter().step_by(37) {
+        let set: ParameterSet = row[col(&h, "set")].parse().expect("set");
+        let p = Vector3::new(
+            row[col(&h, "x")].parse().expect("x"),
+            row[col(&h, "y")].parse().expect("y"),
+            row[col(&h, "z")].parse().expect("z"),
+        );
+        let expected = sensitivity(&robot, &p, set, Norm::Infinity).expect("index");
+        let printed: f64 = row[col(&h, "sigma")].parse().expect("sigma");
+        assert!(
+            (printed - expected).abs() <= 1e-12 * expected,
+            "{printed} vs {expected}"
+        );
+    }
+    for name in [
+        "sensitivity-lengths.png",
+        "sensitivity-anchor-z.png",
+        "height-profile.png",
+    ] {
+        let bytes = std::fs::read(dir.path().join(name)).expect(name);
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name} is a PNG");
+    }
+}

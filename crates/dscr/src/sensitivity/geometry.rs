@@ -1,0 +1,115 @@
+//! Where the sensitivity is defined: below the anchors' best-fit plane and away from every
+//! anchor.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{Error, Result};
+use crate::robot::Robot;
+use crate::sensitivity::numerics::symmetric_eigen;
+
+/// Distance from an anchor, relative to the robot's span, within which a position counts as
+/// at the anchor.
+const AT_ANCHOR: f64 = 1e-9;
+
+/// Below this `|normal.z|` the anchors' plane counts as vertical, with no side below it.
+const VERTICAL_PLANE: f64 = 1e-9;
+
+/// Distance from a vertical anchor plane, relative to the span, within which a position
+/// counts as in it.
+const IN_VERTICAL_PLANE: f64 = 1e-12;
+
+/// The nominal anchors and their best-fit plane, prepared once per robot.
+#[derive(Debug, Clone)]
+pub(crate) struct SensitivityGeometry {
+    /// Nominal anchors `A_i` (m), cable 1 first.
+    pub(crate) anchors: Vec<Vector3<f64>>,
+    /// A point of the best-fit plane (m).
+    origin: Vector3<f64>,
+    /// Unit normal of the best-fit plane, `z >= 0`.
+    normal: Vector3<f64>,
+    /// Whether the plane is vertical, so that no side of it is below.
+    vertical: bool,
+    span: f64,
+}
+
+impl SensitivityGeometry {
+    pub(crate) fn new(robot: &Robot) -> Self {
+        let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
+        let centroid = robot.anchor_centroid();
+        let first = anchors.first().copied().unwrap_or_default();
+        let (origin, normal) = if anchors.iter().all(|a| a.z == first.z) {
+            // Exact for the usual layout, so that `z >= z_anchors` is exactly the test.
+            (Vector3::new(centroid.x, centroid.y, first.z), Vector3::z())
+        } else {
+            // Scaled to unit size so that the scatter cannot overflow.
+            let scale = anchors
+                .iter()
+                .map(|a| (a - centroid).amax())
+                .fold(0.0, f64::max);
+            let scatter: Matrix3<f64> = anchors
+                .iter()
+                .map(|a| (a - centroid) / scale)
+                .map(|d| d * d.transpose())
+                .sum();
+            // Only coordinates beyond 1e300 m defeat the decomposition; call them horizontal.
+            let normal = symmetric_eigen(scatter).map_or(Vector3::z(), |eigen| {
+                eigen
+                    .eigenvectors
+                    .column(eigen.eigenvalues.imin())
+                    .into_owned()
+            });
+            (centroid, if normal.z < 0.0 { -normal } else { normal })
+        };
+        Self {
+            anchors,
+            origin,
+            normal,
+            vertical: normal.z < VERTICAL_PLANE,
+            span: robot.span(),
+        }
+    }
+
+    /// Signed height of `position` (m) above the anchors' best-fit plane (m).
+    fn height(&self, position: &Vector3<f64>) -> f64 {
+        (position - self.origin).dot(&self.normal)
+    }
+
+    /// Whether `position` (m) is strictly below the anchors' best-fit plane; for a vertical
+    /// plane, which has no side below, whether it is off the plane.
+    pub(crate) fn is_below(&self, position: &Vector3<f64>) -> bool {
+        let height = self.height(position);
+        if self.vertical {
+            height.abs() > IN_VERTICAL_PLANE * self.span
+        } else {
+            height < 0.0
+        }
+    }
+
+    /// Checks that the sensitivity is defined at `position` (m): finite, not at an anchor
+    /// (within 1e-9 of the span), and below the anchors.
+    pub(crate) fn check(&self, position: &Vector3<f64>) -> Result<()> {
+        if !position.iter().all(|c| c.is_finite()) {
+            return Err(Error::NonFinitePosition {
+                what: "position",
+                position: (*position).into(),
+            });
+        }
+        if let Some(i) = self
+            .anchors
+            .iter()
+            .position(|a| (position - a).norm() <= AT_ANCHOR * self.span)
+        {
+            return Err(Error::PositionAtAnchor {
+                cable: i + 1,
+                position: (*position).into(),
+            });
+        }
+        if !self.is_below(position) {
+            return Err(Error::PositionNotBelowAnchors {
+                position: (*position).into(),
+                height: self.height(position),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,1028 @@
+//! Sensitivity analysis against independent references: finite differences of the inverse
+//! kinematics and forward kinematics of perturbed robots for the Jacobians, corner enumeration
+//! for the exact zonotope index, nalgebra's SVD for the 2-norm index, closed forms on the
+//! built-in ARAS-CAM, the paper's findings, and the errors a caller relies on.
+
+mod common;
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use dscr::fk::{ForwardKinematics, Nonlinear};
+use dscr::sensitivity::{
+    BRUTE_FORCE_MAX_GENERATORS, Norm, ParameterSet, brute_force_max_norm, jacobians, sensitivity,
+    sensitivity_map, worst_case_error, zonotope_max_norm,
+};
+use dscr::{Error, Robot, robots};
+use nalgebra::{DMatrix, DVector, Vector3};
+use proptest::prelude::*;
+
+/// The columns of a 3 x k matrix as vectors.
+fn columns_of(matrix: &DMatrix<f64>, indices: &[usize]) -> Vec<Vector3<f64>> {
+    indices
+        .iter()
+        .map(|&c| Vector3::new(matrix[(0, c)], matrix[(1, c)], matrix[(2, c)]))
+        .collect()
+}
+
+fn relative_error(value: f64, reference: f64) -> f64 {
+    (value - reference).abs() / reference.abs().max(f64::MIN_POSITIVE)
+}
+
+fn index(robot: &Robot, p: [f64; 3], set: ParameterSet, norm: Norm) -> f64 {
+    sensitivity(robot, &Vector3::from(p), set, norm)
+        .unwrap_or_else(|e| panic!("{set} {norm} at {p:?}: {e}"))
+}
+
+/// A random robot (3 to 8 cables), a pose below it, and a direction of parameter error for
+/// each of the 4n parameters, in [-1, 1].
+fn robot_position_direction() -> impl Strategy<Value = (Robot, Vector3<f64>, Vec<f64>)> {
+    common::layout()
+        .prop_flat_map(|l| {
+            let n = l.anchors.len();
+            (
+                Just(l.clone()),
+                common::position_below(&l, 0.1..1.5),
+                proptest::collection::vec(-1.0f64..1.0, 4 * n),
+            )
+        })
+        .prop_map(|(l, p, dp)| (l.robot(), p, dp))
+}
+
+/// The robot with every anchor moved by its part of `dp` (m).
+fn perturbed(robot: &Robot, dp: &[f64]) -> Robot {
+    let anchors: Vec<[f64; 3]> = robot
+        .anchors()
+        .enumerate()
+        .map(|(i, a)| [a.x + dp[4 * i], a.y + dp[4 * i + 1], a.z + dp[4 * i + 2]])
+        .collect();
+    Robot::from_anchors("perturbed", &anchors).expect("a small perturbation keeps it valid")
+}
+
+// ---------------------------------------------------------------------------------------
+// The Jacobians.
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// `Jx dP = Jp dp` is the differentiated inverse kinematics: for small dP and anchor
+    /// errors, with dl what the perturbed inverse kinematics gives, the two sides agree to
+    /// second order (their difference is exactly `(dl_i^2 - |dP - dA_i|^2) / 2`).
+    #[test]
+    fn jx_and_jp_are_the_differentiated_inverse_kinematics(
+        (robot, p, direction) in robot_position_direction(),
+        dp_direction in proptest::array::uniform3(-1.0f64..1.0),
+    ) {
+        let n = robot.cable_count();
+        let span = robot.span();
+        let h = 1e-6 * span;
+        let jac = jacobians(&robot, &p)?;
+        prop_assert_eq!(jac.jx.shape(), (n, 3));
+        prop_assert_eq!(jac.jp.shape(), (n, 4 * n));
+        prop_assert_eq!(jac.j.shape(), (3, 4 * n));
+        prop_assert!(!jac.singular);
+        let dpos = Vector3::from(dp_direction) * h;
+        let mut dp = vec![0.0; 4 * n];
+        for (i, a) in robot.anchors().enumerate() {
+            let da = Vector3::new(direction[4 * i], direction[4 * i + 1], direction[4 * i + 2]) * h;
+            // Relative to the anchor first, so that round-off scales with the cable, not with
+            // the coordinates (up to 1000 m from the origin).
+            let l = (p - a).norm();
+            let dl = ((p - a) + dpos - da).norm() - l;
+            dp[4 * i..4 * i + 3].copy_from_slice(da.as_slice());
+            dp[4 * i + 3] = dl;
+            // The rows by their definition.
+            for c in 0..3 {
+                prop_assert_eq!(jac.jx[(i, c)], (p - a)[c]);
+                prop_assert_eq!(jac.jp[(i, 4 * i + c)], (p - a)[c]);
+            }
+            prop_assert_eq!(jac.jp[(i, 4 * i + 3)], l);
+            let off_block = (0..4 * n).filter(|c| c / 4 != i).all(|c| jac.jp[(i, c)] == 0.0);
+            prop_assert!(off_block, "row {} of Jp is not block-diagonal", i);
+        }
+        let left = &jac.jx * DMatrix::from_column_slice(3, 1, dpos.as_slice());
+        let right = &jac.jp * DMatrix::from_column_slice(4 * n, 1, &dp);
+        for (i, a) in robot.anchors().enumerate() {
+            let da = Vector3::new(dp[4 * i], dp[4 * i + 1], dp[4 * i + 2]);
+            let second_order = (dp[4 * i + 3].powi(2) - (dpos - da).norm_squared()) / 2.0;
+            let round_off = 1e-14 * (p - a).norm_squared();
+            let difference = left[i] - right[i];
+            prop_assert!(
+                (difference - second_order).abs() <= round_off,
+                "cable {}: Jx dP - Jp dp = {:e}, second-order term {:e}", i + 1, difference, second_order
+            );
+            // And it is small beside the first-order terms, of size |P - A_i| h.
+            prop_assert!(difference.abs() <= 1e-4 * (p - a).norm() * h + round_off);
+        }
+    }
+
+    /// `J = Jx^+ Jp` is the first-order position error: with 3 cables every small parameter
+    /// error is consistent, and the forward kinematics of the perturbed robot moves by `J dp`
+    /// to second order.
+    #[test]
+    fn j_is_the_first_order_forward_kinematics_of_three_cable_robots(
+        (layout, p, direction) in common::layout_with(3..=3, common::Heights::Any).prop_flat_map(|l| {
+            (Just(l.clone()), common::position_below(&l, 0.1..1.5), proptest::collection::vec(-1.0f64..1.0, 12))
+        })
+    ) {
+        let robot = layout.robot();
+        let h = 1e-7 * robot.span();
+        let dp: Vec<f64> = direction.iter().map(|d| d * h).collect();
+        let jac = jacobians(&robot, &p)?;
+        let first_order = columns_of(&jac.j, &(0..12).collect::<Vec<_>>())
+            .iter()
+            .zip(&dp)
+            .map(|(column, d)| column * *d)
+            .sum::<Vector3<f64>>();
+        let bound: f64 = (0..12).map(|c| jac.j.column(c).norm() * dp[c].abs()).sum();
+        let mut readings = robot.inverse_kinematics(&p)?;
+        for (i, r) in readings.iter_mut().enumerate() {
+            *r += dp[4 * i + 3];
+        }
+        let moved = Nonlinear::new(&perturbed(&robot, &dp))?.solve(&readings)?.position - p;
+        prop_assert!(
+            (moved - first_order).norm() <= 1e-3 * bound + 1e-12 * robot.span(),
+            "FK moved {:?}, J dp = {:?}", moved, first_order
+        );
+    }
+
+    /// With more cables a parameter error is in general inconsistent; for a consistent one
+    /// (the lengths the perturbed robot has at a moved pose) `J dp` is the move, since
+    /// `Jx^+ Jx = I`. Translating every anchor by e_k moves the pose by exactly e_k:
+    /// `sum_i J[:, 4i + k] = e_k`.
+    #[test]
+    fn j_recovers_consistent_errors_and_translations(
+        (robot, p, direction) in robot_position_direction(),
+        dp_direction in proptest::array::uniform3(-1.0f64..1.0),
+    ) {
+        let n = robot.cable_count();
+        let h = 1e-6 * robot.span();
+        let jac = jacobians(&robot, &p)?;
+        let dpos = Vector3::from(dp_direction) * h;
+        let mut dp: Vec<f64> = direction.iter().map(|d| d * h).collect();
+        for (i, a) in robot.anchors().enumerate() {
+            let da = Vector3::new(dp[4 * i], dp[4 * i + 1], dp[4 * i + 2]);
+            dp[4 * i + 3] = ((p - a) + dpos - da).norm() - (p - a).norm();
+        }
+        let predicted = &jac.j * DMatrix::from_column_slice(4 * n, 1, &dp);
+        let predicted = Vector3::new(predicted[0], predicted[1], predicted[2]);
+        let bound: f64 = (0..4 * n).map(|c| jac.j.column(c).norm() * dp[c].abs()).sum();
+        prop_assert!((predicted - dpos).norm() <= 1e-4 * bound, "{:?} vs {:?}", predicted, dpos);
+        for k in 0..3 {
+            let translation: Vector3<f64> = (0..n).map(|i| jac.j.fixed_view::<3, 1>(0, 4 * i + k).into_owned()).sum();
+            prop_assert!((translation - Vector3::ith(k, 1.0)).norm() <= 1e-9, "axis {}: {:?}", k, translation);
+        }
+    }
+}
+
+/// What `J` is not: with more than 3 cables, `nonlinear` minimises the length residuals, whose
+/// first-order response to inconsistent errors weights cable i by `1 / l_i^2`:
+/// `(Jx^T W Jx)^-1 Jx^T W Jp dp`, `W = diag(1 / l_i^2)`. `J` (the paper's unweighted
+/// pseudo-inverse) agrees with it only where every cable has the same length.
+#[test]
+fn nonlinear_fk_weights_inconsistent_errors_unlike_j() {
+    let robot = robots::aras_cam();
+    let h = 1e-4;
+    // Only cable 1's length is off.
+    let mut dp = vec![0.0; 16];
+    dp[3] = h;
+    for (p, same_lengths) in [([0.0, 0.0, -2.0], true), ([2.0, 1.0, -1.5], false)] {
+        let p = Vector3::from(p);
+        let jac = jacobians(&robot, &p).expect("below the anchors");
+        let dp_matrix = DMatrix::from_column_slice(16, 1, &dp);
+        let unweighted = &jac.j * &dp_matrix;
+        let w = DMatrix::from_diagonal(&DVector::from_vec(
+            jac.jx.row_iter().map(|r| 1.0 / r.norm_squared()).collect(),
+        ));
+        let weighted = (jac.jx.transpose() * &w * &jac.jx)
+            .try_inverse()
+            .expect("full rank")
+            * jac.jx.transpose()
+            * &w
+            * &jac.jp
+            * &dp_matrix;
+        let mut readings = robot.inverse_kinematics(&p).expect("finite");
+        readings[0] += h;
+        let solution = Nonlinear::new(&robot)
+            .expect("valid")
+            .solve(&readings)
+            .expect("consistent within R");
+        let moved = solution.position - p;
+        let distance = |v: &DMatrix<f64>| (Vector3::new(v[0], v[1], v[2]) - moved).norm();
+        assert!(
+            distance(&weighted) <= 1e-3 * h,
+            "{p:?}: {moved:?} vs weighted {weighted:?}"
+        );
+        if same_lengths {
+            assert!(distance(&unweighted) <= 1e-3 * h);
+        } else {
+            assert!(
+                distance(&unweighted) > 0.01 * h,
+                "{p:?}: J happens to agree"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The exact zonotope index against corner enumeration.
+
+fn assert_zonotope_exact(generators: &[Vector3<f64>]) -> Result<(), TestCaseError> {
+    let exact = zonotope_max_norm(generators);
+    let reference = brute_force_max_norm(generators).expect("few enough generators");
+    prop_assert!(
+        relative_error(exact, reference) <= 1e-12 || (exact == 0.0 && reference == 0.0),
+        "zonotope {exact} vs brute force {reference} for {generators:?}"
+    );
+    Ok(())
+}
+
+fn vector(range: f64) -> impl Strategy<Value = Vector3<f64>> {
+    proptest::array::uniform3(-range..range).prop_map(Vector3::from)
+}
+
+/// Small-integer vectors: many exactly coplanar triples, parallel and repeated generators.
+fn lattice_vector() -> impl Strategy<Value = Vector3<f64>> {
+    proptest::array::uniform3(-2i32..=2)
+        .prop_map(|v| Vector3::new(v[0].into(), v[1].into(), v[2].into()))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn zonotope_equals_brute_force_on_random_generators(
+        generators in proptest::collection::vec(vector(1.0), 0..=12)
+    ) {
+        assert_zonotope_exact(&generators)?;
+    }
+
+    /// Generators of very different lengths, over many orders of magnitude.
+    #[test]
+    fn zonotope_equals_brute_force_across_scales(
+        generators in proptest::collection::vec((vector(1.0), -6i32..6), 1..=10)
+    ) {
+        let g: Vec<Vector3<f64>> = generators.iter().map(|(v, e)| v * 10f64.powi(*e)).collect();
+        assert_zonotope_exact(&g)?;
+    }
+
+    #[test]
+    fn zonotope_equals_brute_force_on_lattice_generators(
+        generators in proptest::collection::vec(lattice_vector(), 0..=12)
+    ) {
+        assert_zonotope_exact(&generators)?;
+    }
+
+    /// Zero columns, duplicated, parallel and antiparallel columns mixed into random ones.
+    #[test]
+    fn zonotope_equals_brute_force_with_zero_and_parallel_columns(
+        base in proptest::collection::vec(vector(1.0), 1..=6),
+        copies in proptest::collection::vec((0usize..6, -3.0f64..3.0), 0..=6),
+        zeros in 0usize..3,
+    ) {
+        let mut g = base.clone();
+        for (k, factor) in copies {
+            g.push(base[k % base.len()] * factor);
+        }
+        g.extend(std::iter::repeat_n(Vector3::zeros(), zeros));
+        assert_zonotope_exact(&g)?;
+    }
+
+    /// Every column in one plane: a zonogon, whose vertices are all at the same arrangement
+    /// vertex (the plane's normal).
+    #[test]
+    fn zonotope_equals_brute_force_in_a_plane(
+        coefficients in proptest::collection::vec(proptest::array::uniform2(-1.0f64..1.0), 1..=12),
+        (e1, e2) in (vector(1.0), vector(1.0)),
+    ) {
+        let g: Vec<Vector3<f64>> = coefficients.iter().map(|[a, b]| e1 * *a + e2 * *b).collect();
+        assert_zonotope_exact(&g)?;
+    }
+
+    /// Nearly coplanar columns (off the plane by 1e-14 to 1e-6 of their size) and nearly
+    /// parallel ones: where the tolerances of the algorithm decide.
+    #[test]
+    fn zonotope_equals_brute_force_near_degeneracy(
+        coefficients in proptest::collection::vec((proptest::array::uniform2(-1.0f64..1.0), -1.0f64..1.0), 1..=10),
+        (e1, e2) in (vector(1.0), vector(1.0)),
+        exponent in -14i32..-6,
+        copies in proptest::collection::vec((0usize..10, -3.0f64..3.0, vector(1.0)), 0..=4),
+    ) {
+        let normal = e1.cross(&e2);
+        let off = 10f64.powi(exponent);
+        let mut g: Vec<Vector3<f64>> = coefficients.iter().map(|([a, b], c)| e1 * *a + e2 * *b + normal * (c * off)).collect();
+        for (k, factor, noise) in copies {
+            let copy = g[k % g.len()] * factor + noise * off;
+            g.push(copy);
+        }
+        assert_zonotope_exact(&g)?;
+    }
+
+    /// All columns parallel (or antiparallel): the answer is the sum of their lengths.
+    #[test]
+    fn parallel_columns_add_up(direction in vector(1.0), factors in proptest::collection::vec(-2.0f64..2.0, 1..=8)) {
+        let g: Vec<Vector3<f64>> = factors.iter().map(|f| direction * *f).collect();
+        let sum: f64 = g.iter().map(|v| v.norm()).sum();
+        prop_assert!(relative_error(zonotope_max_norm(&g), sum) <= 1e-12);
+        assert_zonotope_exact(&g)?;
+    }
+}
+
+#[test]
+fn zonotope_degenerate_sizes() {
+    assert_eq!(zonotope_max_norm(&[]), 0.0);
+    assert_eq!(brute_force_max_norm(&[]), Some(0.0));
+    assert_eq!(zonotope_max_norm(&[Vector3::zeros(); 3]), 0.0);
+    let g = Vector3::new(3.0, -4.0, 12.0);
+    assert_eq!(zonotope_max_norm(&[g]), 13.0);
+    assert_eq!(brute_force_max_norm(&[g]), Some(13.0));
+    // Two orthogonal generators: the diagonal.
+    let pair = [Vector3::new(3.0, 0.0, 0.0), Vector3::new(0.0, 4.0, 0.0)];
+    assert_eq!(zonotope_max_norm(&pair), 5.0);
+    // The cube [-1, 1]^3: its half-diagonal, sqrt(3).
+    let cube = [Vector3::x(), Vector3::y(), Vector3::z()];
+    assert!((zonotope_max_norm(&cube) - 3f64.sqrt()).abs() < 1e-15);
+    // Not finite in, not finite out.
+    assert!(zonotope_max_norm(&[g, Vector3::new(f64::NAN, 0.0, 0.0)]).is_nan());
+    assert_eq!(
+        zonotope_max_norm(&[g, Vector3::new(f64::INFINITY, 0.0, 0.0)]),
+        f64::INFINITY
+    );
+    // Too many for the reference.
+    let many = vec![g; BRUTE_FORCE_MAX_GENERATORS + 1];
+    assert_eq!(brute_force_max_norm(&many), None);
+    assert!(relative_error(zonotope_max_norm(&many), 13.0 * many.len() as f64) <= 1e-12);
+}
+
+/// 16 to 20 generators, the sizes of real parameter sets, and the brute force's own limit.
+#[test]
+fn zonotope_equals_brute_force_on_many_generators() {
+    let mut seed = 0x5eed_u64;
+    let mut next = || {
+        // xorshift64*: a fixed, dependency-free sequence.
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for m in [16, 18, 20] {
+        let g: Vec<Vector3<f64>> = (0..m)
+            .map(|_| Vector3::new(next(), next(), next()))
+            .collect();
+        assert_zonotope_exact(&g).unwrap_or_else(|e| panic!("m = {m}: {e}"));
+        // The same with a duplicated, an antiparallel and a zero column, and a coplanar
+        // triple.
+        let mut degenerate = g[..m - 4].to_vec();
+        degenerate.extend([g[3], g[0] * -0.5, Vector3::zeros(), g[1] + g[2] * 2.0]);
+        assert_zonotope_exact(&degenerate).unwrap_or_else(|e| panic!("m = {m}, degenerate: {e}"));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// On real Jacobians (four parallel columns per cable), every set, random robots.
+    #[test]
+    fn sensitivity_is_the_brute_force_index_of_j((robot, p, _) in robot_position_direction()) {
+        let jac = jacobians(&robot, &p)?;
+        for set in ParameterSet::ALL {
+            let columns = set.columns(robot.cable_count());
+            if columns.len() > 16 {
+                continue;
+            }
+            let reference = brute_force_max_norm(&columns_of(&jac.j, &columns)).unwrap_or(f64::NAN);
+            let ours = sensitivity(&robot, &p, set, Norm::Infinity)?;
+            prop_assert!(relative_error(ours, reference) <= 1e-12, "{}: {} vs {}", set, ours, reference);
+        }
+    }
+
+    /// The 2-norm index is the largest singular value, by nalgebra's own SVD of `J_S`.
+    #[test]
+    fn two_norm_index_is_the_largest_singular_value((robot, p, _) in robot_position_direction()) {
+        let jac = jacobians(&robot, &p)?;
+        for set in ParameterSet::ALL {
+            let columns = set.columns(robot.cable_count());
+            let j_s = DMatrix::from_fn(3, columns.len(), |r, c| jac.j[(r, columns[c])]);
+            let reference = j_s.singular_values().max();
+            let ours = sensitivity(&robot, &p, set, Norm::Two)?;
+            prop_assert!(relative_error(ours, reference) <= 1e-12, "{}: {} vs {}", set, ours, reference);
+        }
+    }
+
+    /// Bounds of 1 give the index itself; bounds scale the result; bounds outside the set
+    /// do not matter; more parameters never lower the index.
+    #[test]
+    fn worst_case_error_scales_with_the_bounds(
+        (robot, p, direction) in robot_position_direction(),
+        c in 1e-4f64..1e3,
+    ) {
+        let n = robot.cable_count();
+        for norm in Norm::ALL {
+            let all = sensitivity(&robot, &p, ParameterSet::All, norm)?;
+            for set in ParameterSet::ALL {
+                let sigma = sensitivity(&robot, &p, set, norm)?;
+                prop_assert_eq!(worst_case_error(&robot, &p, set, &vec![1.0; 4 * n], norm)?, sigma);
+                let scaled = worst_case_error(&robot, &p, set, &vec![c; 4 * n], norm)?;
+                prop_assert!(relative_error(scaled, c * sigma) <= 1e-12, "{} {}: {} vs {}", set, norm, scaled, c * sigma);
+                // Uneven bounds scale the same way.
+                let uneven: Vec<f64> = direction.iter().map(|d| d.abs()).collect();
+                let base = worst_case_error(&robot, &p, set, &uneven, norm)?;
+                let times_c: Vec<f64> = uneven.iter().map(|b| b * c).collect();
+                prop_assert!(relative_error(worst_case_error(&robot, &p, set, &times_c, norm)?, c * base) <= 1e-12);
+                // Bounds of parameters outside the set are not used.
+                let columns = set.columns(n);
+                let masked: Vec<f64> = (0..4 * n).map(|k| if columns.contains(&k) { uneven[k] } else { 7.0 }).collect();
+                prop_assert_eq!(worst_case_error(&robot, &p, set, &masked, norm)?, base);
+                prop_assert!(sigma <= all * (1.0 + 1e-12), "{} {} above all", set, norm);
+            }
+            prop_assert_eq!(worst_case_error(&robot, &p, ParameterSet::All, &vec![0.0; 4 * n], norm)?, 0.0);
+        }
+        // Moving every anchor along an axis by one moves the pose by one: each anchor
+        // component's index is at least 1 (inf-norm).
+        for set in [ParameterSet::AnchorX, ParameterSet::AnchorY, ParameterSet::AnchorZ] {
+            prop_assert!(sensitivity(&robot, &p, set, Norm::Infinity)? >= 1.0 - 1e-9);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The built-in ARAS-CAM: closed forms and the paper's findings.
+
+/// On the centre vertical of ARAS-CAM, `Jx^T Jx = diag(64, 36, 4 z^2)`, the columns of
+/// `Jx^+` are `(+-1/16, +-1/12, 1/(4z))`, and every cable has the same weight `w` in every
+/// set (anchor x: 4, y: 3, z: |z|, length: sqrt(25 + z^2)). Sign patterns project onto the
+/// three axes' Hadamard patterns, so down to |z| = 4.16:
+/// inf-norm index = `w_1 max(1/|z|, 1/3)` (`w_1` the sum of a cable's weights), and
+/// 2-norm index = `w_2 max(1/(2|z|), 1/6)` (`w_2` the 2-norm of a cable's weights).
+#[test]
+fn centre_vertical_matches_the_closed_forms() {
+    let robot = robots::aras_cam();
+    let mut z: f64 = -3.5;
+    while z < -1e-3 {
+        let d = -z;
+        let l = (25.0 + z * z).sqrt();
+        let weights: [(ParameterSet, &[f64]); 6] = [
+            (ParameterSet::Lengths, &[l]),
+            (ParameterSet::AnchorX, &[4.0]),
+            (ParameterSet::AnchorY, &[3.0]),
+            (ParameterSet::AnchorZ, &[d]),
+            (ParameterSet::Anchors, &[4.0, 3.0, d]),
+            (ParameterSet::All, &[4.0, 3.0, d, l]),
+        ];
+        for (set, w) in weights {
+            let w1: f64 = w.iter().sum();
+            let w2 = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let inf = index(&robot, [0.0, 0.0, z], set, Norm::Infinity);
+            let two = index(&robot, [0.0, 0.0, z], set, Norm::Two);
+            let expected_inf = w1 * (1.0 / d).max(1.0 / 3.0);
+            let expected_two = w2 * (0.5 / d).max(1.0 / 6.0);
+            assert!(
+                relative_error(inf, expected_inf) <= 1e-12,
+                "{set} inf at z = {z}: {inf} vs {expected_inf}"
+            );
+            assert!(
+                relative_error(two, expected_two) <= 1e-12,
+                "{set} 2 at z = {z}: {two} vs {expected_two}"
+            );
+        }
+        z += 0.01;
+    }
+}
+
+/// Points of the workspace (x, y) where the verticals are checked: the centre, inner points,
+/// and points by the walls and in a corner.
+const VERTICALS: [[f64; 2]; 8] = [
+    [0.0, 0.0],
+    [2.0, 1.0],
+    [-2.0, 0.5],
+    [1.5, -2.0],
+    [-3.0, 2.0],
+    [0.0, 2.5],
+    [3.5, 0.0],
+    [3.5, -2.5],
+];
+
+/// Heights from -3.5 m to -0.01 m in 1 cm steps.
+fn depths() -> Vec<f64> {
+    (0..=349).map(|k| -3.5 + 0.01 * f64::from(k)).collect()
+}
+
+/// The paper: sensitivity is high near the anchor plane and falls as the end effector goes
+/// lower. Precisely, on ARAS-CAM:
+///
+/// - lengths, anchors and all grow without bound as z -> 0- (more than 100 times their
+///   z = -3 value at z = -1e-3) and fall strictly with depth down to a minimum between
+///   z = -3.5 and z = -2.58 (at the centre exactly z = -3, see the closed forms), below which
+///   they rise again slowly (at the centre `sqrt(25 + z^2) / 3` for lengths);
+/// - anchor-x and anchor-y also grow without bound, never rise with depth, and fall strictly
+///   from z = -0.9 up; lower they can stay constant (at the centre 4/3 and 1 below z = -3; by
+///   the end wall, (3.5, 0), anchor-x is 4/3 from z = -3.5 up to about z = -1);
+/// - anchor-z does not grow: moving every anchor up by 1 moves the end effector up by 1, and
+///   near the plane that is nearly the worst pattern; it stays between 1 and 1.5 at z = -1e-3.
+#[test]
+fn sensitivity_grows_towards_the_anchor_plane() {
+    let robot = robots::aras_cam();
+    let zs = depths();
+    for [x, y] in VERTICALS {
+        for set in ParameterSet::ALL {
+            let values: Vec<f64> = zs
+                .iter()
+                .map(|&z| index(&robot, [x, y, z], set, Norm::Infinity))
+                .collect();
+            let at = |z: f64| index(&robot, [x, y, z], set, Norm::Infinity);
+            let near_plane = at(-1e-3);
+            let strictly_from = match set {
+                ParameterSet::Lengths | ParameterSet::Anchors | ParameterSet::All => -2.5,
+                ParameterSet::AnchorX | ParameterSet::AnchorY => -0.9,
+                ParameterSet::AnchorZ => {
+                    assert!(
+                        (1.0 - 1e-12..1.5).contains(&near_plane),
+                        "({x}, {y}) anchor-z: {near_plane}"
+                    );
+                    continue;
+                }
+            };
+            assert!(
+                near_plane > 100.0 * at(-3.0),
+                "({x}, {y}) {set}: {near_plane} vs {}",
+                at(-3.0)
+            );
+            assert!(near_plane > values[values.len() - 1], "({x}, {y}) {set}");
+            for (k, pair) in values.windows(2).enumerate() {
+                let z = zs[k];
+                if z >= strictly_from - 1e-9 {
+                    assert!(
+                        pair[1] > pair[0],
+                        "({x}, {y}) {set}: not increasing at z = {z}: {pair:?}"
+                    );
+                } else if matches!(set, ParameterSet::AnchorX | ParameterSet::AnchorY) {
+                    assert!(
+                        pair[1] >= pair[0] * (1.0 - 1e-12),
+                        "({x}, {y}) {set}: rises with depth at z = {z}"
+                    );
+                }
+            }
+        }
+    }
+    // Below the minimum it rises again: at the centre the minimum is at z = -3.
+    let centre = |z| index(&robot, [0.0, 0.0, z], ParameterSet::Lengths, Norm::Infinity);
+    assert!(centre(-3.5) > centre(-3.0) && centre(-2.9) > centre(-3.0));
+}
+
+/// The workspace grid at the paper's heights, 0.1 m steps; the three anchor-component maps.
+fn anchor_component_maps() -> (Vec<f64>, Vec<f64>, [Vec<f64>; 3]) {
+    let robot = robots::aras_cam();
+    let xs: Vec<f64> = (-35..=35).map(|k| f64::from(k) / 10.0).collect();
+    let ys: Vec<f64> = (-25..=25).map(|k| f64::from(k) / 10.0).collect();
+    let map = |set| {
+        sensitivity_map(
+            &robot,
+            set,
+            Norm::Infinity,
+            &xs,
+            &ys,
+            &PAPER_HEIGHTS,
+            &|_| {},
+        )
+        .expect("the paper's heights are below the anchors")
+        .values
+    };
+    let maps = [
+        map(ParameterSet::AnchorX),
+        map(ParameterSet::AnchorY),
+        map(ParameterSet::AnchorZ),
+    ];
+    (xs, ys, maps)
+}
+
+const PAPER_HEIGHTS: [f64; 4] = [-0.5, -1.0, -2.0, -3.0];
+
+/// The paper: the anchors' x and y components matter more than their z components. On
+/// ARAS-CAM's workspace grid (0.1 m steps over [-3.5, 3.5] x [-2.5, 2.5]) that holds for x at
+/// every point of every height (anchor-x / anchor-z >= 1.1), but for y, the short side of the
+/// 8 m x 6 m room, only higher up:
+///
+/// - z = -0.5 and z = -1: anchor-y > anchor-z everywhere (by a factor of at least 1.19);
+/// - z = -2: anchor-y <= anchor-z in two bands along the long walls, at |y| >= 1.95 and
+///   |x| <= 2.55 (about 11 % of the grid); above it everywhere else;
+/// - z = -3: anchor-y <= anchor-z everywhere, equal (to round-off) on the centre line y = 0
+///   (at the centre both are 1: the anchors' y offset, 3 m, equals the depth).
+#[test]
+fn anchor_x_and_y_against_anchor_z() {
+    let (xs, ys, [x_map, y_map, z_map]) = anchor_component_maps();
+    let per_height = xs.len() * ys.len();
+    for (h, &z) in PAPER_HEIGHTS.iter().enumerate() {
+        let mut exceptions = 0;
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                let k = h * per_height + iy * xs.len() + ix;
+                let (ax, ay, az) = (x_map[k], y_map[k], z_map[k]);
+                assert!(
+                    ax >= 1.1 * az,
+                    "anchor-x {ax} vs anchor-z {az} at ({x}, {y}, {z})"
+                );
+                if z > -1.5 {
+                    assert!(ay >= 1.19 * az, "anchor-y {ay} vs {az} at ({x}, {y}, {z})");
+                } else if z > -2.5 {
+                    if ay <= az {
+                        exceptions += 1;
+                        assert!(
+                            y.abs() >= 1.95 && x.abs() <= 2.55,
+                            "anchor-y <= anchor-z at ({x}, {y}, {z})"
+                        );
+                    }
+                } else {
+                    assert!(
+                        ay <= az * (1.0 + 1e-12),
+                        "anchor-y {ay} above anchor-z {az} at ({x}, {y}, {z})"
+                    );
+                    if y == 0.0 {
+                        assert!(
+                            relative_error(ay, az) <= 1e-12,
+                            "({x}, 0, {z}): {ay} vs {az}"
+                        );
+                    }
+                }
+            }
+        }
+        if z == -2.0 {
+            assert!(
+                (300..500).contains(&exceptions),
+                "{exceptions} exceptions at z = -2"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Errors and singular positions.
+
+#[test]
+fn positions_where_the_sensitivity_is_undefined_are_errors() {
+    let robot = robots::aras_cam();
+    let message = |p: [f64; 3]| {
+        sensitivity(&robot, &Vector3::from(p), ParameterSet::All, Norm::Infinity)
+            .expect_err("an error")
+            .to_string()
+    };
+    assert_eq!(
+        message([f64::NAN, 0.0, -1.0]),
+        "position [NaN, 0.0, -1.0] is not finite"
+    );
+    assert_eq!(
+        message([0.0, 0.0, 0.5]),
+        "position [0.0, 0.0, 0.5] is not below the anchors: it is 0.5 m above their best-fit plane (0 = in it); a suspended end effector hangs below its anchors"
+    );
+    assert_eq!(
+        message([1.0, 2.0, 0.0]),
+        "position [1.0, 2.0, 0.0] is not below the anchors: it is 0 m above their best-fit plane (0 = in it); a suspended end effector hangs below its anchors"
+    );
+    // At an anchor, named even where the position is also in the plane, and within 1e-9 of
+    // the span below it.
+    assert_eq!(
+        message([-4.0, -3.0, 0.0]),
+        "position [-4.0, -3.0, 0.0] is at the anchor of cable 1; the cable has no direction there, so the sensitivity is undefined"
+    );
+    let below_anchor_3 = Vector3::new(4.0, 3.0, -1e-9);
+    assert_eq!(
+        jacobians(&robot, &below_anchor_3),
+        Err(Error::PositionAtAnchor {
+            cable: 3,
+            position: below_anchor_3.into()
+        })
+    );
+    // The same errors from every entry point.
+    let bounds = vec![0.01; 16];
+    let p = Vector3::new(0.0, 0.0, 0.0);
+    assert!(matches!(
+        worst_case_error(&robot, &p, ParameterSet::All, &bounds, Norm::Two),
+        Err(Error::PositionNotBelowAnchors { .. })
+    ));
+    assert!(matches!(
+        jacobians(&robot, &p),
+        Err(Error::PositionNotBelowAnchors { .. })
+    ));
+}
+
+/// "Below" is relative to the anchors' best-fit plane, whatever its tilt; a vertical plane
+/// has no side below, and only positions in it are rejected.
+#[test]
+fn below_means_below_the_best_fit_plane() {
+    // The stadium's anchors are 30 m to 38 m high, not coplanar; the best-fit plane through
+    // their centroid (50, 35, 33.5) rises 0.03 m per m in x and 1/14 m per m in y.
+    let stadium = robots::stadium();
+    let at = |z| {
+        sensitivity(
+            &stadium,
+            &Vector3::new(50.0, 35.0, z),
+            ParameterSet::Lengths,
+            Norm::Infinity,
+        )
+    };
+    assert!(at(33.499).is_ok());
+    assert!(matches!(
+        at(33.5),
+        Err(Error::PositionNotBelowAnchors { .. })
+    ));
+    // Below the lowest anchor (30 m) but above the plane, which is at about 29.6 m there.
+    assert!(matches!(
+        sensitivity(
+            &stadium,
+            &Vector3::new(1.0, 1.0, 29.9),
+            ParameterSet::Lengths,
+            Norm::Infinity
+        ),
+        Err(Error::PositionNotBelowAnchors { .. })
+    ));
+    // Anchors on one wall, x = 0: either side works, the wall itself does not.
+    let wall = Robot::from_anchors(
+        "wall",
+        &[
+            [0.0, 0.0, 0.0],
+            [0.0, 4.0, 0.0],
+            [0.0, 4.0, 3.0],
+            [0.0, 0.0, 3.0],
+        ],
+    )
+    .expect("a valid layout");
+    for x in [-1.0, 1.0] {
+        assert!(
+            sensitivity(
+                &wall,
+                &Vector3::new(x, 2.0, 1.0),
+                ParameterSet::All,
+                Norm::Two
+            )
+            .is_ok()
+        );
+    }
+    assert!(matches!(
+        sensitivity(
+            &wall,
+            &Vector3::new(0.0, 2.0, 1.0),
+            ParameterSet::All,
+            Norm::Two
+        ),
+        Err(Error::PositionNotBelowAnchors { .. })
+    ));
+}
+
+#[test]
+fn names_bounds_and_their_errors() {
+    for set in ParameterSet::ALL {
+        assert_eq!(set.name().parse::<ParameterSet>(), Ok(set));
+        assert_eq!(set.to_string(), set.name());
+    }
+    for norm in Norm::ALL {
+        assert_eq!(norm.name().parse::<Norm>(), Ok(norm));
+        assert_eq!(norm.to_string(), norm.name());
+    }
+    assert_eq!(Norm::Infinity.name(), "inf");
+    assert_eq!(Norm::Two.name(), "2");
+    assert_eq!(
+        "anchor_x".parse::<ParameterSet>().map_err(|e| e.to_string()),
+        Err("unknown parameter set `anchor_x`; expected one of: lengths, anchor-x, anchor-y, anchor-z, anchors, all".to_owned())
+    );
+    assert_eq!(
+        "1".parse::<Norm>().map_err(|e| e.to_string()),
+        Err("unknown norm `1`; expected one of: inf, 2".to_owned())
+    );
+    assert_eq!(ParameterSet::Lengths.columns(4), vec![3, 7, 11, 15]);
+    assert_eq!(ParameterSet::AnchorX.columns(4), vec![0, 4, 8, 12]);
+    assert_eq!(ParameterSet::AnchorY.columns(3), vec![1, 5, 9]);
+    assert_eq!(ParameterSet::Anchors.columns(2), vec![0, 1, 2, 4, 5, 6]);
+    assert_eq!(ParameterSet::All.columns(3), (0..12).collect::<Vec<_>>());
+
+    let robot = robots::aras_cam();
+    let p = Vector3::new(0.0, 0.0, -2.0);
+    let error = |bounds: &[f64]| {
+        worst_case_error(&robot, &p, ParameterSet::All, bounds, Norm::Infinity)
+            .expect_err("an error")
+            .to_string()
+    };
+    assert_eq!(
+        error(&[0.01; 12]),
+        "expected 16 parameter bounds (x, y, z, l of each cable in turn), got 12"
+    );
+    let mut bounds = vec![0.01; 16];
+    bounds[5] = -0.1;
+    assert_eq!(
+        error(&bounds),
+        "bound on y2 = -0.1 must be a finite number >= 0 (metres)"
+    );
+    bounds[5] = 0.01;
+    bounds[15] = f64::NAN;
+    assert_eq!(
+        error(&bounds),
+        "bound on l4 = NaN must be a finite number >= 0 (metres)"
+    );
+    bounds[15] = f64::INFINITY;
+    assert_eq!(
+        error(&bounds),
+        "bound on l4 = inf must be a finite number >= 0 (metres)"
+    );
+}
+
+/// Exactly, `Jx` is singular only when a plane through the end effector holds every anchor;
+/// that plane is then the anchors' best-fit plane, so the position is in it and rejected (for
+/// a vertical plane too). Below the anchors `Jx` is singular only to round-off: within about
+/// 1e-12 of the span of the plane. There every index is infinite and `J` is zeros.
+#[test]
+fn singular_positions_have_infinite_indices() {
+    let robot = robots::aras_cam();
+    let assert_singular = |robot: &Robot, p: Vector3<f64>| {
+        let jac = jacobians(robot, &p).expect("below the anchors");
+        assert!(jac.singular, "{p:?}");
+        assert!(jac.j.iter().all(|&v| v == 0.0));
+        for set in ParameterSet::ALL {
+            for norm in Norm::ALL {
+                assert_eq!(sensitivity(robot, &p, set, norm), Ok(f64::INFINITY));
+                let bounds = vec![0.01; 4 * robot.cable_count()];
+                assert_eq!(
+                    worst_case_error(robot, &p, set, &bounds, norm),
+                    Ok(f64::INFINITY)
+                );
+            }
+        }
+    };
+    // ARAS-CAM 1e-13 m below its anchor plane: singular values 8, 6 and 2e-13.
+    assert_singular(&robot, Vector3::new(0.0, 0.0, -1e-13));
+    // 1 nm below it is not singular, and the index is what the closed form says: l / |z|.
+    let lengths = index(
+        &robot,
+        [0.0, 0.0, -1e-9],
+        ParameterSet::Lengths,
+        Norm::Infinity,
+    );
+    assert!(relative_error(lengths, 5e9) <= 1e-9, "{lengths}");
+
+    // Anchors in the tilted plane z = x/2 + y/4 (exactly representable), and a point of it
+    // lowered by ulps until it is below the computed best-fit plane.
+    let tilted = Robot::from_anchors(
+        "tilted",
+        &[
+            [-4.0, -3.0, -2.75],
+            [-4.0, 3.0, -1.25],
+            [4.0, 3.0, 2.75],
+            [4.0, -3.0, 1.25],
+            [0.0, 4.0, 1.0],
+        ],
+    )
+    .expect("a valid layout");
+    let mut p = Vector3::new(1.0, 1.0, 0.75);
+    let mut steps = 0;
+    while jacobians(&tilted, &p).is_err() {
+        p.z = p.z.next_down();
+        steps += 1;
+        assert!(
+            steps < 100,
+            "no point below the computed plane within 100 ulps"
+        );
+    }
+    assert_singular(&tilted, p);
+    // A micrometre lower it is regular again.
+    p.z -= 1e-6;
+    let jac = jacobians(&tilted, &p).expect("below");
+    assert!(!jac.singular);
+    assert!(sensitivity(&tilted, &p, ParameterSet::All, Norm::Infinity).is_ok_and(f64::is_finite));
+}
+
+/// Far-away and tiny positions neither panic nor hang nor give NaN: the index is a number or
+/// infinite, and `J` is finite.
+#[test]
+fn extreme_positions_give_numbers_or_infinity() {
+    let robot = robots::aras_cam();
+    for p in [
+        [0.0, 0.0, -1e200],
+        [3e307, -2e307, -1e308],
+        [1e308, 1e308, -1e308],
+        [0.0, 0.0, -1e-300],
+        [-4.0, -3.0, -2e-8],
+    ] {
+        let p = Vector3::from(p);
+        let jac = jacobians(&robot, &p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+        assert!(jac.j.iter().all(|v| v.is_finite()), "{p:?}: {}", jac.j);
+        for set in ParameterSet::ALL {
+            for norm in Norm::ALL {
+                let value = sensitivity(&robot, &p, set, norm).unwrap_or(f64::NAN);
+                assert!(
+                    !value.is_nan() && value >= 0.0,
+                    "{p:?} {set} {norm}: {value}"
+                );
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Maps.
+
+#[test]
+fn map_values_are_the_pointwise_index() {
+    let robot = robots::aras_cam();
+    let xs = [-3.5, -1.0, 0.0, 2.25, 3.5];
+    let ys = [-2.5, 0.0, 1.5];
+    let heights = [-0.3, -1.0, -3.5];
+    let done = AtomicUsize::new(0);
+    let calls = AtomicUsize::new(0);
+    for set in ParameterSet::ALL {
+        for norm in Norm::ALL {
+            let map = sensitivity_map(&robot, set, norm, &xs, &ys, &heights, &|k| {
+                done.fetch_add(k, Ordering::Relaxed);
+                calls.fetch_add(1, Ordering::Relaxed);
+            })
+            .expect("valid heights");
+            assert_eq!((map.set, map.norm), (set, norm));
+            assert_eq!(
+                (map.xs.as_slice(), map.ys.as_slice(), map.heights.as_slice()),
+                (&xs[..], &ys[..], &heights[..])
+            );
+            assert_eq!(map.values.len(), 45);
+            for (h, &z) in heights.iter().enumerate() {
+                for (iy, &y) in ys.iter().enumerate() {
+                    for (ix, &x) in xs.iter().enumerate() {
+                        assert_eq!(
+                            map.get(h, iy, ix),
+                            Some(index(&robot, [x, y, z], set, norm))
+                        );
+                    }
+                }
+            }
+            assert_eq!(map.get(3, 0, 0), None);
+            assert_eq!(map.get(0, 3, 0), None);
+            assert_eq!(map.get(0, 0, 5), None);
+        }
+    }
+    // Every point reported once per map, one call per row of xs.
+    assert_eq!(done.load(Ordering::Relaxed), 12 * 45);
+    assert_eq!(calls.load(Ordering::Relaxed), 12 * 9);
+}
+
+/// A grid through the stadium's first anchor (0, 0, 30), which is above the best-fit plane,
+/// as is (1, 0, 30): both get infinity, the other points their index.
+#[test]
+fn map_points_without_an_index_are_infinite() {
+    let stadium = robots::stadium();
+    let xs = [0.0, 1.0, 50.0];
+    let ys = [0.0, 35.0];
+    let map = sensitivity_map(
+        &stadium,
+        ParameterSet::All,
+        Norm::Infinity,
+        &xs,
+        &ys,
+        &[30.0, 20.0],
+        &|_| {},
+    )
+    .expect("some points of each height are below");
+    assert_eq!(map.get(0, 0, 0), Some(f64::INFINITY));
+    assert_eq!(map.get(0, 0, 1), Some(f64::INFINITY));
+    for (h, &z) in [30.0, 20.0].iter().enumerate() {
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                let expected = sensitivity(
+                    &stadium,
+                    &Vector3::new(x, y, z),
+                    ParameterSet::All,
+                    Norm::Infinity,
+                )
+                .unwrap_or(f64::INFINITY);
+                assert_eq!(map.get(h, iy, ix), Some(expected));
+            }
+        }
+    }
+    assert!(map.values[2..].iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn map_errors() {
+    let robot = robots::aras_cam();
+    let map = |xs: &[f64], heights: &[f64]| {
+        sensitivity_map(
+            &robot,
+            ParameterSet::Lengths,
+            Norm::Infinity,
+            xs,
+            &[0.0, 1.0],
+            heights,
+            &|_| {},
+        )
+        .map_err(|e| e.to_string())
+    };
+    assert_eq!(
+        map(&[0.0, f64::NAN], &[-1.0]),
+        Err("sensitivity map: xs[1] = NaN is not finite".to_owned())
+    );
+    assert_eq!(
+        map(&[0.0], &[-1.0, f64::NEG_INFINITY]),
+        Err("sensitivity map: heights[1] = -inf is not finite".to_owned())
+    );
+    assert_eq!(
+        map(&[0.0], &[-1.0, 0.0]),
+        Err(
+            "sensitivity map: height 0 m is not below the anchors at any point of the grid"
+                .to_owned()
+        )
+    );
+    // An empty grid is an empty map.
+    assert_eq!(map(&[], &[-1.0, 0.0]).map(|m| m.values.len()), Ok(0));
+}
