@@ -41,6 +41,18 @@ pub struct Io {
     pub output: Option<PathBuf>,
 }
 
+/// Options of the geometric method.
+#[derive(Debug, clap::Args)]
+pub struct GeometricArgs {
+    /// geometric: do not add the home correction (the offset between the robot file's [home]
+    /// position and the centroid computed there); it is on whenever the robot has a [home].
+    #[arg(long)]
+    pub no_home_correction: bool,
+    /// geometric: accuracy of the centroid (m).
+    #[arg(long, value_name = "M")]
+    pub tolerance: Option<f64>,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Print the robot in use as a robot file (TOML); reading it back gives the same robot.
@@ -63,7 +75,10 @@ pub enum Command {
     /// estimate (m); condition, the condition number of the cable directions (large near the
     /// anchor plane); iterations and converged (iterative methods); warning (codes joined by
     /// `;`: near-singular, inconsistent-lengths, outside-workspace, not-converged,
-    /// ambiguous-mirror); error. Other columns are carried through unchanged. A row that cannot
+    /// ambiguous-mirror); error. With --method geometric also volume (m^3) of the intersection
+    /// of the shells, its guaranteed bounding box xmin, xmax, ymin, ymax, zmin, zmax (m), and
+    /// max_error, the largest distance from the estimate to the region: the worst-case error
+    /// when every anchor is within R (m). Other columns are carried through unchanged. A row that cannot
     /// be solved gets empty numbers and an `error`, and the exit status is 1.
     Fk {
         /// Forward-kinematics method.
@@ -81,7 +96,33 @@ pub enum Command {
         #[arg(long, value_name = "C", default_value_t = dscr::fk::DEFAULT_CONDITION_LIMIT)]
         condition_limit: f64,
         #[command(flatten)]
+        geometric: GeometricArgs,
+        #[command(flatten)]
         io: Io,
+    },
+
+    /// The geometric method's picture (the paper's Fig. 7): sections of the intersection of
+    /// the cables' uncertainty shells through its centroid (horizontal and two vertical), with
+    /// the shells' boundaries, the region filled, the centroid, the guaranteed bounding box and
+    /// the true position marked.
+    GeometricPlot {
+        /// Cable-length readings l1,l2,...,ln (m), one per cable.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            required = true,
+            allow_hyphen_values = true
+        )]
+        lengths: Vec<f64>,
+        /// The true position x,y,z (m), to mark in the picture.
+        #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
+        truth: Option<Vec<f64>>,
+        /// Anchor-uncertainty radius R (m) (default: the robot's uncertainty.anchor_radius).
+        #[arg(long, value_name = "M")]
+        anchor_radius: Option<f64>,
+        /// Output PNG file.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
     },
 
     /// Kinematic sensitivity (THEORY.md eqs. 5-12): how far the end effector moves per unit

@@ -341,27 +341,43 @@ fn bench_json_reports_every_task() {
             )
         })
         .collect();
-    assert_eq!(
-        tasks,
-        [
-            ("ik".into(), "ik".into()),
-            ("fk".into(), "conventional".into()),
-            ("fk".into(), "least-squares".into()),
-            ("fk".into(), "nonlinear".into()),
-            ("sensitivity".into(), "zonotope".into()),
-            ("sensitivity".into(), "brute-force".into()),
-            ("sensitivity-map".into(), "zonotope".into())
-        ]
-    );
+    let expected: Vec<(String, String)> = [
+        ("ik", "ik"),
+        ("fk", "conventional"),
+        ("fk", "least-squares"),
+        ("fk", "nonlinear"),
+        ("fk", "geometric"),
+        ("fk", "geometric-matched"),
+        ("fk", "monte-carlo"),
+        ("sensitivity", "zonotope"),
+        ("sensitivity", "brute-force"),
+        ("sensitivity-map", "zonotope"),
+    ]
+    .iter()
+    .map(|(t, m)| (t.to_string(), m.to_string()))
+    .collect();
+    assert_eq!(tasks, expected);
     for v in &lines {
         assert_eq!(v["n"], 4);
         assert!(v["ns_per_solve"].as_f64().is_some_and(|ns| ns > 0.0));
         assert_eq!(v["failures"], 0);
-        assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 1e-9));
     }
+    // The exact methods recover every pose to round-off.
+    for v in &lines[..4] {
+        assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 1e-9), "{v}");
+    }
+    // The geometric estimate stays within the region's size (R = 0.25 m) of the truth.
+    assert!(lines[4]["max_error_m"].as_f64().is_some_and(|e| e < 0.5));
+    // Monte Carlo and the geometric method agree to a few standard errors.
+    let accuracy = lines[6]["accuracy_m"].as_f64().unwrap_or(f64::NAN);
+    assert!(
+        lines[6]["max_error_m"]
+            .as_f64()
+            .is_some_and(|e| e < 6.0 * accuracy)
+    );
     // The exact index agrees with corner enumeration.
     assert!(
-        lines[4]["max_relative_deviation"]
+        lines[7]["max_relative_deviation"]
             .as_f64()
             .is_some_and(|d| d < 1e-12)
     );

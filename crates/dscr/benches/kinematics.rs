@@ -6,7 +6,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dscr::Robot;
-use dscr::fk::{FkOptions, Method};
+use dscr::fk::{FkOptions, ForwardKinematics, Geometric, Method, monte_carlo_centroid};
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -47,7 +47,8 @@ fn kinematics(c: &mut Criterion) {
             }
         });
     });
-    for method in Method::ALL {
+    // Geometric takes hundreds of times longer than the others: it has its own group below.
+    for method in Method::ALL.into_iter().filter(|&m| m != Method::Geometric) {
         let solver = method
             .solver(&robot, FkOptions::for_robot(&robot))
             .expect("every method works on the built-in robot");
@@ -77,5 +78,67 @@ fn kinematics(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kinematics);
+/// Poses per iteration of the geometric method.
+const GEOMETRIC_POSES: usize = 100;
+
+/// Monte Carlo samples per timed estimate; the time at another accuracy follows from the
+/// standard error falling as `1 / sqrt(samples)`.
+const MONTE_CARLO_SAMPLES: u64 = 1_000_000;
+
+/// The geometric method at its default tolerance (0.1 mm) on the first poses, and Monte Carlo
+/// rejection sampling of the same region at one pose, with the samples it would need for the
+/// same accuracy printed beside it.
+fn geometric(c: &mut Criterion) {
+    let robot = dscr::robots::aras_cam();
+    let n = robot.cable_count();
+    let readings: Vec<f64> = poses(&robot)
+        .iter()
+        .take(GEOMETRIC_POSES)
+        .flat_map(|p| robot.inverse_kinematics(p).expect("poses are finite"))
+        .collect();
+    let solver = Geometric::new(&robot).expect("the built-in robot has an anchor radius");
+    let radius = solver.anchor_radius();
+
+    let mut group = c.benchmark_group("aras-cam-geometric");
+    group.sample_size(20);
+    group.throughput(Throughput::Elements(GEOMETRIC_POSES as u64));
+    group.bench_function("geometric", |b| {
+        b.iter(|| {
+            for lengths in readings.chunks_exact(n) {
+                let _ = black_box(solver.solve(black_box(lengths)));
+            }
+        });
+    });
+    group.finish();
+
+    let lengths = &readings[..n];
+    let (_, _, error) = monte_carlo_centroid(&robot, lengths, radius, MONTE_CARLO_SAMPLES, 1)
+        .expect("the first pose has a region");
+    let needed = MONTE_CARLO_SAMPLES as f64 * (error / solver.tolerance()).powi(2);
+    eprintln!(
+        "monte carlo: standard error {error:.3e} m with {MONTE_CARLO_SAMPLES} samples; {:.3e} m needs {needed:.3e} samples, {:.0} times the time below",
+        solver.tolerance(),
+        needed / MONTE_CARLO_SAMPLES as f64
+    );
+    let mut group = c.benchmark_group("aras-cam-monte-carlo");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("monte-carlo-1e6-samples", |b| {
+        b.iter(|| {
+            black_box(monte_carlo_centroid(
+                &robot,
+                black_box(lengths),
+                radius,
+                MONTE_CARLO_SAMPLES,
+                1,
+            ))
+        });
+    });
+    group.bench_function("geometric-same-pose", |b| {
+        b.iter(|| black_box(solver.solve(black_box(lengths))));
+    });
+    group.finish();
+}
+
+criterion_group!(benches, kinematics, geometric);
 criterion_main!(benches);

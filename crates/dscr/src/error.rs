@@ -238,6 +238,44 @@ pub enum Error {
         /// The value given (m).
         value: f64,
     },
+    /// The geometric method was asked to work with no anchor uncertainty.
+    #[error(
+        "the geometric method needs an anchor radius > 0 (m), got {anchor_radius}; set uncertainty.anchor_radius in the robot file or give one in the options"
+    )]
+    GeometricNeedsAnchorRadius {
+        /// The anchor radius given (m).
+        anchor_radius: f64,
+    },
+    /// No point lies in every cable's shell `l_i - R <= |P - A_i| <= l_i + R` below the
+    /// anchors: no position has these lengths with the anchors within `R` of their nominal
+    /// positions.
+    #[error(
+        "no point lies in all shells below the anchors (anchor radius {anchor_radius} m): no position has these lengths; check the readings or use a larger anchor radius"
+    )]
+    EmptyIntersection {
+        /// The anchor radius `R` used (m).
+        anchor_radius: f64,
+    },
+    /// The home pose's cable lengths give an empty intersection of the shells, so the home
+    /// correction of the geometric method cannot be computed.
+    #[error(
+        "home pose {position:?}: no point lies in all shells of its cable lengths below the anchors (anchor radius {anchor_radius} m); check home.cable_lengths or use a larger anchor radius"
+    )]
+    EmptyHomeIntersection {
+        /// The home position (m).
+        position: [f64; 3],
+        /// The anchor radius `R` used (m).
+        anchor_radius: f64,
+    },
+    /// No Monte Carlo sample fell in the intersection of the shells (it is empty or too small
+    /// for this many samples).
+    #[error(
+        "none of {samples} Monte Carlo samples fell in all shells below the anchors; the intersection is empty or too small for this many samples"
+    )]
+    NoSampleInRegion {
+        /// Number of samples drawn.
+        samples: u64,
+    },
     /// No point of a map's grid at this height is below the anchors.
     #[error("sensitivity map: height {height} m is not below the anchors at any point of the grid")]
     HeightNotBelowAnchors {

@@ -12,6 +12,14 @@ use dscr::{Cable, Error, Robot, robots};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix4x2, Vector2, Vector3, Vector4};
 use proptest::prelude::*;
 
+/// The methods that recover the pose from exact lengths to round-off; `geometric` gives the
+/// centroid of a region of size R instead (tests/geometric.rs).
+const EXACT: [Method; 3] = [
+    Method::Conventional,
+    Method::LeastSquares,
+    Method::Nonlinear,
+];
+
 fn solver(method: Method, robot: &Robot) -> Box<dyn ForwardKinematics> {
     method
         .solver(robot, FkOptions::for_robot(robot))
@@ -129,7 +137,7 @@ proptest! {
             prop_assert!((reading - (length + offset)).abs() <= 1e-12 * (length + offset.abs()));
         }
         let conventional_applies = common::depth_below_first_three(&robot, &truth) > 0.02 * robot.span();
-        for method in Method::ALL {
+        for method in EXACT {
             if method == Method::Conventional && !conventional_applies {
                 continue;
             }
@@ -158,7 +166,7 @@ proptest! {
         // The pose keeps its depth below the plane.
         let truth = Vector3::new(truth.x, truth.y, height(truth.x, truth.y) - (c.z - truth.z));
         let readings = robot.inverse_kinematics(&truth)?;
-        for method in Method::ALL {
+        for method in EXACT {
             let solution = solver(method, &robot).solve(&readings)?;
             assert_recovers(method, &robot, &truth, &solution)?;
         }
@@ -436,7 +444,7 @@ fn three_tilted_anchors_give_the_pose_to_round_off() {
     let truth = Vector3::new(-107.66195009246843, 780.951472103058, -553.1286008382039);
     let robot = Robot::from_anchors("tilted", &anchors).unwrap();
     let lengths = robot.inverse_kinematics(&truth).unwrap();
-    for method in Method::ALL {
+    for method in EXACT {
         let solution = solver(method, &robot).solve(&lengths).unwrap();
         let error = (solution.position - truth).norm();
         assert!(error <= 1e-12 * robot.span(), "{method}: {error:e} m");
@@ -509,7 +517,7 @@ fn a_reading_below_its_offset_is_invalid() {
         .map(|(&a, o)| Cable::new(a).with_length_offset(o))
         .collect();
     let robot = Robot::new("offsets", cables).unwrap();
-    for method in Method::ALL {
+    for method in EXACT {
         let s = solver(method, &robot);
         // A reading of 0.3 m is a length of -0.2 m on cable 2 ...
         assert_eq!(
@@ -610,7 +618,7 @@ fn poses_near_the_anchor_plane_are_near_singular() {
     let robot = robots::aras_cam();
     let near = Vector3::new(0.5, 0.3, -1e-3);
     let deep = Vector3::new(0.5, 0.3, -2.0);
-    for method in Method::ALL {
+    for method in EXACT {
         let s = solver(method, &robot);
         let solution = s.solve(&robot.inverse_kinematics(&near).unwrap()).unwrap();
         assert!(
@@ -645,7 +653,7 @@ fn poses_outside_the_workspace_are_flagged() {
     ] {
         let truth = Vector3::from(pose);
         let lengths = robot.inverse_kinematics(&truth).unwrap();
-        for method in Method::ALL {
+        for method in EXACT {
             let solution = solver(method, &robot).solve(&lengths).unwrap();
             assert!(
                 (solution.position - truth).norm() < 1e-9,
@@ -717,7 +725,7 @@ proptest! {
             Vector3::new(0.0, f64::INFINITY, 0.0),
         ];
         let conventional_applies = common::depth_below_first_three(&robot, &truth) > 0.02 * span;
-        for method in Method::ALL {
+        for method in EXACT {
             if method == Method::Conventional && !conventional_applies {
                 continue;
             }
@@ -741,7 +749,7 @@ fn solve_near_from_the_anchor_plane_leaves_it() {
     let robot = robots::aras_cam();
     let truth = Vector3::new(1.0, 0.5, -0.4);
     let readings = robot.inverse_kinematics(&truth).unwrap();
-    for method in Method::ALL {
+    for method in EXACT {
         let s = solver(method, &robot);
         for previous in [Vector3::new(1.0, 0.5, 0.0), Vector3::new(0.0, 0.0, 0.0)] {
             let warm = s.solve_near(&readings, &previous).unwrap();
@@ -795,7 +803,7 @@ fn solve_batch_keeps_order_and_fails_bad_poses_alone() {
         .collect();
     readings[4 * bad + 1] = f64::NAN;
     readings.extend([5.0, 5.0]); // a trailing partial pose
-    for method in Method::ALL {
+    for method in EXACT {
         let s = solver(method, &robot);
         let results = s.solve_batch(&readings, 4);
         assert_eq!(results.len(), poses.len() + 1, "{method}");
@@ -831,16 +839,17 @@ fn methods_by_name() {
         ("conventional", Method::Conventional),
         ("least-squares", Method::LeastSquares),
         ("nonlinear", Method::Nonlinear),
+        ("geometric", Method::Geometric),
     ] {
         assert_eq!(name.parse::<Method>(), Ok(method));
         assert_eq!(method.to_string(), name);
         assert_eq!(solver(method, &robot).method(), method);
     }
-    assert_eq!(Method::ALL.len(), 3);
+    assert_eq!(Method::ALL.len(), 4);
     match "newton".parse::<Method>() {
         Err(e @ Error::UnknownMethod { .. }) => assert_eq!(
             e.to_string(),
-            "unknown method `newton`; expected one of: conventional, least-squares, nonlinear"
+            "unknown method `newton`; expected one of: conventional, least-squares, nonlinear, geometric"
         ),
         other => panic!("{other:?}"),
     }

@@ -96,13 +96,21 @@ fn a_solve_allocates_nothing() {
         let too_short = vec![0.5; n];
         let mut invalid = readings.clone();
         invalid[n - 1] = f64::NAN;
+        // Every method, geometric included (it needs an anchor radius and gives the centroid
+        // of a region of that size, not the pose to round-off).
+        let options = FkOptions::for_robot(&robot)
+            .with_anchor_radius(0.05)
+            .unwrap();
         for method in Method::ALL {
-            let solver = method.solver(&robot, FkOptions::for_robot(&robot)).unwrap();
+            let solver = method.solver(&robot, options).unwrap();
             for lengths in [&readings, &noisy] {
                 let (count, solution) = allocations(|| solver.solve(lengths));
                 let solution = solution.unwrap();
                 assert_eq!(count, 0, "{method} with {n} cables");
-                if lengths == &readings {
+                if lengths == &readings && method == Method::Geometric {
+                    let region = solution.region.unwrap();
+                    assert!((solution.position - truth).norm() <= region.max_distance);
+                } else if lengths == &readings {
                     assert!(
                         (solution.position - truth).norm() < 1e-9,
                         "{method}, {n}: {solution:?}"

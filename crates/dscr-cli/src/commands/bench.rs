@@ -14,6 +14,12 @@ use crate::Outcome;
 /// Seed of the random poses: every run measures the same poses.
 const SEED: u64 = 2026;
 
+/// Poses of the geometric method's measurement.
+const GEOMETRIC_POSES: usize = 200;
+
+/// The geometric method's default centroid tolerance (m).
+const GEOMETRIC_TOLERANCE: f64 = 1e-4;
+
 /// One measured task.
 #[derive(serde::Serialize)]
 struct Measurement<'a> {
@@ -27,6 +33,10 @@ struct Measurement<'a> {
     /// For the exact sensitivity index: the largest deviation from brute force, relative.
     #[serde(skip_serializing_if = "Option::is_none")]
     max_relative_deviation: Option<f64>,
+    /// For the centroid estimators: the accuracy of the centroid (m), the geometric method's
+    /// tolerance or Monte Carlo's standard error.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    accuracy_m: Option<f64>,
     robot: &'a str,
 }
 
@@ -59,13 +69,26 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
         failures: 0,
         max_error_m: 0.0,
         max_relative_deviation: None,
+        accuracy_m: None,
         robot: robot.name(),
     });
     let options = FkOptions::for_robot(robot);
     for method in Method::ALL {
-        let solver = method.solver(robot, options)?;
-        let (failures, max_error) = accuracy(solver.as_ref(), &readings, &truths, n);
-        let (ns, solves) = repeat(budget, poses, |k| {
+        let solver = match method.solver(robot, options) {
+            Ok(solver) => solver,
+            // The geometric method needs an anchor radius; a robot without one skips it.
+            Err(_) if method == Method::Geometric => continue,
+            Err(e) => return Err(e.into()),
+        };
+        // The geometric method takes a fraction of a millisecond: fewer poses keep the bench short.
+        let count = if method == Method::Geometric {
+            poses.min(GEOMETRIC_POSES)
+        } else {
+            poses
+        };
+        let (failures, max_error) =
+            accuracy(solver.as_ref(), &readings[..count * n], &truths[..count], n);
+        let (ns, solves) = repeat(budget, count, |k| {
             let _ = black_box(solver.solve(black_box(&readings[k * n..(k + 1) * n])));
         });
         results.push(Measurement {
@@ -77,12 +100,73 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
             failures,
             max_error_m: max_error,
             max_relative_deviation: None,
+            accuracy_m: (method == Method::Geometric).then_some(GEOMETRIC_TOLERANCE),
             robot: robot.name(),
         });
+    }
+    if robot.anchor_radius().is_some_and(|r| r > 0.0) {
+        geometric_against_monte_carlo(robot, &readings[..n], budget, &mut results)?;
     }
     sensitivity_tasks(robot, &truths, budget, &mut results)?;
     print(&results, json)?;
     Ok(Outcome::Success)
+}
+
+/// The geometric centroid against Monte Carlo rejection sampling at the same accuracy, on the
+/// first pose: Monte Carlo with as many samples as fit in `budget` (at least a pilot's
+/// 100,000), then the geometric method with its tolerance set to the standard error Monte
+/// Carlo reached.
+fn geometric_against_monte_carlo<'a>(
+    robot: &'a dscr::Robot,
+    pose: &[f64],
+    budget: Duration,
+    results: &mut Vec<Measurement<'a>>,
+) -> Result<()> {
+    use dscr::fk::{Geometric, monte_carlo_centroid};
+    let radius = robot.anchor_radius().unwrap_or(0.0);
+    let pilot = 100_000u64;
+    let start = Instant::now();
+    monte_carlo_centroid(robot, pose, radius, pilot, SEED)?;
+    let per_sample = start.elapsed().as_secs_f64() / pilot as f64;
+    let samples = ((budget.as_secs_f64() / per_sample) as u64).max(pilot);
+    let start = Instant::now();
+    let (mc_centroid, _, error) = monte_carlo_centroid(robot, pose, radius, samples, SEED)?;
+    let mc_ns = start.elapsed().as_nanos() as f64;
+
+    let geometric = Geometric::new(robot)?
+        .with_home_correction(false)
+        .with_tolerance(error)?;
+    let (ns, solves) = repeat(budget, 1, |_| {
+        let _ = black_box(geometric.solve(black_box(pose)));
+    });
+    let solution = geometric.solve(pose)?;
+    let centroid = solution.region.map_or(solution.position, |r| r.centroid);
+    results.push(Measurement {
+        task: "fk",
+        method: "geometric-matched",
+        n: robot.cable_count(),
+        ns_per_solve: ns,
+        solves,
+        failures: 0,
+        max_error_m: 0.0,
+        max_relative_deviation: None,
+        accuracy_m: Some(error),
+        robot: robot.name(),
+    });
+    results.push(Measurement {
+        task: "fk",
+        method: "monte-carlo",
+        n: robot.cable_count(),
+        ns_per_solve: mc_ns,
+        solves: 1,
+        failures: 0,
+        // How far Monte Carlo's centroid lies from the geometric one (m).
+        max_error_m: (mc_centroid - centroid).norm(),
+        max_relative_deviation: None,
+        accuracy_m: Some(error),
+        robot: robot.name(),
+    });
+    Ok(())
 }
 
 /// The exact index of all 4n parameters (inf-norm) by the zonotope and by corner enumeration,
@@ -124,6 +208,7 @@ fn sensitivity_tasks<'a>(
         failures: 0,
         max_error_m: 0.0,
         max_relative_deviation: None,
+        accuracy_m: None,
         robot: robot.name(),
     };
     // Corner enumeration doubles with every parameter: measure it up to 5 cables (2^20
@@ -148,6 +233,7 @@ fn sensitivity_tasks<'a>(
             failures: 0,
             max_error_m: 0.0,
             max_relative_deviation: None,
+            accuracy_m: None,
             robot: robot.name(),
         });
     } else {
@@ -179,6 +265,7 @@ fn sensitivity_tasks<'a>(
         failures: 0,
         max_error_m: 0.0,
         max_relative_deviation: None,
+        accuracy_m: None,
         robot: robot.name(),
     });
     Ok(())

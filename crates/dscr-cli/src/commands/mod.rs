@@ -2,6 +2,7 @@
 
 mod bench;
 mod fk;
+mod geometric_plot;
 mod ik;
 pub mod sensitivity;
 
@@ -28,6 +29,7 @@ pub fn run(args: Args) -> Result<Outcome> {
             anchor_radius,
             length_tolerance,
             condition_limit,
+            geometric,
             io,
         } => {
             let settings = fk::Settings {
@@ -35,9 +37,17 @@ pub fn run(args: Args) -> Result<Outcome> {
                 anchor_radius,
                 length_tolerance,
                 condition_limit,
+                home_correction: !geometric.no_home_correction,
+                tolerance: geometric.tolerance,
             };
             fk::run(&robot, &settings, &io)
         }
+        Command::GeometricPlot {
+            lengths,
+            truth,
+            anchor_radius,
+            out,
+        } => geometric_plot::run(&robot, &lengths, truth.as_deref(), anchor_radius, &out),
         Command::Sensitivity {
             params,
             norm,

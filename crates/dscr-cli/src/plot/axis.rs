@@ -71,6 +71,25 @@ impl Axis {
         }
     }
 
+    /// Ticks at the multiples of `step` in `range`, as [`Axis::linear_with_step`], with
+    /// unlabelled grid lines between them at a fifth of the step (a quarter when the step is
+    /// 2 times a power of ten).
+    pub(super) fn linear_with_minor_lines(range: Range<f64>, step: f64) -> Axis {
+        let mut axis = Axis::linear_with_step(range.clone(), step);
+        let mantissa = step / 10f64.powf(step.log10().floor());
+        let parts = if (mantissa - 2.0).abs() < 1e-6 {
+            4.0
+        } else {
+            5.0
+        };
+        let bold = &axis.bold;
+        axis.light = multiples(&range, step / parts)
+            .into_iter()
+            .filter(|v| bold.iter().all(|b| (b - v).abs() > 1e-6 * step))
+            .collect();
+        axis
+    }
+
     /// At most about `max_ticks` ticks of a logarithmic axis over the exponents `range`
     /// (log10 of the values): the decades (every second or fifth one when there are many),
     /// or, when the range spans too few of them, 1-2-5 or 1..9 times the decades, with
@@ -279,6 +298,21 @@ mod tests {
         assert_eq!(Axis::fitting_step(&(-4.4..4.4), 1267, 20.0), 1.0);
         assert_eq!(Axis::fitting_step(&(-4.4..4.4), 2600, 20.0), 0.5);
         assert_eq!(Axis::fitting_step(&(-3.5..3.5), 340, 20.0), 2.0);
+    }
+
+    #[test]
+    fn minor_grid_lines_split_the_steps_into_fifths_or_quarters() {
+        let axis = Axis::linear_with_minor_lines(0.27..1.5, 0.5);
+        assert_eq!(axis.labels(), ["0.5", "1.0", "1.5"]);
+        let light: Vec<String> = axis.light().iter().map(|v| format!("{v:.1}")).collect();
+        assert_eq!(
+            light,
+            [
+                "0.3", "0.4", "0.6", "0.7", "0.8", "0.9", "1.1", "1.2", "1.3", "1.4"
+            ]
+        );
+        let quarters = Axis::linear_with_minor_lines(0.0..2.0, 2.0);
+        assert_eq!(quarters.light(), [0.5, 1.0, 1.5]);
     }
 
     #[test]

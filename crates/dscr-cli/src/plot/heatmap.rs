@@ -353,31 +353,7 @@ fn check(figure: &HeatmapFigure) -> Result<()> {
     }
     for (k, panel) in figure.panels.iter().enumerate() {
         let name = format!("panel {} ({:?})", k + 1, panel.title);
-        for (axis, samples) in [("x", panel.xs), ("y", panel.ys)] {
-            if samples.is_empty() {
-                bail!("{name} has no {axis} values");
-            }
-            if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
-                bail!("{name}: {axis}[{i}] = {} is not finite", samples[i]);
-            }
-            if let Some(i) = samples.windows(2).position(|w| w[1] <= w[0]) {
-                bail!(
-                    "{name}: the {axis} values must increase, but {axis}[{}] = {} follows {}",
-                    i + 1,
-                    samples[i + 1],
-                    samples[i]
-                );
-            }
-        }
-        let expected = panel.xs.len() * panel.ys.len();
-        if panel.values.len() != expected {
-            bail!(
-                "{name} has {} values for a grid of {} x by {} y ({expected} expected)",
-                panel.values.len(),
-                panel.xs.len(),
-                panel.ys.len()
-            );
-        }
+        check_grid(&name, panel.xs, panel.ys, panel.values.len())?;
     }
     if let Some((x, y)) = figure
         .markers
@@ -385,6 +361,36 @@ fn check(figure: &HeatmapFigure) -> Result<()> {
         .find(|(x, y)| !x.is_finite() || !y.is_finite())
     {
         bail!("the marker at ({x}, {y}) is not finite");
+    }
+    Ok(())
+}
+
+/// Checks that `xs` and `ys` are finite and increasing and that `values` values fill the
+/// grid they span, naming the panel `name` and the offending value.
+pub(super) fn check_grid(name: &str, xs: &[f64], ys: &[f64], values: usize) -> Result<()> {
+    for (axis, samples) in [("x", xs), ("y", ys)] {
+        if samples.is_empty() {
+            bail!("{name} has no {axis} values");
+        }
+        if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
+            bail!("{name}: {axis}[{i}] = {} is not finite", samples[i]);
+        }
+        if let Some(i) = samples.windows(2).position(|w| w[1] <= w[0]) {
+            bail!(
+                "{name}: the {axis} values must increase, but {axis}[{}] = {} follows {}",
+                i + 1,
+                samples[i + 1],
+                samples[i]
+            );
+        }
+    }
+    let expected = xs.len() * ys.len();
+    if values != expected {
+        bail!(
+            "{name} has {values} values for a grid of {} x by {} y ({expected} expected)",
+            xs.len(),
+            ys.len()
+        );
     }
     Ok(())
 }
@@ -428,7 +434,7 @@ fn extent(figure: &HeatmapFigure) -> (Range<f64>, Range<f64>) {
 
 /// The cell edges around increasing samples: the midpoints, and the outer cells as wide
 /// again outside (1 m wide for a single sample).
-fn edges(samples: &[f64]) -> Vec<f64> {
+pub(super) fn edges(samples: &[f64]) -> Vec<f64> {
     match samples {
         [] => Vec::new(),
         [only] => vec![only - 0.5, only + 0.5],
@@ -575,7 +581,12 @@ fn draw_legend(canvas: &Canvas, entries: &[LegendEntry], y: i32) -> Result<()> {
 }
 
 /// `style`, made smaller (down to half its size) when `text` would be wider than `width`.
-fn fitted<'a>(style: TextStyle<'a>, text: &str, width: i32, canvas: &Canvas) -> TextStyle<'a> {
+pub(super) fn fitted<'a>(
+    style: TextStyle<'a>,
+    text: &str,
+    width: i32,
+    canvas: &Canvas,
+) -> TextStyle<'a> {
     let size = style.font.get_size();
     let Ok((w, _)) = canvas.estimate_text_size(text, &style) else {
         return style;

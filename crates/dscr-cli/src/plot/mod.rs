@@ -1,4 +1,5 @@
-//! Report-quality PNG figures: colour maps over the workspace and line plots.
+//! Report-quality PNG figures: colour maps over the workspace, line plots, and sections of
+//! the region the geometric forward kinematics finds.
 //!
 //! Every figure is drawn with the DejaVu Sans embedded in the binary, so plotting needs no
 //! system fonts.
@@ -9,6 +10,7 @@ mod colour;
 mod font;
 mod heatmap;
 mod line;
+mod sections;
 
 #[cfg(test)]
 mod tests;
@@ -16,3 +18,4 @@ mod tests;
 pub use colour::ColourScale;
 pub use heatmap::{HeatmapFigure, HeatmapPanel, heatmap};
 pub use line::{LineFigure, Series, line_plot};
+pub use sections::{Circle, Marker, SectionFigure, SectionPanel, sections};

@@ -4,7 +4,10 @@
 use std::fs::File;
 use std::path::Path;
 
-use super::{ColourScale, HeatmapFigure, HeatmapPanel, LineFigure, Series, heatmap, line_plot};
+use super::{
+    Circle, ColourScale, HeatmapFigure, HeatmapPanel, LineFigure, Marker, SectionFigure,
+    SectionPanel, Series, heatmap, line_plot, sections,
+};
 
 /// A decoded RGB image.
 pub(super) struct Image {
@@ -187,4 +190,174 @@ fn demo() {
         series.points.retain(|p| p.0 < -0.5);
     }
     line_plot(&dir.join("line-linear.png"), &lines).unwrap();
+}
+
+/// Draws the paper's Fig. 7 for the ARAS-CAM into /tmp/dscr-plot-demo/sections.png, to be
+/// looked at: the shells of four cables whose true anchors lie up to 0.2 m from the nominal
+/// ones, cut through the centroid of their intersection:
+/// `cargo test --release -p dscr-cli plot::tests::sections_demo -- --ignored`.
+#[test]
+#[ignore = "writes /tmp/dscr-plot-demo/sections.png to be looked at"]
+fn sections_demo() {
+    type P = [f64; 3];
+    let distance =
+        |a: P, b: P| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+    let anchors: [P; 4] = [
+        [-4.0, -3.0, 0.0],
+        [-4.0, 3.0, 0.0],
+        [4.0, 3.0, 0.0],
+        [4.0, -3.0, 0.0],
+    ];
+    let offsets: [P; 4] = [
+        [0.12, -0.08, 0.05],
+        [-0.1, 0.15, -0.06],
+        [0.05, 0.1, 0.12],
+        [-0.15, -0.05, 0.1],
+    ];
+    let radius = 0.25;
+    let truth: P = [0.9, -0.6, -2.2];
+    let lengths: Vec<f64> = anchors
+        .iter()
+        .zip(offsets)
+        .map(|(a, o)| distance(truth, [a[0] + o[0], a[1] + o[1], a[2] + o[2]]))
+        .collect();
+    let inside = |p: P| {
+        p[2] < 0.0
+            && anchors
+                .iter()
+                .zip(&lengths)
+                .all(|(a, l)| (l - radius..=l + radius).contains(&distance(p, *a)))
+    };
+    // The region's bounding box from a coarse sampling, its centroid from a fine one.
+    let boxed = |low: P, high: P, step: f64| {
+        let n = |k: usize| ((high[k] - low[k]) / step).ceil() as usize;
+        let mut points = Vec::new();
+        for i in 0..=n(0) {
+            for j in 0..=n(1) {
+                for k in 0..=n(2) {
+                    let p = [
+                        low[0] + step * i as f64,
+                        low[1] + step * j as f64,
+                        low[2] + step * k as f64,
+                    ];
+                    if inside(p) {
+                        points.push(p);
+                    }
+                }
+            }
+        }
+        points
+    };
+    let coarse = boxed(
+        [truth[0] - 2.0, truth[1] - 2.0, truth[2] - 2.0],
+        [truth[0] + 2.0, truth[1] + 2.0, truth[2] + 2.0],
+        0.04,
+    );
+    let (mut low, mut high) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &coarse {
+        for k in 0..3 {
+            low[k] = low[k].min(p[k] - 0.04);
+            high[k] = high[k].max(p[k] + 0.04);
+        }
+    }
+    let fine = boxed(low, high, 0.01);
+    let mut centroid = [0.0; 3];
+    for p in &fine {
+        for k in 0..3 {
+            centroid[k] += p[k] / fine.len() as f64;
+        }
+    }
+
+    let margin = 0.25 * (0..3).map(|k| high[k] - low[k]).fold(0.0, f64::max);
+    let names = ["x", "y", "z"];
+    let planes = [(0, 1, 2), (0, 2, 1), (1, 2, 0)];
+    let grids: Vec<(Vec<f64>, Vec<f64>, Vec<bool>)> = planes
+        .iter()
+        .map(|&(a, b, _)| {
+            let xs = samples(low[a] - margin, high[a] + margin, 200);
+            let ys = samples(low[b] - margin, high[b] + margin, 200);
+            let mask = ys
+                .iter()
+                .flat_map(|&v| {
+                    xs.iter().map(move |&u| {
+                        let mut p = centroid;
+                        p[a] = u;
+                        p[b] = v;
+                        p
+                    })
+                })
+                .map(&inside)
+                .collect();
+            (xs, ys, mask)
+        })
+        .collect();
+    let panels = || -> Vec<SectionPanel> {
+        planes
+            .iter()
+            .zip(&grids)
+            .map(|(&(a, b, fixed), (xs, ys, mask))| {
+                let level = centroid[fixed];
+                let circles = anchors
+                    .iter()
+                    .zip(&lengths)
+                    .enumerate()
+                    .flat_map(|(i, (anchor, l))| {
+                        let d = level - anchor[fixed];
+                        [(l - radius, true), (l + radius, false)]
+                            .into_iter()
+                            .filter(move |(r, _)| r * r > d * d)
+                            .map(move |(r, inner)| Circle {
+                                centre: (anchor[a], anchor[b]),
+                                radius: (r * r - d * d).sqrt(),
+                                cable: i + 1,
+                                inner,
+                            })
+                    })
+                    .collect();
+                let kind = if fixed == 2 { "horizontal" } else { "vertical" };
+                SectionPanel {
+                    title: format!("{kind} section {} = {level:.3} m", names[fixed]),
+                    x_label: format!("{} (m)", names[a]),
+                    y_label: format!("{} (m)", names[b]),
+                    xs,
+                    ys,
+                    inside: mask,
+                    circles,
+                    markers: vec![
+                        Marker {
+                            at: (centroid[a], centroid[b]),
+                            label: "centroid".to_owned(),
+                        },
+                        Marker {
+                            at: (truth[a], truth[b]),
+                            label: "truth".to_owned(),
+                        },
+                    ],
+                    rectangle: Some(((low[a], low[b]), (high[a], high[b]))),
+                    view: (
+                        (low[a] - margin, low[b] - margin),
+                        (high[a] + margin, high[b] + margin),
+                    ),
+                }
+            })
+            .collect()
+    };
+    let figure = SectionFigure {
+        title: "Intersection of the uncertainty shells (R = 0.25 m), ARAS-CAM".to_owned(),
+        panels: panels(),
+        cable_count: 4,
+    };
+    let dir = Path::new("/tmp/dscr-plot-demo");
+    std::fs::create_dir_all(dir).unwrap();
+    let start = std::time::Instant::now();
+    sections(&dir.join("sections.png"), &figure).unwrap();
+    println!("sections: {:?}, box {low:?} to {high:?}", start.elapsed());
+    for n in [1, 2] {
+        let few = SectionFigure {
+            panels: panels().into_iter().skip(3 - n).collect(),
+            title: format!("{n} of the sections"),
+            cable_count: 4,
+        };
+        sections(&dir.join(format!("sections-{n}.png")), &few).unwrap();
+    }
 }

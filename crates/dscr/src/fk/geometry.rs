@@ -142,6 +142,7 @@ impl CableGeometry {
                 .with_if(Warning::InconsistentLengths, e.max_abs > limit)
                 .with_if(Warning::OutsideWorkspace, outside)
                 .with_if(Warning::NotConverged, !converged),
+            region: None,
         }
     }
 }

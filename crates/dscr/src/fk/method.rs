@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::FkSolution;
-use crate::fk::{Conventional, LeastSquares, Nonlinear};
+use crate::fk::{Conventional, Geometric, LeastSquares, Nonlinear};
 use crate::robot::Robot;
 
 /// Forward kinematics: end-effector position from cable-length readings.
@@ -55,17 +55,20 @@ pub enum Method {
     LeastSquares,
     /// [`Nonlinear`]: Levenberg-Marquardt on all length residuals.
     Nonlinear,
+    /// [`Geometric`]: centroid of the intersection of the cables' shells (Section IV-B).
+    Geometric,
 }
 
 impl Method {
     /// Every method, in the order of the paper and the CLI's help.
-    pub const ALL: [Method; 3] = [
+    pub const ALL: [Method; 4] = [
         Method::Conventional,
         Method::LeastSquares,
         Method::Nonlinear,
+        Method::Geometric,
     ];
 
-    const NAMES: &'static str = "conventional, least-squares, nonlinear";
+    const NAMES: &'static str = "conventional, least-squares, nonlinear, geometric";
 
     /// The method's name in the CLI and in reports.
     pub fn name(self) -> &'static str {
@@ -73,6 +76,7 @@ impl Method {
             Method::Conventional => "conventional",
             Method::LeastSquares => "least-squares",
             Method::Nonlinear => "nonlinear",
+            Method::Geometric => "geometric",
         }
     }
 
@@ -95,6 +99,7 @@ impl Method {
             Method::Conventional => Box::new(Conventional::with_options(robot, options)?),
             Method::LeastSquares => Box::new(LeastSquares::with_options(robot, options)?),
             Method::Nonlinear => Box::new(Nonlinear::with_options(robot, options)?),
+            Method::Geometric => Box::new(Geometric::with_options(robot, options)?),
         })
     }
 }

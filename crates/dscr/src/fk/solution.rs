@@ -128,6 +128,30 @@ pub struct FkSolution {
     pub converged: bool,
     /// Reasons not to trust the position fully.
     pub warnings: Warnings,
+    /// The intersection of the shells the geometric method integrates, with its guaranteed
+    /// bounds; `None` for the other methods.
+    pub region: Option<FeasibleRegion>,
+}
+
+/// The intersection of the lower half-shells `l_i - R <= |P - A_i| <= l_i + R`, `z <= z_i`, of
+/// every cable (THEORY.md, "Geometrical method"): where the end effector can be when every true
+/// anchor lies within `R` of its nominal position and the lengths are exact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeasibleRegion {
+    /// Centroid of the region (m), before the home correction.
+    pub centroid: Vector3<f64>,
+    /// Volume of the region (m^3).
+    pub volume: f64,
+    /// Lower corner of a guaranteed axis-aligned bounding box (m): every point of the region
+    /// has every coordinate at least this.
+    pub min: Vector3<f64>,
+    /// Upper corner of the guaranteed bounding box (m).
+    pub max: Vector3<f64>,
+    /// Guaranteed upper bound on the distance from the estimate (the solution's `position`)
+    /// to any point of the region (m): the worst-case error of the estimate.
+    pub max_distance: f64,
+    /// The home correction added to the centroid to give the position (m); zero when off.
+    pub home_offset: Vector3<f64>,
 }
 
 #[cfg(test)]

@@ -1,0 +1,177 @@
+//! `dscr geometric-plot`: the paper's Fig. 7, sections of the intersection of the uncertainty
+//! shells through its centroid.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use dscr::fk::{FkOptions, ForwardKinematics, Geometric};
+use nalgebra::Vector3;
+
+use crate::Outcome;
+use crate::number;
+use crate::plot;
+
+/// Grid points along each axis of a section.
+const SECTION_GRID: usize = 241;
+
+/// Axis names, for labels.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+pub fn run(
+    robot: &dscr::Robot,
+    lengths: &[f64],
+    truth: Option<&[f64]>,
+    anchor_radius: Option<f64>,
+    out: &Path,
+) -> Result<Outcome> {
+    let mut options = FkOptions::for_robot(robot);
+    if let Some(r) = anchor_radius {
+        options = options.with_anchor_radius(r).context("--anchor-radius")?;
+    }
+    let truth = match truth {
+        None => None,
+        Some(&[x, y, z]) if [x, y, z].iter().all(|c| c.is_finite()) => Some(Vector3::new(x, y, z)),
+        Some(v) => bail!("--truth needs three finite values x,y,z (m), got {v:?}"),
+    };
+    // The picture shows the region itself, so the home correction is left out.
+    let geometric = Geometric::with_options(robot, options)?.with_home_correction(false);
+    let solution = geometric.solve(lengths).context("--lengths")?;
+    let region = solution
+        .region
+        .context("the geometric method returned no region")?;
+    let centroid = region.centroid;
+    let mut lo = region.min;
+    let mut hi = region.max;
+    if let Some(t) = &truth {
+        lo = lo.inf(t);
+        hi = hi.sup(t);
+    }
+    let margin = 0.25 * (hi - lo).max();
+    let (lo, hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
+
+    let radius = options.anchor_radius();
+    let shells: Vec<(Vector3<f64>, f64)> = robot
+        .cables()
+        .iter()
+        .zip(lengths)
+        .map(|(c, reading)| (c.anchor, reading - c.length_offset))
+        .collect();
+    // (horizontal axis, vertical axis, the fixed axis) of each section.
+    let planes = [(0usize, 1usize, 2usize), (0, 2, 1), (1, 2, 0)];
+    let mut grids = Vec::with_capacity(planes.len());
+    for &(a, b, fixed) in &planes {
+        let xs = axis(lo[a], hi[a]);
+        let ys = axis(lo[b], hi[b]);
+        let mut inside = Vec::with_capacity(xs.len() * ys.len());
+        for &v in &ys {
+            for &u in &xs {
+                let mut p = centroid;
+                p[a] = u;
+                p[b] = v;
+                inside.push(geometric.contains(lengths, &p)?);
+            }
+        }
+        grids.push((xs, ys, inside, a, b, fixed));
+    }
+    let panels = grids
+        .iter()
+        .map(|(xs, ys, inside, a, b, fixed)| {
+            let (a, b, fixed) = (*a, *b, *fixed);
+            let level = centroid[fixed];
+            let mut circles = Vec::new();
+            for (i, (anchor, length)) in shells.iter().enumerate() {
+                let d = level - anchor[fixed];
+                for (r, inner) in [(length - radius, true), (length + radius, false)] {
+                    if r > 0.0 && r * r > d * d {
+                        circles.push(plot::Circle {
+                            centre: (anchor[a], anchor[b]),
+                            radius: (r * r - d * d).sqrt(),
+                            cable: i + 1,
+                            inner,
+                        });
+                    }
+                }
+            }
+            let mut markers = vec![plot::Marker {
+                at: (centroid[a], centroid[b]),
+                label: "centroid".to_owned(),
+            }];
+            if let Some(t) = &truth {
+                markers.push(plot::Marker {
+                    at: (t[a], t[b]),
+                    label: "truth".to_owned(),
+                });
+            }
+            let kind = if fixed == 2 { "horizontal" } else { "vertical" };
+            plot::SectionPanel {
+                title: format!("{kind} section {} = {level:.3} m", AXES[fixed]),
+                x_label: format!("{} (m)", AXES[a]),
+                y_label: format!("{} (m)", AXES[b]),
+                xs,
+                ys,
+                inside,
+                circles,
+                markers,
+                rectangle: Some((
+                    (region.min[a], region.min[b]),
+                    (region.max[a], region.max[b]),
+                )),
+                view: ((lo[a], lo[b]), (hi[a], hi[b])),
+            }
+        })
+        .collect();
+    let figure = plot::SectionFigure {
+        title: format!(
+            "Intersection of the uncertainty shells (R = {} m), {}",
+            number::format(radius),
+            robot.name()
+        ),
+        panels,
+        cable_count: robot.cable_count(),
+    };
+    plot::sections(out, &figure).with_context(|| format!("cannot draw {}", out.display()))?;
+
+    let mut stdout = std::io::stdout().lock();
+    let v = |p: &Vector3<f64>| {
+        format!(
+            "({}, {}, {})",
+            number::format(p.x),
+            number::format(p.y),
+            number::format(p.z)
+        )
+    };
+    writeln!(stdout, "centroid      {} m", v(&centroid))?;
+    writeln!(
+        stdout,
+        "volume        {} m^3",
+        number::format(region.volume)
+    )?;
+    writeln!(
+        stdout,
+        "bounding box  {} to {} m",
+        v(&region.min),
+        v(&region.max)
+    )?;
+    writeln!(
+        stdout,
+        "max_error     {} m",
+        number::format(region.max_distance)
+    )?;
+    if let Some(t) = &truth {
+        writeln!(
+            stdout,
+            "truth error   {} m",
+            number::format((centroid - t).norm())
+        )?;
+    }
+    writeln!(stdout, "wrote {}", out.display())?;
+    stdout.flush()?;
+    Ok(Outcome::Success)
+}
+
+fn axis(min: f64, max: f64) -> Vec<f64> {
+    (0..SECTION_GRID)
+        .map(|k| min + (max - min) * (k as f64 + 0.5) / SECTION_GRID as f64)
+        .collect()
+}

@@ -1,0 +1,496 @@
+//! The geometric method against references computed here: rejection sampling of the shells'
+//! intersection with a membership test of its own, true poses and anchors drawn within the
+//! anchor radius, symmetry, the home mapping, and the errors a caller relies on.
+
+mod common;
+
+use dscr::fk::{FkOptions, ForwardKinematics, Geometric, Method, Warning};
+use dscr::{Error, Robot, robots};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A random robot with anchor radius `R`, true anchors within `R` of the nominal ones, a true
+/// pose below the anchors and the lengths from the true anchors to it.
+#[derive(Debug, Clone)]
+struct Case {
+    robot: Robot,
+    radius: f64,
+    truth: Vector3<f64>,
+    lengths: Vec<f64>,
+}
+
+/// `R` from `radius.start` to `radius.end` spans; the true anchors displaced by up to `R`.
+fn case(radius: std::ops::Range<f64>) -> impl Strategy<Value = Case> {
+    common::layout().prop_flat_map(move |layout| {
+        let n = layout.anchors.len();
+        let truth = common::position_below(&layout, 0.2..1.0);
+        let errors =
+            proptest::collection::vec((proptest::array::uniform3(-1.0f64..1.0), 0.0f64..1.0), n);
+        (Just(layout), truth, radius.clone(), errors).prop_map(
+            |(layout, truth, fraction, errors)| {
+                let span = layout.span();
+                let radius = fraction * span;
+                let robot = layout
+                    .robot()
+                    .with_anchor_radius(radius)
+                    .expect("a positive radius");
+                let lengths = robot
+                    .anchors()
+                    .zip(&errors)
+                    .map(|(a, (direction, size))| {
+                        let d = Vector3::from(*direction);
+                        let offset = if d.norm() > 1e-9 {
+                            d.normalize() * (size * radius)
+                        } else {
+                            Vector3::zeros()
+                        };
+                        (truth - (a + offset)).norm()
+                    })
+                    .collect();
+                Case {
+                    robot,
+                    radius,
+                    truth,
+                    lengths,
+                }
+            },
+        )
+    })
+}
+
+/// Whether `p` is in every lower half-shell, computed here.
+fn inside(robot: &Robot, lengths: &[f64], radius: f64, p: &Vector3<f64>) -> bool {
+    robot.anchors().zip(lengths).all(|(a, l)| {
+        let d = ((p.x - a.x).powi(2) + (p.y - a.y).powi(2) + (p.z - a.z).powi(2)).sqrt();
+        p.z <= a.z && d <= l + radius && d >= l - radius
+    })
+}
+
+/// Rejection sampling in the box `[lo, hi]`: the accepted points.
+fn samples(
+    case: &Case,
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+    count: usize,
+    seed: u64,
+) -> Vec<Vector3<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| Vector3::from_fn(|k, _| rng.random_range(lo[k]..hi[k])))
+        .filter(|p| inside(&case.robot, &case.lengths, case.radius, p))
+        .collect()
+}
+
+fn solver(case: &Case) -> Geometric {
+    // A tolerance relative to R keeps large robots as quick as small ones.
+    Geometric::new(&case.robot)
+        .and_then(|g| g.with_tolerance(1e-3 * case.radius))
+        .expect("the robot has a radius")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Centroid and volume agree with rejection sampling within 5 standard errors, and no
+    /// sample of the region falls outside the guaranteed box or beyond the guaranteed
+    /// distance. The sampling box is the guaranteed box grown by half its size on every side,
+    /// so points the box misses would be found.
+    #[test]
+    fn centroid_and_volume_match_rejection_sampling(c in case(0.005..0.03), seed in any::<u64>()) {
+        let solution = solver(&c).solve(&c.lengths)?;
+        let region = solution.region.expect("geometric describes its region");
+        prop_assert!(solution.converged, "{solution:?}");
+        let size = region.max - region.min;
+        let (lo, hi) = (region.min - size / 2.0, region.max + size / 2.0);
+        let count = 100_000;
+        let points = samples(&c, lo, hi, count, seed);
+        let k = points.len() as f64;
+        prop_assert!(k >= 200.0, "{k} samples inside");
+        for p in &points {
+            prop_assert!((0..3).all(|i| region.min[i] <= p[i] && p[i] <= region.max[i]), "{p:?} outside {region:?}");
+            prop_assert!((p - solution.position).norm() <= region.max_distance);
+        }
+        let mean = points.iter().sum::<Vector3<f64>>() / k;
+        for i in 0..3 {
+            let variance = points.iter().map(|p| (p[i] - mean[i]).powi(2)).sum::<f64>() / (k - 1.0);
+            let error = (variance / k).sqrt();
+            let gap = (region.centroid[i] - mean[i]).abs();
+            prop_assert!(gap <= 5.0 * error + 1e-3 * c.radius, "axis {i}: {gap:e} m, standard error {error:e} m");
+        }
+        let box_volume = (hi - lo).product();
+        let fraction = k / count as f64;
+        let volume = box_volume * fraction;
+        let error = box_volume * (fraction * (1.0 - fraction) / count as f64).sqrt();
+        prop_assert!((region.volume - volume).abs() <= 5.0 * error, "{} vs {volume} +- {error}", region.volume);
+        // Without a home pose the position is the centroid.
+        prop_assert_eq!(region.home_offset, Vector3::zeros());
+        prop_assert_eq!(solution.position, region.centroid);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// The truth is always in the guaranteed box and within the guaranteed distance.
+    #[test]
+    fn the_truth_is_within_the_guaranteed_bounds(c in case(0.002..0.05)) {
+        let s = Geometric::new(&c.robot)?.with_tolerance(1e-2 * c.radius)?;
+        let solution = s.solve(&c.lengths)?;
+        let region = solution.region.expect("geometric describes its region");
+        let t = c.truth;
+        prop_assert!((0..3).all(|i| region.min[i] <= t[i] && t[i] <= region.max[i]), "{t:?} outside {region:?}");
+        let error = (solution.position - t).norm();
+        prop_assert!(error <= region.max_distance, "{error} > {}", region.max_distance);
+        prop_assert!(s.contains(&c.lengths, &t)?);
+        prop_assert!(region.volume > 0.0 && region.volume.is_finite());
+        prop_assert!(solution.position.iter().all(|v| v.is_finite()));
+    }
+
+    /// Exact lengths and a tiny radius: the region shrinks onto the pose.
+    #[test]
+    fn a_tiny_radius_gives_the_pose((robot, truth) in common::robot_and_position()) {
+        let radius = 1e-6 * robot.span();
+        let robot = robot.with_anchor_radius(radius)?;
+        let lengths = robot.inverse_kinematics(&truth)?;
+        let s = Geometric::new(&robot)?.with_tolerance(1e-2 * radius)?;
+        let solution = s.solve(&lengths)?;
+        let region = solution.region.expect("geometric describes its region");
+        let error = (solution.position - truth).norm();
+        prop_assert!(error <= region.max_distance, "{error:e} > {:e}", region.max_distance);
+        let condition = solution.condition.max(1.0);
+        prop_assert!(error <= 3.0 * radius * condition, "{error:e} m, R {radius:e} m, condition {condition}");
+    }
+}
+
+#[test]
+fn symmetric_lengths_put_the_centroid_on_the_axis() {
+    let robot = robots::aras_cam();
+    let s = Geometric::new(&robot).unwrap();
+    for z in [-0.5, -1.0, -2.0, -3.5] {
+        let lengths = robot
+            .inverse_kinematics(&Vector3::new(0.0, 0.0, z))
+            .unwrap();
+        let solution = s.solve(&lengths).unwrap();
+        assert!(solution.converged, "{solution:?}");
+        let p = solution.position;
+        assert!(p.x.abs() <= 1e-4 && p.y.abs() <= 1e-4, "z = {z}: {p:?}");
+        // The region is symmetric about the axis, so is its guaranteed box.
+        let region = solution.region.unwrap();
+        assert!((region.min.x + region.max.x).abs() <= 1e-9, "{region:?}");
+        assert!((region.min.y + region.max.y).abs() <= 1e-9, "{region:?}");
+    }
+}
+
+#[test]
+fn the_default_tolerance_is_met_on_aras_cam() {
+    let robot = robots::aras_cam();
+    let default = Geometric::new(&robot).unwrap();
+    assert_eq!(default.tolerance(), 1e-4);
+    let fine = Geometric::new(&robot)
+        .unwrap()
+        .with_tolerance(1e-6)
+        .unwrap();
+    for p in [[1.0, -0.5, -2.0], [3.0, 2.0, -0.5], [-2.0, 1.0, -3.4]] {
+        let lengths = robot.inverse_kinematics(&Vector3::from(p)).unwrap();
+        let a = default.solve(&lengths).unwrap();
+        let b = fine.solve(&lengths).unwrap();
+        assert!(a.converged && a.warnings.is_empty(), "{a:?}");
+        let gap = (a.position - b.position).norm();
+        assert!(gap <= 1e-4, "{p:?}: {gap:e} m");
+        assert!(a.iterations >= 2, "{a:?}");
+    }
+}
+
+#[test]
+fn the_home_mapping_recovers_the_home_position() {
+    let home = Vector3::new(0.7, -0.4, -1.8);
+    let plain = robots::aras_cam();
+    let lengths = plain.inverse_kinematics(&home).unwrap();
+    let robot = plain
+        .clone()
+        .with_home(home.into(), lengths.clone())
+        .unwrap();
+    let mapped = Geometric::new(&robot).unwrap();
+    let solution = mapped.solve(&lengths).unwrap();
+    assert!((solution.position - home).norm() <= 1e-12, "{solution:?}");
+    let region = solution.region.unwrap();
+    assert_eq!(region.home_offset, mapped.home_offset());
+    assert!((region.centroid + region.home_offset - solution.position).norm() <= 1e-15);
+    // The centroid is the same with or without a home: the mapping only adds the offset.
+    let raw = Geometric::new(&plain).unwrap().solve(&lengths).unwrap();
+    assert_eq!(region.centroid, raw.position);
+    assert!(
+        (raw.position - home).norm() > 1e-3,
+        "the raw centroid is off the pose"
+    );
+    assert!(
+        (region.home_offset - (home - raw.position)).norm() <= 1e-15,
+        "{region:?}"
+    );
+    // Off: the raw centroid, and no offset.
+    let off = mapped.with_home_correction(false);
+    assert_eq!(off.home_offset(), Vector3::zeros());
+    let solution = off.solve(&lengths).unwrap();
+    assert_eq!(solution.position, raw.position);
+    assert_eq!(solution.region.unwrap().home_offset, Vector3::zeros());
+    // Near home the correction moves the estimate by the same offset.
+    let near = robot
+        .inverse_kinematics(&Vector3::new(0.9, -0.3, -1.9))
+        .unwrap();
+    let corrected = Geometric::new(&robot).unwrap().solve(&near).unwrap();
+    let uncorrected = off.solve(&near).unwrap();
+    assert!((corrected.position - uncorrected.position - (home - raw.position)).norm() <= 1e-12);
+}
+
+#[test]
+fn a_home_pose_with_no_intersection_fails_construction() {
+    let robot = robots::aras_cam()
+        .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
+        .unwrap();
+    let error = Geometric::new(&robot).unwrap_err();
+    assert_eq!(
+        error,
+        Error::EmptyHomeIntersection {
+            position: [0.0, 0.0, -2.0],
+            anchor_radius: 0.25
+        }
+    );
+    assert_eq!(
+        error.to_string(),
+        "home pose [0.0, 0.0, -2.0]: no point lies in all shells of its cable lengths below the anchors (anchor radius 0.25 m); check home.cable_lengths or use a larger anchor radius"
+    );
+    assert!(
+        Method::Geometric
+            .solver(&robot, FkOptions::for_robot(&robot))
+            .is_err()
+    );
+}
+
+#[test]
+fn lengths_no_position_has_are_an_empty_intersection() {
+    let robot = robots::aras_cam();
+    let s = Geometric::new(&robot).unwrap();
+    // Each shell reaches at most 1.25 m from its anchor, and the anchors are 6 m or more apart.
+    for lengths in [[1.0; 4], [0.0; 4], [5.0, 5.0, 5.0, 12.0]] {
+        let error = s.solve(&lengths).unwrap_err();
+        assert_eq!(
+            error,
+            Error::EmptyIntersection {
+                anchor_radius: 0.25
+            },
+            "{lengths:?}"
+        );
+        assert_eq!(
+            error.to_string(),
+            "no point lies in all shells below the anchors (anchor radius 0.25 m): no position has these lengths; check the readings or use a larger anchor radius"
+        );
+    }
+}
+
+/// Lengths scaled down to the edge of emptiness give a tiny region: a finite answer,
+/// converged or flagged, never NaN.
+#[test]
+fn a_vanishing_region_is_finite_and_honest() {
+    let robot = robots::aras_cam();
+    let s = Geometric::new(&robot).unwrap();
+    let base = robot
+        .inverse_kinematics(&Vector3::new(0.8, 0.5, -2.0))
+        .unwrap();
+    let scaled = |f: f64| base.iter().map(|l| l * f).collect::<Vec<_>>();
+    let (mut ok, mut empty) = (1.0, 0.5);
+    assert!(s.solve(&scaled(ok)).is_ok());
+    assert!(s.solve(&scaled(empty)).is_err());
+    for _ in 0..60 {
+        let mid = (ok + empty) / 2.0;
+        match s.solve(&scaled(mid)) {
+            Ok(_) => ok = mid,
+            Err(e) => {
+                assert!(matches!(e, Error::EmptyIntersection { .. }), "{e}");
+                empty = mid;
+            }
+        }
+    }
+    let lengths = scaled(ok);
+    let solution = s.solve(&lengths).unwrap();
+    let region = solution.region.unwrap();
+    assert!(
+        solution.position.iter().all(|v| v.is_finite()),
+        "{solution:?}"
+    );
+    assert!(region.volume >= 0.0 && region.volume.is_finite());
+    assert!(region.max_distance.is_finite());
+    assert_eq!(
+        solution.converged,
+        !solution.warnings.contains(Warning::NotConverged)
+    );
+    assert!(
+        (0..3).all(|k| region.min[k] <= solution.position[k]
+            && solution.position[k] <= region.max[k]),
+        "{region:?}"
+    );
+    // Tiny: the shells barely meet.
+    assert!(region.volume < 1e-6, "{region:?}");
+}
+
+#[test]
+fn the_geometric_method_needs_an_anchor_radius() {
+    let robot = Robot::from_anchors(
+        "no radius",
+        &[
+            [-4.0, -3.0, 0.0],
+            [-4.0, 3.0, 0.0],
+            [4.0, 3.0, 0.0],
+            [4.0, -3.0, 0.0],
+        ],
+    )
+    .unwrap();
+    let expected = Error::GeometricNeedsAnchorRadius { anchor_radius: 0.0 };
+    assert_eq!(Geometric::new(&robot).unwrap_err(), expected);
+    assert_eq!(
+        Method::Geometric
+            .solver(&robot, FkOptions::for_robot(&robot))
+            .err(),
+        Some(expected.clone())
+    );
+    assert_eq!(
+        expected.to_string(),
+        "the geometric method needs an anchor radius > 0 (m), got 0; set uncertainty.anchor_radius in the robot file or give one in the options"
+    );
+    // An explicit radius makes it work.
+    let options = FkOptions::for_robot(&robot)
+        .with_anchor_radius(0.1)
+        .unwrap();
+    let s = Geometric::with_options(&robot, options).unwrap();
+    assert_eq!(s.anchor_radius(), 0.1);
+    let truth = Vector3::new(0.5, 0.5, -2.0);
+    let solution = s.solve(&robot.inverse_kinematics(&truth).unwrap()).unwrap();
+    assert!((solution.position - truth).norm() <= solution.region.unwrap().max_distance);
+}
+
+#[test]
+fn invalid_tolerances_are_rejected() {
+    let s = Geometric::new(&robots::aras_cam()).unwrap();
+    for bad in [0.0, -1e-4, f64::NAN, f64::INFINITY] {
+        let error = s.clone().with_tolerance(bad).unwrap_err();
+        assert!(
+            matches!(error, Error::NonPositiveSetting { key: "tolerance", value } if value.total_cmp(&bad).is_eq()),
+            "{error:?}"
+        );
+    }
+    assert_eq!(
+        s.with_tolerance(-1.0).unwrap_err().to_string(),
+        "tolerance = -1 must be a finite number > 0"
+    );
+}
+
+#[test]
+fn invalid_readings_are_errors_as_for_the_other_methods() {
+    let robot = robots::aras_cam();
+    let s = Geometric::new(&robot).unwrap();
+    let good = robot
+        .inverse_kinematics(&Vector3::new(0.5, -1.0, -2.0))
+        .unwrap();
+    for cable in 0..4 {
+        for bad in [f64::NAN, -0.5, f64::INFINITY] {
+            let mut lengths = good.clone();
+            lengths[cable] = bad;
+            assert!(
+                matches!(s.solve(&lengths), Err(Error::InvalidCableLength { cable: c, .. }) if c == cable + 1)
+            );
+            assert!(matches!(
+                s.contains(&lengths, &Vector3::zeros()),
+                Err(Error::InvalidCableLength { .. })
+            ));
+        }
+    }
+    assert_eq!(
+        s.solve(&good[..3]).unwrap_err(),
+        Error::CableCount {
+            expected: 4,
+            found: 3
+        }
+    );
+}
+
+#[test]
+fn contains_tests_every_lower_half_shell() {
+    let robot = robots::aras_cam();
+    let s = Geometric::new(&robot).unwrap();
+    let truth = Vector3::new(1.0, 0.5, -2.0);
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
+    assert!(s.contains(&lengths, &truth).unwrap());
+    // 0.2 m off along a cable stays within R = 0.25 m of every length only inside the shells.
+    assert!(
+        s.contains(&lengths, &(truth + Vector3::new(0.0, 0.0, -0.1)))
+            .unwrap()
+    );
+    assert!(
+        !s.contains(&lengths, &(truth + Vector3::new(0.0, 0.0, -1.0)))
+            .unwrap()
+    );
+    // The mirror image above the anchors has the same distances but is not below them.
+    assert!(!s.contains(&lengths, &Vector3::new(1.0, 0.5, 2.0)).unwrap());
+    assert!(matches!(
+        s.contains(&lengths, &Vector3::new(f64::NAN, 0.0, 0.0)),
+        Err(Error::NonFinitePosition { what: "point", .. })
+    ));
+}
+
+#[test]
+fn length_offsets_are_removed() {
+    let layout = common::Layout {
+        anchors: vec![
+            [-4.0, -3.0, 0.0],
+            [-4.0, 3.0, 0.0],
+            [4.0, 3.0, 0.0],
+            [4.0, -3.0, 0.0],
+        ],
+        centre: Vector3::zeros(),
+        radii: [4.0, 3.0],
+    };
+    let offsets = [0.3, -0.2, 0.0, 1.5];
+    let with = common::with_offsets(&layout, &offsets)
+        .with_anchor_radius(0.25)
+        .unwrap();
+    let without = layout.robot().with_anchor_radius(0.25).unwrap();
+    let truth = Vector3::new(-1.0, 0.5, -2.5);
+    let readings = with.inverse_kinematics(&truth).unwrap();
+    let lengths = without.inverse_kinematics(&truth).unwrap();
+    let a = Geometric::new(&with).unwrap().solve(&readings).unwrap();
+    let b = Geometric::new(&without).unwrap().solve(&lengths).unwrap();
+    assert!((a.position - b.position).norm() <= 1e-9, "{a:?} vs {b:?}");
+}
+
+#[test]
+fn the_library_monte_carlo_agrees_with_the_geometric_centroid() {
+    let robot = robots::aras_cam();
+    let lengths = robot
+        .inverse_kinematics(&Vector3::new(-1.0, 1.0, -2.5))
+        .unwrap();
+    let solution = Geometric::new(&robot).unwrap().solve(&lengths).unwrap();
+    let region = solution.region.unwrap();
+    let (centroid, volume, error) =
+        dscr::fk::monte_carlo_centroid(&robot, &lengths, 0.25, 400_000, 11).unwrap();
+    assert!(
+        (centroid - region.centroid).norm() <= 5.0 * error,
+        "{centroid:?} vs {:?} (standard error {error})",
+        region.centroid
+    );
+    assert!(
+        (volume - region.volume).abs() <= 0.1 * region.volume,
+        "{volume} vs {}",
+        region.volume
+    );
+    // Reproducible from its seed.
+    assert_eq!(
+        dscr::fk::monte_carlo_centroid(&robot, &lengths, 0.25, 1000, 3).unwrap(),
+        dscr::fk::monte_carlo_centroid(&robot, &lengths, 0.25, 1000, 3).unwrap()
+    );
+    assert!(matches!(
+        dscr::fk::monte_carlo_centroid(&robot, &[1.0; 4], 0.25, 1000, 3),
+        Err(Error::EmptyIntersection { .. } | Error::NoSampleInRegion { .. })
+    ));
+    assert!(dscr::fk::monte_carlo_centroid(&robot, &lengths, 0.25, 0, 3).is_err());
+}
