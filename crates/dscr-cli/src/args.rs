@@ -101,6 +101,64 @@ pub enum Command {
         io: Io,
     },
 
+    /// The paper's experiment (Section V): install the robot with anchor errors, drive the end
+    /// effector along a path, and compare every forward-kinematics method's estimates, made
+    /// with the nominal anchors, with the truth.
+    ///
+    /// Prints the paper's Table I (representative points, each method's estimate and error),
+    /// each method's mean, RMS and maximum error, and whether the paper's claim holds in this
+    /// run. --out DIR also writes path.csv, summary.csv, path.png, errors.png and report.md.
+    Simulate {
+        /// Installation error of every anchor coordinate (uniform): a fraction of the anchor's
+        /// horizontal distance from the anchors' centre, as `5%` or `0.05`, or a bound in
+        /// metres, as `0.2m`. The geometric method's R is the radius of the ball that holds
+        /// every such error (sqrt(3) times the largest bound).
+        #[arg(long, default_value = "5%", value_name = "E")]
+        anchor_error: String,
+        /// Path: a CSV with columns x,y,z (m) (default: the spiral).
+        #[arg(long, value_name = "FILE", conflicts_with = "grid")]
+        path: Option<PathBuf>,
+        /// Path: a grid over the workspace with this step (m), instead of the spiral.
+        #[arg(long, value_name = "M")]
+        grid: Option<f64>,
+        /// Points of the spiral (3 turns through the workspace, top to bottom).
+        #[arg(long, default_value_t = 200, value_name = "N")]
+        points: usize,
+        /// Gaussian noise on every length reading, standard deviation (m).
+        #[arg(
+            long,
+            default_value_t = 0.0,
+            value_name = "M",
+            allow_negative_numbers = true
+        )]
+        length_noise: f64,
+        /// Constant offsets on the readings that the estimators do not know (m): one value for
+        /// every cable, or one per cable, comma separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            value_name = "M,...",
+            allow_hyphen_values = true
+        )]
+        length_offset: Vec<f64>,
+        /// Seed of the anchor errors and noise: the same seed gives the same numbers.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Run N independent anchor-error draws and report the distribution of each method's
+        /// per-trial mean error.
+        #[arg(long, value_name = "N")]
+        trials: Option<usize>,
+        /// Write path.csv, summary.csv, path.png, errors.png, report.md (and with --trials
+        /// trials.csv and histogram.png) to DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print the summary as one JSON object: {"methods": {name: {mean, rms, max}}} in
+        /// metres, and with --trials a "trials" object with its own "methods" map of {mean,
+        /// median, p95, max, beats_conventional}.
+        #[arg(long)]
+        json: bool,
+    },
+
     /// The geometric method's picture (the paper's Fig. 7): sections of the intersection of
     /// the cables' uncertainty shells through its centroid (horizontal and two vertical), with
     /// the shells' boundaries, the region filled, the centroid, the guaranteed bounding box and

@@ -276,6 +276,27 @@ pub enum Error {
         /// Number of samples drawn.
         samples: u64,
     },
+    /// A simulation was given a path with no points.
+    #[error("the simulation path has no points; give at least one position")]
+    EmptyPath,
+    /// A point of a simulation path is NaN or infinite.
+    #[error("simulation path point {index} {position:?} is not finite")]
+    NonFinitePathPoint {
+        /// Position of the point in the path, from 0.
+        index: usize,
+        /// The point as given (m).
+        position: [f64; 3],
+    },
+    /// A simulation's length offsets are neither empty nor one per cable.
+    #[error(
+        "length_offsets has {found} values but the robot has {expected} cables (give none or one per cable)"
+    )]
+    LengthOffsetCount {
+        /// Number of cables of the robot.
+        expected: usize,
+        /// Number of offsets given.
+        found: usize,
+    },
     /// No point of a map's grid at this height is below the anchors.
     #[error("sensitivity map: height {height} m is not below the anchors at any point of the grid")]
     HeightNotBelowAnchors {

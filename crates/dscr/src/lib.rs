@@ -4,7 +4,8 @@
 //! placed high around a site. This crate holds the robot model ([`Robot`], read from TOML with
 //! [`Robot::from_toml_str`]), inverse kinematics ([`Robot::inverse_kinematics`]) and the
 //! forward-kinematics methods of [`fk`], all behind [`fk::ForwardKinematics`]. It does no I/O:
-//! the `dscr` binary reads the files.
+//! the `dscr` binary reads the files. [`sim`] simulates the paper's comparison of the methods
+//! on robots installed with anchor errors.
 //!
 //! Equations follow `THEORY.md`, the corrected form of the source paper's.
 //!
@@ -34,6 +35,7 @@ mod robot;
 pub mod robot_file;
 pub mod robots;
 pub mod sensitivity;
+pub mod sim;
 
 pub use error::{Error, Result};
 pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, Robot, Workspace};

@@ -262,6 +262,41 @@ impl Robot {
         self.workspace.as_ref()
     }
 
+    /// The same robot (name, offsets, radius, tolerance, workspace) with its anchors moved to
+    /// `anchors` (m, cable 1 first) and no home pose, whose readings belonged to the old
+    /// anchors. Fails as [`Robot::new`] does on a bad layout.
+    pub(crate) fn with_moved_anchors(&self, anchors: &[Vector3<f64>]) -> Result<Self> {
+        if anchors.len() != self.cables.len() {
+            return Err(Error::CableCount {
+                expected: self.cables.len(),
+                found: anchors.len(),
+            });
+        }
+        let cables: Vec<Cable> = self
+            .cables
+            .iter()
+            .zip(anchors)
+            .map(|(c, a)| Cable {
+                anchor: *a,
+                ..c.clone()
+            })
+            .collect();
+        validate_cables(&cables)?;
+        Ok(Self {
+            cables,
+            home: None,
+            ..self.clone()
+        })
+    }
+
+    /// The same robot without its home pose.
+    pub(crate) fn without_home(&self) -> Self {
+        Self {
+            home: None,
+            ..self.clone()
+        }
+    }
+
     /// The workspace box, or without one a default box below the anchors: the middle 60 % of
     /// the anchors' horizontal extent, from 5 % to 50 % of the span below the lowest anchor.
     pub fn workspace_or_default(&self) -> Workspace {

@@ -5,6 +5,7 @@ mod fk;
 mod geometric_plot;
 mod ik;
 pub mod sensitivity;
+mod simulate;
 
 use anyhow::Result;
 
@@ -42,6 +43,32 @@ pub fn run(args: Args) -> Result<Outcome> {
             };
             fk::run(&robot, &settings, &io)
         }
+        Command::Simulate {
+            anchor_error,
+            path,
+            grid,
+            points,
+            length_noise,
+            length_offset,
+            seed,
+            trials,
+            out,
+            json,
+        } => {
+            let settings = simulate::Settings {
+                anchor_error: simulate::parse_anchor_error(&anchor_error)?,
+                path,
+                grid,
+                points,
+                length_noise,
+                length_offset,
+                seed,
+                trials,
+                out,
+                json,
+            };
+            simulate::run(&robot, &settings)
+        }
         Command::GeometricPlot {
             lengths,
             truth,
@@ -72,6 +99,20 @@ pub fn run(args: Args) -> Result<Outcome> {
             seconds,
         } => bench::run(&robot, json, poses, seconds),
     }
+}
+
+/// A progress bar on stderr counting `unit`, drawn only when stderr is a terminal.
+fn progress_bar(total: u64, unit: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    let template = format!("{{msg:>10}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{eta}} left)");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
 }
 
 /// The names `l1..ln` of the cable-length columns.

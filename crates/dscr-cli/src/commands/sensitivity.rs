@@ -2,12 +2,11 @@
 //! with pictures (the paper's Figs. 3-5).
 
 use std::fs::File;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use dscr::sensitivity::{self, Norm, ParameterSet, SensitivityMap};
-use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector3;
 
 use crate::Outcome;
@@ -143,7 +142,7 @@ pub fn run_map(
         .with_context(|| format!("cannot create output folder {}", dir.display()))?;
 
     let total = settings.sets.len() * heights.len() * xs.len() * ys.len();
-    let bar = progress_bar(total as u64);
+    let bar = super::progress_bar(total as u64, "points");
     let mut maps = Vec::with_capacity(settings.sets.len());
     for &set in &settings.sets {
         bar.set_message(set.name());
@@ -218,19 +217,6 @@ fn grid(min: f64, max: f64, step: f64) -> Result<Vec<f64>> {
     Ok((0..count as usize)
         .map(|k| ((min + step * k as f64) * 1e9).round() / 1e9)
         .collect())
-}
-
-fn progress_bar(total: u64) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(total);
-    if let Ok(style) =
-        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} points ({eta} left)")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar
 }
 
 fn write_map_csv(path: &Path, maps: &[SensitivityMap]) -> Result<()> {

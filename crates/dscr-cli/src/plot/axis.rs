@@ -177,6 +177,11 @@ impl Axis {
         }
     }
 
+    /// The labelled ticks.
+    pub(super) fn ticks(&self) -> &[f64] {
+        &self.bold
+    }
+
     /// The unlabelled ticks.
     pub(super) fn light(&self) -> &[f64] {
         &self.light

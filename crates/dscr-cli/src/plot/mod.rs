@@ -1,5 +1,6 @@
-//! Report-quality PNG figures: colour maps over the workspace, line plots, and sections of
-//! the region the geometric forward kinematics finds.
+//! Report-quality PNG figures: colour maps over the workspace, line plots, sections of the
+//! region the geometric forward kinematics finds, paths through the workspace in 3-D and
+//! histograms.
 //!
 //! Every figure is drawn with the DejaVu Sans embedded in the binary, so plotting needs no
 //! system fonts.
@@ -9,7 +10,9 @@ mod canvas;
 mod colour;
 mod font;
 mod heatmap;
+mod histogram;
 mod line;
+mod path3d;
 mod sections;
 
 #[cfg(test)]
@@ -17,5 +20,7 @@ mod tests;
 
 pub use colour::ColourScale;
 pub use heatmap::{HeatmapFigure, HeatmapPanel, heatmap};
+pub use histogram::{HistogramFigure, HistogramSeries, histogram};
 pub use line::{LineFigure, Series, line_plot};
+pub use path3d::{Path3dFigure, Path3dSeries, path3d};
 pub use sections::{Circle, Marker, SectionFigure, SectionPanel, sections};

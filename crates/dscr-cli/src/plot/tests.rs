@@ -5,8 +5,9 @@ use std::fs::File;
 use std::path::Path;
 
 use super::{
-    Circle, ColourScale, HeatmapFigure, HeatmapPanel, LineFigure, Marker, SectionFigure,
-    SectionPanel, Series, heatmap, line_plot, sections,
+    Circle, ColourScale, HeatmapFigure, HeatmapPanel, HistogramFigure, HistogramSeries, LineFigure,
+    Marker, Path3dFigure, Path3dSeries, SectionFigure, SectionPanel, Series, heatmap, histogram,
+    line_plot, path3d, sections,
 };
 
 /// A decoded RGB image.
@@ -360,4 +361,143 @@ fn sections_demo() {
         };
         sections(&dir.join(format!("sections-{n}.png")), &few).unwrap();
     }
+}
+
+/// A number in -0.5..0.5 that looks random, the same for the same `k` and `seed`.
+pub(super) fn jitter(k: usize, seed: f64) -> f64 {
+    let t = ((k as f64 * 12.9898 + seed * 78.233).sin() * 43758.5453).fract();
+    t.abs() - 0.5
+}
+
+/// About a normal sample of `n` values with mean `mean` and deviation `deviation`: the sums
+/// of four jitters, scaled.
+pub(super) fn normalish(n: usize, mean: f64, deviation: f64, seed: f64) -> Vec<f64> {
+    (0..n)
+        .map(|k| {
+            let sum: f64 = (0..4).map(|j| jitter(4 * k + j, seed)).sum();
+            // Four uniforms on -0.5..0.5 have a variance of 1/3.
+            mean + deviation * sum * 3f64.sqrt()
+        })
+        .collect()
+}
+
+/// `n` points of a spiral through the ARAS-CAM workspace: three turns outwards from the
+/// middle, going down from z = -1 m to -2.5 m.
+pub(super) fn helix(n: usize) -> Vec<[f64; 3]> {
+    (0..n)
+        .map(|k| {
+            let t = k as f64 / (n - 1).max(1) as f64;
+            let angle = 3.0 * std::f64::consts::TAU * t;
+            let radius = 0.3 + 2.2 * t;
+            [
+                radius * angle.cos(),
+                0.75 * radius * angle.sin(),
+                -1.0 - 1.5 * t,
+            ]
+        })
+        .collect()
+}
+
+/// The spiral and three methods' estimates of it, method k off by noise of `noise` (m) and
+/// by `k` times `offset` (m) in y and z, with the ARAS-CAM anchors.
+pub(super) fn path_figure(noise: f64, offset: f64) -> Path3dFigure {
+    let truth = helix(240);
+    let methods = ["conventional", "least squares", "nonlinear"];
+    let mut series = vec![Path3dSeries {
+        label: "true path".to_owned(),
+        points: truth.clone(),
+        line: true,
+    }];
+    for (m, name) in methods.iter().enumerate() {
+        let scale = noise * (3 - m) as f64;
+        series.push(Path3dSeries {
+            label: (*name).to_owned(),
+            points: truth
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let seed = m as f64 + 1.0;
+                    [
+                        p[0] + scale * jitter(3 * k, seed),
+                        p[1] + scale * jitter(3 * k + 1, seed) + offset * (m + 1) as f64,
+                        p[2] + scale * jitter(3 * k + 2, seed) + offset * (m + 1) as f64,
+                    ]
+                })
+                .step_by(2)
+                .collect(),
+            line: false,
+        });
+    }
+    Path3dFigure {
+        title: "Spiral path and forward-kinematics estimates, ARAS-CAM".to_owned(),
+        series,
+        anchors: ANCHORS.iter().map(|&(x, y)| [x, y, 0.0]).collect(),
+    }
+}
+
+/// Three methods' mean errors per trial, in mm.
+pub(super) fn histogram_figure(bins: usize) -> HistogramFigure {
+    HistogramFigure {
+        title: "Mean position error per trial, 200 trials, ARAS-CAM".to_owned(),
+        x_label: "mean error per trial (mm)".to_owned(),
+        series: vec![
+            HistogramSeries {
+                label: "conventional".to_owned(),
+                values: normalish(200, 42.0, 8.0, 1.0),
+            },
+            HistogramSeries {
+                label: "least squares".to_owned(),
+                values: normalish(200, 30.0, 6.0, 2.0),
+            },
+            HistogramSeries {
+                label: "nonlinear".to_owned(),
+                values: normalish(200, 18.0, 4.0, 3.0),
+            },
+        ],
+        bins,
+    }
+}
+
+/// Draws the paper's Fig. 8 (a spiral path and its estimates, the histogram of the mean
+/// errors) into /tmp/dscr-plot-demo/, to be looked at:
+/// `cargo test -p dscr-cli plot::tests::simulate_demo -- --ignored`.
+#[test]
+#[ignore = "writes /tmp/dscr-plot-demo/path3d*.png and histogram*.png to be looked at"]
+fn simulate_demo() {
+    let dir = Path::new("/tmp/dscr-plot-demo");
+    std::fs::create_dir_all(dir).unwrap();
+    path3d(&dir.join("path3d.png"), &path_figure(0.03, 0.0)).unwrap();
+    let mut wide = path_figure(0.08, 0.0);
+    wide.title = "Estimates with large errors".to_owned();
+    path3d(&dir.join("path3d-noisy.png"), &wide).unwrap();
+    // A robot longer in y than in x, with anchors at two heights.
+    let mut long = path_figure(0.03, 0.0);
+    long.title = "A long, narrow workspace".to_owned();
+    for series in &mut long.series {
+        for p in &mut series.points {
+            *p = [0.5 * p[1], 1.5 * p[0], p[2] - 1.0];
+        }
+    }
+    for (k, anchor) in long.anchors.iter_mut().enumerate() {
+        *anchor = [
+            0.5 * anchor[1],
+            1.5 * anchor[0],
+            if k % 2 == 0 { 0.0 } else { -0.8 },
+        ];
+    }
+    path3d(&dir.join("path3d-long.png"), &long).unwrap();
+    histogram(&dir.join("histogram.png"), &histogram_figure(30)).unwrap();
+    let mut many = histogram_figure(40);
+    for k in 0..3 {
+        let mut more = normalish(200, 25.0 + 10.0 * k as f64, 9.0, 4.0 + k as f64);
+        more.truncate(50);
+        many.series.push(HistogramSeries {
+            label: format!("method {}", k + 4),
+            values: more,
+        });
+    }
+    histogram(&dir.join("histogram-6.png"), &many).unwrap();
+    let mut one = histogram_figure(12);
+    one.series.truncate(1);
+    histogram(&dir.join("histogram-1.png"), &one).unwrap();
 }

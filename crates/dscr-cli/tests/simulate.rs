@@ -1,0 +1,149 @@
+//! `dscr simulate`, run as a user runs it.
+
+use std::process::{Command, Output};
+
+use dscr::sim::{AnchorError, SimConfig, simulate, simulate_trials, spiral_path};
+
+fn dscr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dscr"))
+        .args(args)
+        .output()
+        .expect("dscr runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = dscr(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+#[test]
+fn json_summary_equals_the_library_run() {
+    let v = json(&["simulate", "--points", "30", "--json", "--seed", "7"]);
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 30);
+    let config = SimConfig {
+        anchor_error: AnchorError::Fraction(0.05),
+        length_noise: 0.0,
+        length_offsets: vec![],
+        seed: 7,
+    };
+    let run = simulate(&robot, &path, &config, 0).expect("simulate");
+    let methods = v["methods"].as_object().expect("methods map");
+    assert_eq!(methods.len(), dscr::sim::METHODS.len());
+    for m in &run.methods {
+        let s = m.stats();
+        let j = &methods[m.name];
+        assert_eq!(j["mean"].as_f64(), Some(s.mean), "{}", m.name);
+        assert_eq!(j["rms"].as_f64(), Some(s.rms));
+        assert_eq!(j["max"].as_f64(), Some(s.max));
+    }
+    assert!(v.get("trials").is_none());
+}
+
+#[test]
+fn trials_report_their_distribution() {
+    let v = json(&["simulate", "--points", "20", "--trials", "4", "--json"]);
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 20);
+    let summary =
+        simulate_trials(&robot, &path, &SimConfig::default(), 4, &|_| {}).expect("trials");
+    let t = v["trials"]["methods"].as_object().expect("trials.methods");
+    for (name, s) in &summary.methods {
+        let j = &t[*name];
+        for (key, value) in [
+            ("mean", s.mean),
+            ("median", s.median),
+            ("p95", s.p95),
+            ("max", s.max),
+        ] {
+            assert_eq!(j[key].as_f64(), Some(value), "{name} {key}");
+        }
+        let beats = j["beats_conventional"].as_f64().expect("fraction");
+        assert!((0.0..=1.0).contains(&beats));
+        assert_eq!(beats, s.beats_conventional);
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_report() {
+    let a = dscr(&["simulate", "--points", "25", "--seed", "3"]);
+    let b = dscr(&["simulate", "--points", "25", "--seed", "3"]);
+    let c = dscr(&["simulate", "--points", "25", "--seed", "4"]);
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout);
+    assert_ne!(a.stdout, c.stdout);
+    let text = String::from_utf8_lossy(&a.stdout);
+    assert!(text.contains("Table I"), "{text}");
+    assert!(text.contains("paper's claim"), "{text}");
+    for name in dscr::sim::METHODS {
+        assert!(text.contains(name), "{name}");
+    }
+}
+
+#[test]
+fn out_writes_the_tables_pictures_and_report() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path().to_str().expect("utf-8");
+    let out = dscr(&["simulate", "--points", "15", "--trials", "2", "--out", d]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let path = std::fs::read_to_string(dir.path().join("path.csv")).expect("path.csv");
+    assert_eq!(path.lines().count(), 1 + 15);
+    assert!(
+        path.lines()
+            .next()
+            .is_some_and(|h| h.contains("geometric+home_error"))
+    );
+    let summary = std::fs::read_to_string(dir.path().join("summary.csv")).expect("summary");
+    assert_eq!(summary.lines().count(), 1 + dscr::sim::METHODS.len());
+    for png in ["path.png", "errors.png", "histogram.png"] {
+        let bytes = std::fs::read(dir.path().join(png)).expect(png);
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");
+    }
+    let report = std::fs::read_to_string(dir.path().join("report.md")).expect("report");
+    assert!(report.contains("![path](path.png)") && report.contains("Table I"));
+}
+
+#[test]
+fn bad_settings_stop_with_a_message() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bad_path = dir.path().join("path.csv");
+    std::fs::write(&bad_path, "x,y,z\n0,0,-1\n0,zero,-2\n").expect("write");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["--anchor-error".into(), "five".into()],
+            "--anchor-error",
+        ),
+        (
+            vec!["--path".into(), "/no/such.csv".into()],
+            "cannot open path file",
+        ),
+        (
+            vec!["--path".into(), bad_path.display().to_string()],
+            "row 2 (line 3)",
+        ),
+        (
+            vec!["--length-offset".into(), "0.1,0.2".into()],
+            "one per cable",
+        ),
+        (vec!["--length-noise".into(), "-1".into()], "--length-noise"),
+        (vec!["--trials".into(), "0".into()], "trials"),
+    ];
+    for (args, message) in cases {
+        let mut all = vec!["simulate".to_owned(), "--points".into(), "10".into()];
+        all.extend(args);
+        let refs: Vec<&str> = all.iter().map(String::as_str).collect();
+        let out = dscr(&refs);
+        assert_eq!(out.status.code(), Some(2), "{all:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{all:?}: {err}");
+    }
+}

@@ -1,0 +1,370 @@
+//! One simulated installation: a true robot drawn from the anchor-error model, the readings it
+//! gives along a path, and every method's estimates from the nominal robot.
+
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::Normal;
+
+use crate::error::{Error, Result};
+use crate::fk::{FkOptions, ForwardKinematics, Geometric, Method};
+use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, non_negative};
+use crate::sim::anchor_error::AnchorError;
+
+/// The methods a simulation compares, in the order of [`SimRun::methods`]: the three point
+/// estimators of [`crate::fk`], the geometric method without home correction, and the
+/// geometric method corrected by the first path point taken as its home pose.
+pub const METHODS: [&str; 5] = [
+    "conventional",
+    "least-squares",
+    "nonlinear",
+    "geometric",
+    "geometric+home",
+];
+
+/// Smallest anchor radius `R` (m) given to the geometric method: its shells need a thickness,
+/// so an error model with no error (`Bound(0.0)`) is simulated with shells 2 mm thick.
+const MIN_GEOMETRIC_RADIUS: f64 = 1e-3;
+
+/// What a simulation draws and adds to the readings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// How far the true anchors lie from the nominal ones; default the paper's 5 %.
+    pub anchor_error: AnchorError,
+    /// Standard deviation (m, >= 0) of the zero-mean Gaussian noise added to every reading
+    /// independently; default 0 (the paper's exact lengths).
+    pub length_noise: f64,
+    /// Constant offsets (m) added to the readings of each cable that the estimators do not
+    /// know about (an encoder zeroed wrongly): empty for none, else one per cable.
+    pub length_offsets: Vec<f64>,
+    /// Seed of the [`ChaCha8Rng`] that draws the anchors and the noise; default 1.
+    pub seed: u64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            anchor_error: AnchorError::default(),
+            length_noise: 0.0,
+            length_offsets: Vec::new(),
+            seed: 1,
+        }
+    }
+}
+
+/// One method's estimates along the path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodRun {
+    /// The method's name, one of [`METHODS`].
+    pub name: &'static str,
+    /// The estimated position at each path point (m); `None` where the method failed.
+    pub estimates: Vec<Option<Vector3<f64>>>,
+    /// The estimation error `|estimate - truth|` at each path point (m); NaN where the method
+    /// failed.
+    pub errors: Vec<f64>,
+    /// Where the method failed: the path index and the error's message.
+    pub failures: Vec<(usize, String)>,
+}
+
+/// Summary of a method's errors (m) over the path points it solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorStats {
+    /// Mean error (m); NaN when no point was solved.
+    pub mean: f64,
+    /// Root-mean-square error (m); NaN when no point was solved.
+    pub rms: f64,
+    /// Largest error (m); NaN when no point was solved.
+    pub max: f64,
+    /// Number of path points the method failed at.
+    pub failures: usize,
+}
+
+impl MethodRun {
+    /// Mean, RMS and largest error (m) over the points solved (the finite errors), and the
+    /// number of failures.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use dscr::sim::MethodRun;
+    ///
+    /// let run = MethodRun {
+    ///     name: "conventional",
+    ///     estimates: vec![None, None, None], // not used by the statistics
+    ///     errors: vec![0.3, f64::NAN, 0.4],
+    ///     failures: vec![(1, "no real root".into())],
+    /// };
+    /// let stats = run.stats();
+    /// assert!((stats.mean - 0.35).abs() < 1e-15 && stats.max == 0.4 && stats.failures == 1);
+    /// ```
+    pub fn stats(&self) -> ErrorStats {
+        let solved: Vec<f64> = self
+            .errors
+            .iter()
+            .copied()
+            .filter(|e| e.is_finite())
+            .collect();
+        let (mean, rms, max) = if solved.is_empty() {
+            (f64::NAN, f64::NAN, f64::NAN)
+        } else {
+            let count = solved.len() as f64;
+            (
+                solved.iter().sum::<f64>() / count,
+                (solved.iter().map(|e| e * e).sum::<f64>() / count).sqrt(),
+                solved.iter().copied().fold(0.0, f64::max),
+            )
+        };
+        ErrorStats {
+            mean,
+            rms,
+            max,
+            failures: self.failures.len(),
+        }
+    }
+}
+
+/// One simulated installation and every method's estimates along the path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimRun {
+    /// The robot as installed: the nominal robot with its anchors moved by the drawn error.
+    pub true_robot: Robot,
+    /// The anchor radius `R` given to the geometric method (m):
+    /// [`AnchorError::radius`] of the nominal robot, at least 1 mm.
+    pub anchor_radius: f64,
+    /// The true positions of the end effector (m).
+    pub path: Vec<Vector3<f64>>,
+    /// The cable-length readings at each path point (m, one per cable): the true robot's
+    /// inverse kinematics (with its cables' known offsets) plus the unknown offsets and noise.
+    pub readings: Vec<Vec<f64>>,
+    /// Each method's estimates, in the order of [`METHODS`].
+    pub methods: Vec<MethodRun>,
+}
+
+/// Simulates one installation of `nominal` (the robot as surveyed) and estimates every point
+/// of `path` (m) with every method of [`METHODS`].
+///
+/// The random numbers come from a [`ChaCha8Rng`] seeded with `config.seed` on stream `trial`,
+/// so a run is reproducible and trial k of [`crate::sim::simulate_trials`] is this run with
+/// `trial = k`. The true robot is drawn first (see [`AnchorError::draw`]), then the noise of
+/// each reading, point after point, cable 1 first.
+///
+/// Every method works with the nominal robot: `conventional`, `least-squares` and `nonlinear`
+/// with [`FkOptions::for_robot`] with the anchor radius `R` of the error model (so the
+/// nonlinear method's consistency check allows the drawn error) and a length tolerance of at
+/// least `4 * length_noise + 0.01 m + max |length_offsets|`; `geometric` with `R` (at least
+/// 1 mm) and no home correction; `geometric+home` adds to the geometric centroid the offset
+/// `path[0] - centroid(readings[0])`, as if the first point were a home pose surveyed exactly.
+/// A method that fails at a point records the error's message in [`MethodRun::failures`]
+/// (`geometric+home` fails everywhere when `geometric` fails at the first point).
+///
+/// Fails on an empty path, a non-finite path point (naming its index), an invalid error model,
+/// a negative or non-finite noise, offsets neither empty nor one per finite value per cable,
+/// and when the drawn anchors make an invalid robot.
+///
+/// # Example
+///
+/// ```
+/// use dscr::sim::{METHODS, SimConfig, simulate, spiral_path};
+///
+/// let robot = dscr::robots::aras_cam();
+/// let path = spiral_path(&robot.workspace_or_default(), 20);
+/// let run = simulate(&robot, &path, &SimConfig::default(), 0)?;
+/// assert_eq!(run.methods.len(), METHODS.len());
+/// // The home correction is exact at the home pose.
+/// assert!(run.methods[4].errors[0] < 1e-9);
+/// # Ok::<(), dscr::Error>(())
+/// ```
+pub fn simulate(
+    nominal: &Robot,
+    path: &[Vector3<f64>],
+    config: &SimConfig,
+    trial: u64,
+) -> Result<SimRun> {
+    Estimators::new(nominal, path, config)?.run(trial)
+}
+
+/// The solvers of a simulation, built once and shared by all its trials.
+pub(crate) struct Estimators<'a> {
+    nominal: &'a Robot,
+    path: &'a [Vector3<f64>],
+    config: &'a SimConfig,
+    noise: Normal<f64>,
+    geometric_radius: f64,
+    /// conventional, least-squares, nonlinear: the first three of [`METHODS`].
+    point_solvers: [Box<dyn ForwardKinematics>; 3],
+    geometric: Geometric,
+}
+
+impl<'a> Estimators<'a> {
+    /// Checks the inputs and builds the solvers.
+    pub(crate) fn new(
+        nominal: &'a Robot,
+        path: &'a [Vector3<f64>],
+        config: &'a SimConfig,
+    ) -> Result<Self> {
+        check_path(path)?;
+        config.anchor_error.validate()?;
+        let sigma = non_negative("length_noise", config.length_noise)?;
+        let noise = Normal::new(0.0, sigma).map_err(|_| Error::InvalidSetting {
+            key: "length_noise",
+            value: sigma,
+        })?;
+        let offset_bound = check_offsets(nominal, &config.length_offsets)?;
+        let radius = config.anchor_error.radius(nominal);
+        let base = FkOptions::for_robot(nominal);
+        let tolerance = base
+            .length_tolerance()
+            .max(4.0 * sigma + DEFAULT_LENGTH_TOLERANCE + offset_bound);
+        let options = base
+            .with_anchor_radius(radius)?
+            .with_length_tolerance(tolerance)?;
+        let point_solver = |m: Method| m.solver(nominal, options);
+        let point_solvers = [
+            point_solver(Method::Conventional)?,
+            point_solver(Method::LeastSquares)?,
+            point_solver(Method::Nonlinear)?,
+        ];
+        let geometric_radius = radius.max(MIN_GEOMETRIC_RADIUS);
+        // Without its home pose the nominal robot's home mapping is neither computed nor used.
+        let geometric = Geometric::with_options(
+            &nominal.without_home(),
+            options.with_anchor_radius(geometric_radius)?,
+        )?
+        .with_home_correction(false);
+        Ok(Self {
+            nominal,
+            path,
+            config,
+            noise,
+            geometric_radius,
+            point_solvers,
+            geometric,
+        })
+    }
+
+    /// Trial `trial`: see [`simulate`].
+    pub(crate) fn run(&self, trial: u64) -> Result<SimRun> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
+        rng.set_stream(trial);
+        let true_robot = self.config.anchor_error.draw(self.nominal, &mut rng)?;
+        let readings = self
+            .path
+            .iter()
+            .map(|p| {
+                let mut l = true_robot.inverse_kinematics(p)?;
+                for (i, reading) in l.iter_mut().enumerate() {
+                    *reading += self.config.length_offsets.get(i).copied().unwrap_or(0.0)
+                        + rng.sample(self.noise);
+                }
+                Ok(l)
+            })
+            .collect::<Result<Vec<_>>>()?;
+
+        let mut estimates: [Vec<Result<Vector3<f64>, String>>; 5] = Default::default();
+        for l in &readings {
+            for (solver, out) in self.point_solvers.iter().zip(&mut estimates) {
+                out.push(position(solver.solve(l).map(|s| s.position)));
+            }
+            estimates[3].push(position(self.geometric.solve(l).map(|s| s.position)));
+        }
+        let home_offset = match (estimates[3].first(), self.path.first()) {
+            (Some(Ok(centroid)), Some(home)) => Ok(home - centroid),
+            (Some(Err(e)), _) => Err(format!(
+                "no home correction: the geometric method failed at path point 0: {e}"
+            )),
+            _ => Err("no home correction: the path is empty".to_owned()),
+        };
+        estimates[4] = estimates[3]
+            .iter()
+            .map(|c| match (c, &home_offset) {
+                (Ok(c), Ok(offset)) => Ok(c + offset),
+                (Err(e), _) | (_, Err(e)) => Err(e.clone()),
+            })
+            .collect();
+
+        let methods = METHODS
+            .iter()
+            .zip(estimates)
+            .map(|(&name, results)| method_run(name, results, self.path))
+            .collect();
+        Ok(SimRun {
+            true_robot,
+            anchor_radius: self.geometric_radius,
+            path: self.path.to_vec(),
+            readings,
+            methods,
+        })
+    }
+}
+
+/// A solver's position, or its error's message; a non-finite position counts as a failure.
+fn position(result: Result<Vector3<f64>>) -> Result<Vector3<f64>, String> {
+    match result {
+        Ok(p) if p.iter().all(|c| c.is_finite()) => Ok(p),
+        Ok(p) => Err(format!("the method returned a non-finite position {p:?}")),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// The estimates, errors and failures of one method along `path`.
+fn method_run(
+    name: &'static str,
+    results: Vec<Result<Vector3<f64>, String>>,
+    path: &[Vector3<f64>],
+) -> MethodRun {
+    let mut run = MethodRun {
+        name,
+        estimates: Vec::with_capacity(path.len()),
+        errors: Vec::with_capacity(path.len()),
+        failures: Vec::new(),
+    };
+    for (index, (result, truth)) in results.into_iter().zip(path).enumerate() {
+        match result {
+            Ok(p) => {
+                run.estimates.push(Some(p));
+                run.errors.push((p - truth).norm());
+            }
+            Err(message) => {
+                run.estimates.push(None);
+                run.errors.push(f64::NAN);
+                run.failures.push((index, message));
+            }
+        }
+    }
+    run
+}
+
+fn check_path(path: &[Vector3<f64>]) -> Result<()> {
+    if path.is_empty() {
+        return Err(Error::EmptyPath);
+    }
+    match path
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.iter().any(|c| !c.is_finite()))
+    {
+        Some((index, p)) => Err(Error::NonFinitePathPoint {
+            index,
+            position: (*p).into(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks the unknown offsets (none, or one finite value per cable) and returns the largest
+/// magnitude (m).
+fn check_offsets(robot: &Robot, offsets: &[f64]) -> Result<f64> {
+    if !offsets.is_empty() && offsets.len() != robot.cable_count() {
+        return Err(Error::LengthOffsetCount {
+            expected: robot.cable_count(),
+            found: offsets.len(),
+        });
+    }
+    if let Some((i, &value)) = offsets.iter().enumerate().find(|(_, o)| !o.is_finite()) {
+        return Err(Error::NonFiniteLengthOffset {
+            cable: i + 1,
+            value,
+        });
+    }
+    Ok(offsets.iter().map(|o| o.abs()).fold(0.0, f64::max))
+}

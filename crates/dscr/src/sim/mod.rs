@@ -1,0 +1,13 @@
+//! Simulation of the paper's Section V: anchors installed with an error, the end effector driven
+//! along a path, and every forward-kinematics method's estimation error along it, for one
+//! drawn installation or for many.
+
+mod anchor_error;
+mod experiment;
+mod path;
+mod trials;
+
+pub use anchor_error::AnchorError;
+pub use experiment::{ErrorStats, METHODS, MethodRun, SimConfig, SimRun, simulate};
+pub use path::spiral_path;
+pub use trials::{TrialStats, TrialsSummary, simulate_trials};

@@ -1,0 +1,387 @@
+//! The simulation of the paper's Section V: the anchor-error model, the spiral path, the runs
+//! of every method, the statistics and the errors.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use dscr::fk::{FkOptions, ForwardKinematics, Geometric};
+use dscr::sim::{
+    AnchorError, METHODS, MethodRun, SimConfig, SimRun, simulate, simulate_trials, spiral_path,
+};
+use dscr::{Error, Robot};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// A short spiral through ARAS-CAM's workspace: fast in debug builds.
+fn short_path(robot: &Robot) -> Vec<Vector3<f64>> {
+    spiral_path(&robot.workspace_or_default(), 20)
+}
+
+fn method<'a>(run: &'a SimRun, name: &str) -> &'a MethodRun {
+    run.methods
+        .iter()
+        .find(|m| m.name == name)
+        .unwrap_or_else(|| panic!("no method {name}"))
+}
+
+fn exact_config() -> SimConfig {
+    SimConfig {
+        anchor_error: AnchorError::Bound(0.0),
+        ..SimConfig::default()
+    }
+}
+
+#[test]
+fn anchor_error_bounds_and_radius_by_hand_on_aras_cam() {
+    let robot = dscr::robots::aras_cam();
+    // Every corner of the 8 m x 6 m rectangle is 5 m from its centre: 5 % of it is 0.25 m.
+    let five_percent = AnchorError::Fraction(0.05);
+    assert_eq!(AnchorError::default(), five_percent);
+    for b in five_percent.bounds(&robot) {
+        assert!((b - 0.25).abs() < 1e-15, "{b}");
+    }
+    assert!((five_percent.radius(&robot) - 0.25 * 3f64.sqrt()).abs() < 1e-15);
+    assert_eq!(AnchorError::Bound(0.1).bounds(&robot), vec![0.1; 4]);
+    assert_eq!(AnchorError::Bound(0.1).radius(&robot), 0.1 * 3f64.sqrt());
+    assert_eq!(AnchorError::Bound(0.0).radius(&robot), 0.0);
+}
+
+#[test]
+fn fraction_uses_the_horizontal_distance_from_the_centroid() {
+    // Heights differ, so a 3-D distance would not give these bounds.
+    let robot = Robot::from_anchors(
+        "uneven",
+        &[
+            [0.0, 0.0, 1.0],
+            [4.0, 0.0, 5.0],
+            [0.0, 4.0, 3.0],
+            [4.0, 4.0, 7.0],
+        ],
+    )
+    .expect("valid layout");
+    let bounds = AnchorError::Fraction(0.1).bounds(&robot);
+    for b in bounds {
+        assert!((b - 0.1 * 8f64.sqrt()).abs() < 1e-15, "{b}");
+    }
+}
+
+proptest! {
+    #[test]
+    fn drawn_anchors_lie_within_their_bounds(seed in any::<u64>(), fraction in 0.0..0.2f64) {
+        let nominal = dscr::robots::aras_cam();
+        let error = AnchorError::Fraction(fraction);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let truth = error.draw(&nominal, &mut rng).expect("a small error keeps the layout valid");
+        prop_assert_eq!(truth.name(), nominal.name());
+        prop_assert_eq!(truth.workspace(), nominal.workspace());
+        prop_assert_eq!(truth.anchor_radius(), nominal.anchor_radius());
+        let bounds = error.bounds(&nominal);
+        for ((t, n), b) in truth.cables().iter().zip(nominal.cables()).zip(bounds) {
+            prop_assert_eq!(t.length_offset, n.length_offset);
+            for k in 0..3 {
+                prop_assert!((t.anchor[k] - n.anchor[k]).abs() <= b);
+            }
+            prop_assert!((t.anchor - n.anchor).norm() <= error.radius(&nominal));
+        }
+    }
+}
+
+#[test]
+fn same_seed_and_trial_give_the_same_run() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    let config = SimConfig {
+        length_noise: 0.002,
+        ..SimConfig::default()
+    };
+    let first = simulate(&robot, &path, &config, 3).expect("runs");
+    let second = simulate(&robot, &path, &config, 3).expect("runs");
+    // Debug text compares NaN errors (failed points) as equal too.
+    assert_eq!(format!("{first:?}"), format!("{second:?}"));
+    assert_eq!(
+        first.methods.iter().map(|m| m.name).collect::<Vec<_>>(),
+        METHODS
+    );
+
+    let other_trial = simulate(&robot, &path, &config, 4).expect("runs");
+    assert_ne!(other_trial.true_robot.cables(), first.true_robot.cables());
+    assert_ne!(other_trial.readings, first.readings);
+    let other_seed = SimConfig {
+        seed: 2,
+        ..config.clone()
+    };
+    let other = simulate(&robot, &path, &other_seed, 3).expect("runs");
+    assert_ne!(other.true_robot.cables(), first.true_robot.cables());
+}
+
+#[test]
+fn without_anchor_error_or_noise_the_point_methods_are_exact() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    let run = simulate(&robot, &path, &exact_config(), 0).expect("runs");
+    assert_eq!(run.true_robot.cables(), robot.cables());
+    for m in &run.methods {
+        assert!(m.failures.is_empty(), "{}: {:?}", m.name, m.failures);
+        let limit = if m.name.starts_with("geometric") {
+            // The shells keep a thickness (the smallest R); the centroid stays inside them.
+            run.anchor_radius
+        } else {
+            1e-9
+        };
+        for (k, e) in m.errors.iter().enumerate() {
+            assert!(*e <= limit, "{} at point {k}: error {e} m", m.name);
+        }
+    }
+    assert!(run.anchor_radius > 0.0);
+}
+
+#[test]
+fn geometric_with_home_is_exact_at_the_home_point() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    for trial in 0..2 {
+        let run = simulate(&robot, &path, &SimConfig::default(), trial).expect("runs");
+        let home = method(&run, "geometric+home");
+        assert!(home.errors[0] < 1e-12, "{}", home.errors[0]);
+        // The correction is one offset for the whole path.
+        let geometric = method(&run, "geometric");
+        let offset = path[0] - geometric.estimates[0].expect("solved");
+        for (g, h) in geometric.estimates.iter().zip(&home.estimates) {
+            if let (Some(g), Some(h)) = (g, h) {
+                assert!((g + offset - h).norm() < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_truth_lies_in_the_geometric_bounding_box_at_every_point() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    for trial in 0..3 {
+        let run = simulate(&robot, &path, &SimConfig::default(), trial).expect("runs");
+        assert_eq!(run.anchor_radius, AnchorError::default().radius(&robot));
+        let options = FkOptions::for_robot(&robot)
+            .with_anchor_radius(run.anchor_radius)
+            .expect("valid radius");
+        let solver = Geometric::with_options(&robot, options)
+            .expect("valid solver")
+            .with_home_correction(false);
+        let geometric = method(&run, "geometric");
+        for (k, (l, truth)) in run.readings.iter().zip(&run.path).enumerate() {
+            let solution = solver.solve(l).expect("the truth is in the region");
+            let region = solution.region.expect("geometric describes its region");
+            assert!(
+                (0..3).all(|i| region.min[i] <= truth[i] && truth[i] <= region.max[i]),
+                "trial {trial}, point {k}: {truth:?} outside {:?}..{:?}",
+                region.min,
+                region.max
+            );
+            assert!(geometric.errors[k] <= region.max_distance);
+            assert_eq!(geometric.estimates[k], Some(solution.position));
+        }
+    }
+}
+
+#[test]
+fn readings_carry_the_unknown_offsets() {
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 5);
+    let offsets = vec![0.01, 0.0, -0.02, 0.0];
+    let config = SimConfig {
+        length_offsets: offsets.clone(),
+        ..SimConfig::default()
+    };
+    let run = simulate(&robot, &path, &config, 0).expect("runs");
+    for (p, l) in path.iter().zip(&run.readings) {
+        let ik = run.true_robot.inverse_kinematics(p).expect("finite");
+        for ((r, i), o) in l.iter().zip(ik).zip(&offsets) {
+            assert!((r - i - o).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn noisy_runs_never_give_a_nan_estimate() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    let config = SimConfig {
+        length_noise: 0.05,
+        ..SimConfig::default()
+    };
+    let run = simulate(&robot, &path, &config, 0).expect("runs");
+    for m in &run.methods {
+        assert_eq!(m.estimates.len(), path.len());
+        for (k, (estimate, error)) in m.estimates.iter().zip(&m.errors).enumerate() {
+            match estimate {
+                Some(p) => assert!(p.iter().all(|c| c.is_finite()) && error.is_finite()),
+                None => {
+                    assert!(error.is_nan());
+                    assert!(m.failures.iter().any(|(i, _)| *i == k));
+                }
+            }
+        }
+        assert_eq!(m.stats().failures, m.failures.len());
+    }
+}
+
+#[test]
+fn spiral_path_runs_from_the_top_centre_to_the_bottom_inside_the_workspace() {
+    let workspace = dscr::robots::aras_cam().workspace_or_default();
+    let path = spiral_path(&workspace, 200);
+    assert_eq!(path.len(), 200);
+    assert!(path.iter().all(|p| workspace.contains(p)));
+    let centre = workspace.centre();
+    let half = (workspace.max - workspace.min) / 2.0;
+    let start = path[0];
+    assert_eq!(start.z, workspace.max.z);
+    assert!((start.xy() - centre.xy()).norm() <= 0.1 * half.x.max(half.y) + 1e-12);
+    let end = path[199];
+    assert_eq!(end.z, workspace.min.z);
+    // Three full turns end on the ellipse of the full half-extents, at angle 0.
+    assert!((end.x - workspace.max.x).abs() < 1e-12 && (end.y - centre.y).abs() < 1e-9);
+    assert!(path.windows(2).all(|w| w[1].z < w[0].z));
+    assert_eq!(spiral_path(&workspace, 7).len(), 7);
+    assert_eq!(spiral_path(&workspace, 1).len(), 1);
+    assert!(spiral_path(&workspace, 0).is_empty());
+}
+
+#[test]
+fn stats_by_hand() {
+    let run = MethodRun {
+        name: "nonlinear",
+        estimates: vec![None; 4],
+        errors: vec![0.3, f64::NAN, 0.4, 0.5],
+        failures: vec![(1, "failed".to_owned())],
+    };
+    let stats = run.stats();
+    assert!((stats.mean - 0.4).abs() < 1e-15);
+    assert!((stats.rms - (0.5f64 / 3.0).sqrt()).abs() < 1e-15);
+    assert_eq!(stats.max, 0.5);
+    assert_eq!(stats.failures, 1);
+
+    let failed = MethodRun {
+        name: "nonlinear",
+        estimates: vec![None],
+        errors: vec![f64::NAN],
+        failures: vec![(0, "failed".to_owned())],
+    };
+    let stats = failed.stats();
+    assert!(stats.mean.is_nan() && stats.rms.is_nan() && stats.max.is_nan());
+    assert_eq!(stats.failures, 1);
+}
+
+#[test]
+fn trial_k_of_simulate_trials_is_simulate_with_trial_k() {
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 8);
+    let config = SimConfig {
+        length_noise: 0.001,
+        seed: 7,
+        ..SimConfig::default()
+    };
+    let calls = AtomicUsize::new(0);
+    let summary = simulate_trials(&robot, &path, &config, 3, &|n| {
+        calls.fetch_add(n, Ordering::Relaxed);
+    })
+    .expect("runs");
+    assert_eq!(calls.load(Ordering::Relaxed), 3);
+    assert_eq!(
+        summary.methods.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
+        METHODS
+    );
+    assert_eq!(summary.trial_means.len(), METHODS.len());
+    for trial in 0..3 {
+        let run = simulate(&robot, &path, &config, trial as u64).expect("runs");
+        for (m, means) in run.methods.iter().zip(&summary.trial_means) {
+            let expected = m.stats().mean;
+            let got = means[trial];
+            assert!(
+                got == expected || (got.is_nan() && expected.is_nan()),
+                "{} trial {trial}: {got} != {expected}",
+                m.name
+            );
+        }
+    }
+    for (name, stats) in &summary.methods {
+        assert!(
+            stats.median <= stats.p95 && stats.p95 <= stats.max,
+            "{name}"
+        );
+        assert!((0.0..=1.0).contains(&stats.beats_conventional));
+    }
+    assert_eq!(summary.methods[0].1.beats_conventional, 0.0);
+}
+
+#[test]
+fn invalid_inputs_fail_with_messages() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    let config = SimConfig::default();
+
+    let empty = simulate(&robot, &[], &config, 0);
+    assert_eq!(empty, Err(Error::EmptyPath));
+    assert_eq!(
+        Error::EmptyPath.to_string(),
+        "the simulation path has no points; give at least one position"
+    );
+
+    let mut bad = path.clone();
+    bad[2].y = f64::NAN;
+    let err = simulate(&robot, &bad, &config, 0).expect_err("a NaN point fails");
+    assert!(
+        matches!(err, Error::NonFinitePathPoint { index: 2, .. }),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().starts_with("simulation path point 2 ["),
+        "{err}"
+    );
+
+    let zero = simulate_trials(&robot, &path, &config, 0, &|_| {});
+    assert_eq!(
+        zero.expect_err("no trials").to_string(),
+        "trials = 0 must be a finite number > 0"
+    );
+
+    let negative = SimConfig {
+        anchor_error: AnchorError::Fraction(-0.05),
+        ..SimConfig::default()
+    };
+    assert_eq!(
+        simulate(&robot, &path, &negative, 0)
+            .expect_err("a negative fraction fails")
+            .to_string(),
+        "anchor_error.fraction = -0.05 must be a finite number >= 0 (metres)"
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    assert!(
+        AnchorError::Bound(f64::INFINITY)
+            .draw(&robot, &mut rng)
+            .is_err()
+    );
+    assert!(AnchorError::Bound(-1.0).draw(&robot, &mut rng).is_err());
+
+    let noisy = SimConfig {
+        length_noise: -0.001,
+        ..SimConfig::default()
+    };
+    assert_eq!(
+        simulate(&robot, &path, &noisy, 0)
+            .expect_err("a negative noise fails")
+            .to_string(),
+        "length_noise = -0.001 must be a finite number >= 0 (metres)"
+    );
+
+    let offsets = SimConfig {
+        length_offsets: vec![0.0; 3],
+        ..SimConfig::default()
+    };
+    assert_eq!(
+        simulate(&robot, &path, &offsets, 0)
+            .expect_err("three offsets for four cables fail")
+            .to_string(),
+        "length_offsets has 3 values but the robot has 4 cables (give none or one per cable)"
+    );
+}
