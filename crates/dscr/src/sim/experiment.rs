@@ -11,6 +11,11 @@ use crate::fk::{FkOptions, ForwardKinematics, Geometric, Method};
 use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, non_negative};
 use crate::sim::anchor_error::AnchorError;
 
+/// Accuracy of the geometric centroid in the simulation (m): the errors it measures are
+/// hundreds of millimetres, and 1 mm (rather than the method's default 0.1 mm) makes the solve
+/// three times faster, which keeps 1000 trials well inside a minute.
+pub const SIMULATION_CENTROID_TOLERANCE: f64 = 1e-3;
+
 /// The methods a simulation compares, in the order of [`SimRun::methods`]: the three point
 /// estimators of [`crate::fk`], the geometric method without home correction, and the
 /// geometric method corrected by the first path point taken as its home pose.
@@ -230,7 +235,8 @@ impl<'a> Estimators<'a> {
             &nominal.without_home(),
             options.with_anchor_radius(geometric_radius)?,
         )?
-        .with_home_correction(false);
+        .with_home_correction(false)
+        .with_tolerance(SIMULATION_CENTROID_TOLERANCE)?;
         Ok(Self {
             nominal,
             path,
