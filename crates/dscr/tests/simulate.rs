@@ -167,7 +167,9 @@ fn the_truth_lies_in_the_geometric_bounding_box_at_every_point() {
             .expect("valid radius");
         let solver = Geometric::with_options(&robot, options)
             .expect("valid solver")
-            .with_home_correction(false);
+            .with_home_correction(false)
+            .with_tolerance(dscr::sim::SIMULATION_CENTROID_TOLERANCE)
+            .expect("valid tolerance");
         let geometric = method(&run, "geometric");
         for (k, (l, truth)) in run.readings.iter().zip(&run.path).enumerate() {
             let solution = solver.solve(l).expect("the truth is in the region");

@@ -8,6 +8,8 @@ mod path;
 mod trials;
 
 pub use anchor_error::AnchorError;
-pub use experiment::{ErrorStats, METHODS, MethodRun, SimConfig, SimRun, simulate};
+pub use experiment::{
+    ErrorStats, METHODS, MethodRun, SIMULATION_CENTROID_TOLERANCE, SimConfig, SimRun, simulate,
+};
 pub use path::spiral_path;
 pub use trials::{TrialStats, TrialsSummary, simulate_trials};
