@@ -1,63 +1,14 @@
 //! Tests that run the real `dscr` binary in a scratch folder.
 
+mod common;
+
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
+
+use common::{column, dscr, run, stderr, stdout, table};
 
 use nalgebra::Vector3;
-
-fn dscr() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dscr"))
-}
-
-/// Runs `dscr args` with `stdin` as standard input.
-fn run(args: &[&str], stdin: &str) -> Output {
-    let mut child = dscr()
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dscr starts");
-    // dscr may stop before reading its input (a bad argument): then the pipe is closed.
-    let _ = child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(stdin.as_bytes());
-    child.wait_with_output().expect("dscr runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Parses CSV text into its header and rows.
-fn table(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_reader(text.as_bytes());
-    let header = reader
-        .headers()
-        .expect("header")
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| r.expect("row").iter().map(str::to_owned).collect())
-        .collect();
-    (header, rows)
-}
-
-fn column(header: &[String], name: &str) -> usize {
-    header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
-}
 
 fn scratch() -> tempfile::TempDir {
     tempfile::tempdir().expect("temp dir")

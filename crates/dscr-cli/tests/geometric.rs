@@ -1,51 +1,10 @@
 //! `dscr fk --method geometric` and `dscr geometric-plot`, run as a user runs them.
 
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+mod common;
+
+use common::{run, table, value};
 
 use nalgebra::Vector3;
-
-fn run(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_dscr"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dscr starts");
-    // dscr may stop before reading its input (a bad argument): then the pipe is closed.
-    let _ = child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(stdin.as_bytes());
-    child.wait_with_output().expect("dscr runs")
-}
-
-fn table(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_reader(text.as_bytes());
-    let header = reader
-        .headers()
-        .expect("header")
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| r.expect("row").iter().map(str::to_owned).collect())
-        .collect();
-    (header, rows)
-}
-
-fn value(header: &[String], row: &[String], name: &str) -> f64 {
-    let k = header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    row[k]
-        .parse()
-        .unwrap_or_else(|_| panic!("{name} = {:?}", row[k]))
-}
 
 /// The nominal ARAS-CAM with a home pose whose lengths were read with the true anchors below.
 fn robot_file(home: Option<(&Vector3<f64>, &[f64])>) -> String {

@@ -1,14 +1,13 @@
 //! `dscr simulate`, run as a user runs it.
 
-use std::process::{Command, Output};
+mod common;
+
+use std::process::Output;
 
 use dscr::sim::{AnchorError, SimConfig, simulate, simulate_trials, spiral_path};
 
 fn dscr(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dscr"))
-        .args(args)
-        .output()
-        .expect("dscr runs")
+    common::dscr().args(args).output().expect("dscr runs")
 }
 
 fn json(args: &[&str]) -> serde_json::Value {
