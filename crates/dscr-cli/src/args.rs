@@ -159,6 +159,37 @@ pub enum Command {
         json: bool,
     },
 
+    /// Self-calibration: the true anchors (and encoder offsets) from the robot's own cable
+    /// lengths at many poses, or (--plan K) the poses to drive to for the best calibration.
+    ///
+    /// LOG.csv has columns l1..ln (readings, m) per pose, and x,y,z filled only on the rows
+    /// whose position is known (reference marks). Prints a report; --output writes the
+    /// calibrated robot file, which `dscr --robot FILE ...` then uses.
+    Calibrate {
+        /// The log of readings (CSV).
+        #[arg(long, short, value_name = "LOG.csv", required_unless_present = "plan")]
+        input: Option<PathBuf>,
+        /// Estimate a constant length offset per cable too (relative encoders).
+        #[arg(long)]
+        estimate_offsets: bool,
+        /// Standard deviation of the length readings (m).
+        #[arg(long, default_value_t = 0.5e-3, value_name = "M")]
+        length_noise: f64,
+        /// Robust loss: Huber with this threshold in standard deviations (default: squared).
+        #[arg(long, value_name = "K")]
+        huber: Option<f64>,
+        /// Suggest K poses in the workspace that determine the anchors best, instead.
+        #[arg(long, value_name = "K", conflicts_with = "input")]
+        plan: Option<usize>,
+        /// Output: the calibrated robot file (TOML), or with --plan the poses (CSV x,y,z).
+        #[arg(long, short, value_name = "FILE")]
+        output: Option<PathBuf>,
+        /// Print the result as JSON: anchors, length_offsets, anchor_std, residual_rms,
+        /// iterations, converged (and more).
+        #[arg(long)]
+        json: bool,
+    },
+
     /// The geometric method's picture (the paper's Fig. 7): sections of the intersection of
     /// the cables' uncertainty shells through its centroid (horizontal and two vertical), with
     /// the shells' boundaries, the region filled, the centroid, the guaranteed bounding box and

@@ -303,15 +303,24 @@ fn bench_json_reports_every_task() {
         ("sensitivity", "zonotope"),
         ("sensitivity", "brute-force"),
         ("sensitivity-map", "zonotope"),
+        ("calibrate", "schur"),
+        ("calibrate", "schur"),
     ]
     .iter()
     .map(|(t, m)| (t.to_string(), m.to_string()))
     .collect();
     assert_eq!(tasks, expected);
-    for v in &lines {
+    for v in &lines[..10] {
         assert_eq!(v["n"], 4);
         assert!(v["ns_per_solve"].as_f64().is_some_and(|ns| ns > 0.0));
         assert_eq!(v["failures"], 0);
+    }
+    // Calibrations from 30 and 3000 poses find the anchors to millimetres.
+    assert_eq!(lines[10]["n"], 30);
+    assert_eq!(lines[11]["n"], 3000);
+    for v in &lines[10..] {
+        assert_eq!(v["failures"], 0);
+        assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 0.01), "{v}");
     }
     // The exact methods recover every pose to round-off.
     for v in &lines[..4] {

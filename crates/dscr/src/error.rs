@@ -303,6 +303,78 @@ pub enum Error {
         /// The height (m).
         height: f64,
     },
+    /// A calibration measurement has a different number of readings than the robot has cables.
+    #[error("measurement {pose}: {found} readings but the robot has {expected} cables")]
+    ReadingCount {
+        /// Measurement number, from 0.
+        pose: usize,
+        /// Number of cables.
+        expected: usize,
+        /// Number of readings given.
+        found: usize,
+    },
+    /// A calibration reading is NaN or infinite.
+    #[error("measurement {pose}, cable {cable}: reading {value} is not finite")]
+    NonFiniteReading {
+        /// Measurement number, from 0.
+        pose: usize,
+        /// Cable number, from 1.
+        cable: usize,
+        /// The reading as given (m).
+        value: f64,
+    },
+    /// A measurement's known position is NaN or infinite.
+    #[error("measurement {pose}: known position {position:?} is not finite")]
+    NonFiniteKnownPosition {
+        /// Measurement number, from 0.
+        pose: usize,
+        /// The position as given (m).
+        position: [f64; 3],
+    },
+    /// The measurements carry fewer independent equations than the robot has parameters.
+    #[error(
+        "{poses} poses give {equations} equations for {parameters} robot parameters: at least {more_poses} more poses{} are needed",
+        if *.need_known { " with known positions" } else { "" }
+    )]
+    TooFewPoses {
+        /// Number of measurements given.
+        poses: usize,
+        /// Readings beyond what fixing the unknown poses takes: n per known pose, n - 3 per
+        /// other pose.
+        equations: usize,
+        /// Anchor coordinates (and offsets) to fix, less the rigid motions no reading sees.
+        parameters: usize,
+        /// How many more poses are needed at least.
+        more_poses: usize,
+        /// Whether those poses need known positions (a 3-cable robot learns nothing about its
+        /// anchors from a pose of unknown position).
+        need_known: bool,
+    },
+    /// The poses do not fix the anchors (all at one point, on one line, or otherwise
+    /// degenerate).
+    #[error(
+        "the poses do not fix the anchors: the smallest scaled singular value is {smallest_singular_value:.3e} (poses all at one point or on one line?); spread the poses through the workspace"
+    )]
+    DegeneratePoses {
+        /// Smallest singular value of the scaled Jacobian in the robot's parameters (no unit).
+        smallest_singular_value: f64,
+    },
+    /// The best calibration found leaves residuals far larger than the stated reading noise.
+    #[error(
+        "calibration failed: chi-square per degree of freedom is {chi_square_per_dof:.3} (expected about 1) with {outliers} outlier poses; check length_noise, the readings and the known positions, or use a Huber loss"
+    )]
+    CalibrationFailed {
+        /// Chi-square divided by the degrees of freedom of the best fit (no unit).
+        chi_square_per_dof: f64,
+        /// Number of poses whose residual RMS exceeds 3 standard deviations.
+        outliers: usize,
+    },
+    /// The calibration's objective became infinite or NaN.
+    #[error("calibration diverged after {iterations} iterations")]
+    CalibrationDiverged {
+        /// Iterations done.
+        iterations: u32,
+    },
 }
 
 /// The library's result type.

@@ -5,7 +5,8 @@
 //! [`Robot::from_toml_str`]), inverse kinematics ([`Robot::inverse_kinematics`]) and the
 //! forward-kinematics methods of [`fk`], all behind [`fk::ForwardKinematics`]. It does no I/O:
 //! the `dscr` binary reads the files. [`sim`] simulates the paper's comparison of the methods
-//! on robots installed with anchor errors.
+//! on robots installed with anchor errors; [`calibration`] finds the true anchors (and encoder
+//! offsets) from the readings of many poses.
 //!
 //! Equations follow `THEORY.md`, the corrected form of the source paper's.
 //!
@@ -27,6 +28,7 @@
 // Checks are written `!(x > limit)` on purpose: they also reject NaN, which `x <= limit` lets by.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod calibration;
 mod error;
 pub mod fk;
 mod ik;

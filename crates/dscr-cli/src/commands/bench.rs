@@ -14,6 +14,9 @@ use crate::Outcome;
 /// Seed of the random poses: every run measures the same poses.
 const SEED: u64 = 2026;
 
+/// Pose counts of the calibration measurements (`n` of their lines).
+const CALIBRATION_POSES: [usize; 2] = [30, 3000];
+
 /// Poses of the geometric method's measurement.
 const GEOMETRIC_POSES: usize = 200;
 
@@ -108,6 +111,9 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
         geometric_against_monte_carlo(robot, &readings[..n], budget, &mut results)?;
     }
     sensitivity_tasks(robot, &truths, budget, &mut results)?;
+    for count in CALIBRATION_POSES {
+        calibration_task(robot, count, budget, &mut results)?;
+    }
     print(&results, json)?;
     Ok(Outcome::Success)
 }
@@ -164,6 +170,65 @@ fn geometric_against_monte_carlo<'a>(
         max_error_m: (mc_centroid - centroid).norm(),
         max_relative_deviation: None,
         accuracy_m: Some(error),
+        robot: robot.name(),
+    });
+    Ok(())
+}
+
+/// A whole self-calibration from `count` poses: 5 % anchor error, poses uniform in the
+/// workspace, three of them at known positions, 0.5 mm length noise. `max_error_m` is the
+/// largest anchor error of the result.
+fn calibration_task<'a>(
+    robot: &'a dscr::Robot,
+    count: usize,
+    budget: Duration,
+    results: &mut Vec<Measurement<'a>>,
+) -> Result<()> {
+    use dscr::calibration::{CalibrationOptions, Measurement as Pose, calibrate};
+    use rand_distr::{Distribution, Normal};
+    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+    let truth = dscr::sim::AnchorError::Fraction(0.05).draw(robot, &mut rng)?;
+    let noise = Normal::new(0.0, 0.5e-3)?;
+    let poses = random_poses(robot, count);
+    let known = [0, count / 3, 2 * count / 3];
+    let measurements = poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let mut readings = truth.inverse_kinematics(p)?;
+            for r in &mut readings {
+                *r += noise.sample(&mut rng);
+            }
+            Ok(Pose {
+                readings,
+                known_position: known.contains(&k).then_some(*p),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let options = CalibrationOptions::default();
+    let result = calibrate(robot, &measurements, &options)?;
+    let max_error = result
+        .anchors
+        .iter()
+        .zip(truth.anchors())
+        .map(|(a, t)| (a - t).norm())
+        .fold(0.0, f64::max);
+    let start = Instant::now();
+    let mut solves = 0u64;
+    while solves == 0 || start.elapsed() < budget {
+        black_box(calibrate(robot, black_box(&measurements), &options)?);
+        solves += 1;
+    }
+    results.push(Measurement {
+        task: "calibrate",
+        method: "schur",
+        n: count,
+        ns_per_solve: start.elapsed().as_nanos() as f64 / solves as f64,
+        solves,
+        failures: u64::from(!result.converged),
+        max_error_m: max_error,
+        max_relative_deviation: None,
+        accuracy_m: None,
         robot: robot.name(),
     });
     Ok(())

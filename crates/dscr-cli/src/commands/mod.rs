@@ -1,6 +1,7 @@
 //! One function per subcommand; each turns validated arguments into library calls.
 
 mod bench;
+mod calibrate;
 mod fk;
 mod geometric_plot;
 mod ik;
@@ -69,6 +70,29 @@ pub fn run(args: Args) -> Result<Outcome> {
             };
             simulate::run(&robot, &settings)
         }
+        Command::Calibrate {
+            input,
+            estimate_offsets,
+            length_noise,
+            huber,
+            plan,
+            output,
+            json,
+        } => match (plan, input) {
+            (Some(count), _) => calibrate::plan(&robot, count, output.as_deref()),
+            (None, Some(log)) => calibrate::run(
+                &robot,
+                &log,
+                &calibrate::Settings {
+                    estimate_offsets,
+                    length_noise,
+                    huber,
+                    json,
+                },
+                output.as_deref(),
+            ),
+            (None, None) => anyhow::bail!("calibrate needs --input LOG.csv or --plan K"),
+        },
         Command::GeometricPlot {
             lengths,
             truth,

@@ -235,9 +235,12 @@ fn claim(means: &[(&str, f64)], what: &str) -> String {
             }
         }
     }
-    let home = of("geometric+home")
-        .map(|m| format!("; geometric+home {} mm ({:.2}x)", mm(m), conventional / m))
-        .unwrap_or_default();
+    let home: String = ["geometric+home", "calibrated"]
+        .iter()
+        .filter_map(|name| {
+            of(name).map(|m| format!("; {name} {} mm ({:.2}x)", mm(m), conventional / m))
+        })
+        .collect();
     format!(
         "paper's claim (both proposed methods beat conventional on average) {} {what}: conventional {} mm, {}{home}",
         if holds { "HOLDS" } else { "DOES NOT HOLD" },

@@ -1,6 +1,9 @@
 //! One simulated installation: a true robot drawn from the anchor-error model, the readings it
 //! gives along a path, and every method's estimates from the nominal robot.
 
+use crate::calibration::{
+    CalibrationOptions, Measurement as CalibrationMeasurement, calibrate, plan_poses,
+};
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,13 +22,22 @@ pub const SIMULATION_CENTROID_TOLERANCE: f64 = 1e-3;
 /// The methods a simulation compares, in the order of [`SimRun::methods`]: the three point
 /// estimators of [`crate::fk`], the geometric method without home correction, and the
 /// geometric method corrected by the first path point taken as its home pose.
-pub const METHODS: [&str; 5] = [
+pub const METHODS: [&str; 6] = [
     "conventional",
     "least-squares",
     "nonlinear",
     "geometric",
     "geometric+home",
+    "calibrated",
 ];
+
+/// Poses of the simulated calibration run behind `calibrated`, planned by
+/// [`plan_poses`](crate::calibration::plan_poses); the first, eleventh and twenty-first are at
+/// known positions (reference marks).
+pub const CALIBRATION_POSES: usize = 30;
+
+/// Which planned poses of the calibration run have known positions.
+const KNOWN_POSES: [usize; 3] = [0, 10, 20];
 
 /// Smallest anchor radius `R` (m) given to the geometric method: its shells need a thickness,
 /// so an error model with no error (`Bound(0.0)`) is simulated with shells 2 mm thick.
@@ -198,6 +210,10 @@ pub(crate) struct Estimators<'a> {
     /// conventional, least-squares, nonlinear: the first three of [`METHODS`].
     point_solvers: [Box<dyn ForwardKinematics>; 3],
     geometric: Geometric,
+    /// The consistency settings of the point solvers, for the calibrated robot's solver.
+    options: FkOptions,
+    /// The poses of the calibration run, or why there are none.
+    calibration_poses: Result<Vec<Vector3<f64>>, String>,
 }
 
 impl<'a> Estimators<'a> {
@@ -237,6 +253,8 @@ impl<'a> Estimators<'a> {
         )?
         .with_home_correction(false)
         .with_tolerance(SIMULATION_CENTROID_TOLERANCE)?;
+        let calibration_poses =
+            plan_poses(nominal, CALIBRATION_POSES).map_err(|e| format!("no calibration run: {e}"));
         Ok(Self {
             nominal,
             path,
@@ -245,6 +263,8 @@ impl<'a> Estimators<'a> {
             geometric_radius,
             point_solvers,
             geometric,
+            options,
+            calibration_poses,
         })
     }
 
@@ -266,7 +286,7 @@ impl<'a> Estimators<'a> {
             })
             .collect::<Result<Vec<_>>>()?;
 
-        let mut estimates: [Vec<Result<Vector3<f64>, String>>; 5] = Default::default();
+        let mut estimates: [Vec<Result<Vector3<f64>, String>>; 6] = Default::default();
         for l in &readings {
             for (solver, out) in self.point_solvers.iter().zip(&mut estimates) {
                 out.push(position(solver.solve(l).map(|s| s.position)));
@@ -288,6 +308,14 @@ impl<'a> Estimators<'a> {
             })
             .collect();
 
+        estimates[5] = match self.calibrated_solver(&true_robot, &mut rng) {
+            Ok(solver) => readings
+                .iter()
+                .map(|l| position(solver.solve(l).map(|s| s.position)))
+                .collect(),
+            Err(e) => vec![Err(e); readings.len()],
+        };
+
         let methods = METHODS
             .iter()
             .zip(estimates)
@@ -300,6 +328,44 @@ impl<'a> Estimators<'a> {
             readings,
             methods,
         })
+    }
+}
+
+impl Estimators<'_> {
+    /// `calibrated`: a simulated calibration run on the same true anchors (the planned poses,
+    /// three of them known, the same noise and offsets, drawn after the path's), and the
+    /// nonlinear solver of the calibrated robot.
+    fn calibrated_solver(
+        &self,
+        true_robot: &Robot,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Box<dyn ForwardKinematics>, String> {
+        let poses = self.calibration_poses.as_ref().map_err(Clone::clone)?;
+        let mut measurements = Vec::with_capacity(poses.len());
+        for (k, p) in poses.iter().enumerate() {
+            let mut readings = true_robot
+                .inverse_kinematics(p)
+                .map_err(|e| e.to_string())?;
+            for (i, reading) in readings.iter_mut().enumerate() {
+                *reading += self.config.length_offsets.get(i).copied().unwrap_or(0.0)
+                    + rng.sample(self.noise);
+            }
+            measurements.push(CalibrationMeasurement {
+                readings,
+                known_position: KNOWN_POSES.contains(&k).then_some(*p),
+            });
+        }
+        let options = CalibrationOptions {
+            // The calibration needs a stated noise; exact lengths get a tiny one.
+            length_noise: self.config.length_noise.max(1e-6),
+            estimate_offsets: !self.config.length_offsets.is_empty(),
+            ..CalibrationOptions::default()
+        };
+        let calibration = calibrate(self.nominal, &measurements, &options)
+            .map_err(|e| format!("calibration run failed: {e}"))?;
+        Method::Nonlinear
+            .solver(&calibration.robot, self.options)
+            .map_err(|e| e.to_string())
     }
 }
 

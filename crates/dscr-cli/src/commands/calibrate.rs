@@ -1,0 +1,246 @@
+//! `dscr calibrate`: the anchors and encoder offsets from the robot's own cable lengths.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use dscr::calibration::{self, CalibrationOptions, Loss, Measurement};
+use nalgebra::Vector3;
+use serde_json::json;
+
+use crate::Outcome;
+use crate::number;
+
+/// The validated settings of one calibration.
+pub struct Settings {
+    pub estimate_offsets: bool,
+    pub length_noise: f64,
+    pub huber: Option<f64>,
+    pub json: bool,
+}
+
+pub fn run(
+    robot: &dscr::Robot,
+    log: &Path,
+    settings: &Settings,
+    output: Option<&Path>,
+) -> Result<Outcome> {
+    if !(settings.length_noise.is_finite() && settings.length_noise > 0.0) {
+        bail!(
+            "--length-noise {} must be a finite standard deviation > 0 (m)",
+            settings.length_noise
+        );
+    }
+    let loss = match settings.huber {
+        None => Loss::Squared,
+        Some(k) if k.is_finite() && k > 0.0 => Loss::Huber(k),
+        Some(k) => bail!("--huber {k} must be a finite threshold > 0 (standard deviations)"),
+    };
+    let measurements = read_log(robot, log)?;
+    let options = CalibrationOptions {
+        length_noise: settings.length_noise,
+        estimate_offsets: settings.estimate_offsets,
+        loss,
+        ..CalibrationOptions::default()
+    };
+    let result = calibration::calibrate(robot, &measurements, &options)
+        .with_context(|| format!("calibration from {}", log.display()))?;
+    if let Some(path) = output {
+        std::fs::write(path, result.robot.to_toml_string())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let mut out = std::io::stdout().lock();
+    let triple = |v: &Vector3<f64>| [v.x, v.y, v.z];
+    if settings.json {
+        let value = json!({
+            "anchors": result.anchors.iter().map(triple).collect::<Vec<_>>(),
+            "length_offsets": result.length_offsets,
+            "anchor_std": result.anchor_std.iter().map(triple).collect::<Vec<_>>(),
+            "offset_std": result.offset_std,
+            "residual_rms": result.residual_rms,
+            "iterations": result.iterations,
+            "converged": result.converged,
+            "chi_square": result.chi_square,
+            "degrees_of_freedom": result.degrees_of_freedom,
+            "smallest_singular_value": result.smallest_singular_value,
+            "condition_number": result.condition_number,
+            "outliers": result.outliers.iter().map(|k| k + 1).collect::<Vec<_>>(),
+            "frame_from_prior": result.frame_from_prior,
+        });
+        writeln!(out, "{}", serde_json::to_string(&value)?)?;
+    } else {
+        writeln!(
+            out,
+            "calibrated {} from {} poses of {}",
+            robot.name(),
+            measurements.len(),
+            log.display()
+        )?;
+        writeln!(
+            out,
+            "{:<6} {:>34} {:>30} {:>12}",
+            "cable", "anchor (m)", "std (mm)", "moved (mm)"
+        )?;
+        for (i, ((a, s), nominal)) in result
+            .anchors
+            .iter()
+            .zip(&result.anchor_std)
+            .zip(robot.anchors())
+            .enumerate()
+        {
+            writeln!(
+                out,
+                "{:<6} ({:>10.4}, {:>10.4}, {:>10.4}) ({:>8.3}, {:>8.3}, {:>8.3}) {:>12.3}",
+                i + 1,
+                a.x,
+                a.y,
+                a.z,
+                s.x * 1e3,
+                s.y * 1e3,
+                s.z * 1e3,
+                (a - nominal).norm() * 1e3
+            )?;
+        }
+        if settings.estimate_offsets {
+            for (i, (o, s)) in result
+                .length_offsets
+                .iter()
+                .zip(&result.offset_std)
+                .enumerate()
+            {
+                writeln!(
+                    out,
+                    "offset {}: {} m (std {:.3} mm)",
+                    i + 1,
+                    number::format(*o),
+                    s * 1e3
+                )?;
+            }
+        }
+        writeln!(
+            out,
+            "residual RMS {:.4} mm; chi-square {:.1} for {} degrees of freedom; {} iterations, {}",
+            result.residual_rms * 1e3,
+            result.chi_square,
+            result.degrees_of_freedom,
+            result.iterations,
+            if result.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            }
+        )?;
+        writeln!(
+            out,
+            "observability: smallest singular value {:.4e}, condition number {:.4e}",
+            result.smallest_singular_value, result.condition_number
+        )?;
+        if !result.outliers.is_empty() {
+            let rows: Vec<String> = result
+                .outliers
+                .iter()
+                .map(|k| (k + 1).to_string())
+                .collect();
+            writeln!(out, "outlier poses (rows): {}", rows.join(", "))?;
+        }
+        if result.frame_from_prior {
+            writeln!(
+                out,
+                "no pose has a known position: the frame is fixed by the nominal anchors, so the absolute placement is only as good as they are"
+            )?;
+        }
+        if let Some(path) = output {
+            writeln!(out, "wrote {}", path.display())?;
+        }
+    }
+    out.flush()?;
+    Ok(Outcome::Success)
+}
+
+/// The log: readings l1..ln per row, and x,y,z where known.
+fn read_log(robot: &dscr::Robot, log: &Path) -> Result<Vec<Measurement>> {
+    let source = log.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(log)
+        .with_context(|| format!("cannot open log {source}"))?;
+    let header = reader
+        .headers()
+        .with_context(|| format!("cannot read {source}"))?
+        .clone();
+    let find = |name: &str| {
+        header.iter().position(|h| {
+            h.trim()
+                .trim_start_matches('\u{feff}')
+                .eq_ignore_ascii_case(name)
+        })
+    };
+    let mut lengths = Vec::new();
+    for i in 1..=robot.cable_count() {
+        let name = format!("l{i}");
+        lengths.push((
+            find(&name).with_context(|| format!("{source} has no column `{name}`"))?,
+            name,
+        ));
+    }
+    let position = match (find("x"), find("y"), find("z")) {
+        (Some(x), Some(y), Some(z)) => Some([x, y, z]),
+        (None, None, None) => None,
+        _ => bail!("{source} has some but not all of the columns x, y, z"),
+    };
+    let mut measurements = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let at = |m: String| anyhow::anyhow!("{source}: row {} (line {}): {m}", k + 1, k + 2);
+        let record = record.map_err(|e| at(e.to_string()))?;
+        let mut readings = Vec::with_capacity(lengths.len());
+        for (c, name) in &lengths {
+            readings.push(number::parse(name, record.get(*c).unwrap_or("")).map_err(at)?);
+        }
+        let known_position = match position {
+            Some(cols)
+                if cols
+                    .iter()
+                    .any(|&c| !record.get(c).unwrap_or("").trim().is_empty()) =>
+            {
+                let mut p = Vector3::zeros();
+                for (axis, (&c, name)) in cols.iter().zip(["x", "y", "z"]).enumerate() {
+                    p[axis] = number::parse(name, record.get(c).unwrap_or("")).map_err(at)?;
+                }
+                Some(p)
+            }
+            _ => None,
+        };
+        measurements.push(Measurement {
+            readings,
+            known_position,
+        });
+    }
+    if measurements.is_empty() {
+        bail!("{source} has no poses");
+    }
+    Ok(measurements)
+}
+
+/// `--plan K`: the poses to drive to, as CSV x,y,z.
+pub fn plan(robot: &dscr::Robot, count: usize, output: Option<&Path>) -> Result<Outcome> {
+    let poses = calibration::plan_poses(robot, count)?;
+    let mut text = String::from("x,y,z\n");
+    for p in &poses {
+        text += &format!(
+            "{},{},{}\n",
+            number::format(p.x),
+            number::format(p.y),
+            number::format(p.z)
+        );
+    }
+    match output {
+        Some(path) => std::fs::write(path, text)
+            .with_context(|| format!("cannot write {}", path.display()))?,
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(text.as_bytes())?;
+            out.flush()?;
+        }
+    }
+    Ok(Outcome::Success)
+}

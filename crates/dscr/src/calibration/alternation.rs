@@ -1,0 +1,282 @@
+//! The starting point of the joint solve: poses by forward kinematics with the nominal robot,
+//! then rounds of alternation between the poses (anchors fixed) and the anchors (poses fixed),
+//! each a set of small independent Gauss-Newton problems.
+//!
+//! A joint solve from the nominal anchors can end in a wrong local minimum; alternation moves
+//! the anchors most of the way first.
+
+use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3, Vector4};
+use rayon::prelude::*;
+
+use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
+use crate::fk::{FkOptions, ForwardKinematics, Nonlinear};
+use crate::linalg::cholesky_solve;
+use crate::robot::{Robot, Workspace};
+
+/// Iteration limit of each small Gauss-Newton problem.
+const SMALL_ITERATIONS: u32 = 30;
+
+/// How much worse (as a ratio of twice the loss) a pose below the anchors may fit than its
+/// mirror above them and still be preferred.
+const MIRROR_PREFERENCE: f64 = 4.0;
+
+/// Poses from which the pose refinement runs in parallel.
+const PARALLEL_POSES: usize = 512;
+
+/// The starting state: nominal anchors and offsets, known poses as given, and every other pose
+/// by `nonlinear` forward kinematics with the nominal robot (its consistency limit loosened to
+/// several times the prior radius, since the anchors are off), or the workspace's centre
+/// where that fails.
+pub(crate) fn initial_state(problem: &Problem, nominal: &Robot) -> State {
+    let centre = nominal.workspace_or_default().centre();
+    let solver = FkOptions::for_robot(nominal)
+        .with_anchor_radius(4.0 * problem.prior_radius)
+        .and_then(|options| Nonlinear::with_options(nominal, options))
+        .ok();
+    let poses = problem
+        .known
+        .iter()
+        .enumerate()
+        .map(|(k, known)| {
+            known.unwrap_or_else(|| {
+                solver
+                    .as_ref()
+                    .and_then(|s| s.solve(problem.pose_readings(k)).ok())
+                    .map_or(centre, |solution| solution.position)
+            })
+        })
+        .collect();
+    State {
+        anchors: problem.nominal_anchors.clone(),
+        offsets: problem.nominal_offsets.clone(),
+        poses,
+    }
+}
+
+/// `rounds` rounds of poses-then-anchors.
+/// Stops early once a round lowers the objective by less than 1 %.
+pub(crate) fn alternate(problem: &Problem, state: &mut State, rounds: u32) {
+    let mut cost = problem.cost(state);
+    for _ in 0..rounds {
+        refine_poses(problem, state);
+        refine_anchors(problem, state);
+        let next = problem.cost(state);
+        let done = next > 0.99 * cost;
+        cost = next;
+        if done {
+            break;
+        }
+    }
+}
+
+/// Every pose of unknown position by Levenberg-Marquardt on its own readings, the robot fixed.
+///
+/// A suspended end effector hangs below its anchors, but with nearly coplanar anchors the
+/// readings have a second, near-mirror minimum above them: a pose that ends above the
+/// anchors' best-fit plane is also refined from its mirror image, and the better kept.
+pub(crate) fn refine_poses(problem: &Problem, state: &mut State) {
+    let fixed = State {
+        poses: Vec::new(),
+        ..state.clone()
+    };
+    let (centre, normal) = best_fit_plane(&state.anchors);
+    let refine = |(k, pose): (usize, &mut Vector3<f64>)| {
+        if problem.known.get(k).is_some_and(Option::is_some) {
+            return;
+        }
+        let (mut best, cost) = refine_pose(problem, &fixed, k, *pose);
+        let height = (best - centre).dot(&normal);
+        if height > 0.0 {
+            let (mirror, mirror_cost) =
+                refine_pose(problem, &fixed, k, best - normal * (2.0 * height));
+            // While the anchors are still off, the physical (lower) side may fit a little
+            // worse than its mirror: it is kept unless it fits much worse.
+            let below = (mirror - centre).dot(&normal) < 0.0;
+            if mirror_cost < cost || below && mirror_cost <= MIRROR_PREFERENCE * cost {
+                best = mirror;
+            }
+        }
+        *pose = best;
+    };
+    // Threads pay off only for many poses.
+    if state.poses.len() >= PARALLEL_POSES {
+        state.poses.par_iter_mut().enumerate().for_each(refine);
+    } else {
+        state.poses.iter_mut().enumerate().for_each(refine);
+    }
+}
+
+/// Every pose of unknown position whose residual RMS exceeds `limit` standard deviations
+/// refined again from each point of a 3 x 3 x 3 grid over `workspace` (m), the best end kept:
+/// a pose stuck in a wrong local minimum of its own readings cannot be freed by the joint
+/// solve. Returns whether any pose moved.
+pub(crate) fn rescue_poses(
+    problem: &Problem,
+    state: &mut State,
+    workspace: &Workspace,
+    limit: f64,
+) -> bool {
+    let fixed = State {
+        poses: Vec::new(),
+        ..state.clone()
+    };
+    let threshold = limit * limit * problem.n as f64;
+    let mut moved = false;
+    for (k, pose) in state.poses.iter_mut().enumerate() {
+        let cost = problem.pose_cost(&fixed, k, pose);
+        if problem.known.get(k).is_some_and(Option::is_some) || !(cost > threshold) {
+            continue;
+        }
+        let best = (0..27)
+            .map(|g| {
+                let t = Vector3::new(g % 3, (g / 3) % 3, g / 9).map(|v| v as f64 / 2.0);
+                workspace.min + (workspace.max - workspace.min).component_mul(&t)
+            })
+            .map(|start| refine_pose(problem, &fixed, k, start))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((p, c)) = best
+            && c < cost
+        {
+            *pose = p;
+            moved = true;
+        }
+    }
+    moved
+}
+
+/// Centroid of the anchors (m) and the unit normal of their best-fit plane, pointing up.
+fn best_fit_plane(anchors: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
+    let centre = anchors.iter().sum::<Vector3<f64>>() / anchors.len().max(1) as f64;
+    let scatter: Matrix3<f64> = anchors
+        .iter()
+        .map(|a| (a - centre) * (a - centre).transpose())
+        .sum();
+    let eigen = SymmetricEigen::new(scatter);
+    let mut normal = eigen
+        .eigenvectors
+        .column(eigen.eigenvalues.imin())
+        .into_owned();
+    if normal.z < 0.0 {
+        normal = -normal;
+    }
+    (centre, normal)
+}
+
+/// Levenberg-Marquardt on pose `k` alone from `pose` (m): the end and twice its loss.
+fn refine_pose(
+    problem: &Problem,
+    fixed: &State,
+    k: usize,
+    mut pose: Vector3<f64>,
+) -> (Vector3<f64>, f64) {
+    let s = 1.0 / problem.sigma;
+    let mut cost = problem.pose_cost(fixed, k, &pose);
+    let mut lambda = 1e-6;
+    for _ in 0..SMALL_ITERATIONS {
+        let mut h = Matrix3::zeros();
+        let mut g = Vector3::zeros();
+        for i in 0..problem.n {
+            let r = problem.residual(fixed, k, i, &pose);
+            h += r.direction * r.direction.transpose() * (r.weight * s * s);
+            g += r.direction * (r.weight * r.value * s);
+        }
+        let damped = h + Matrix3::from_diagonal(&h.diagonal()) * lambda;
+        let Some(step) = cholesky_solve(&damped, &-g) else {
+            break;
+        };
+        let next = pose + step;
+        let next_cost = problem.pose_cost(fixed, k, &next);
+        if next_cost <= cost {
+            pose = next;
+            let done = cost - next_cost <= 1e-12 * cost;
+            cost = next_cost;
+            lambda = (lambda / 3.0).max(1e-12);
+            if done {
+                break;
+            }
+        } else {
+            lambda *= 10.0;
+            if lambda > 1e12 {
+                break;
+            }
+        }
+    }
+    (pose, cost)
+}
+
+/// Every anchor (and its offset, when estimated) by Levenberg-Marquardt on its cable's
+/// readings at all poses and its prior, the poses fixed.
+pub(crate) fn refine_anchors(problem: &Problem, state: &mut State) {
+    let s = 1.0 / problem.sigma;
+    let w_anchor = 1.0 / problem.prior_radius.powi(2);
+    let w_offset = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
+    for i in 0..problem.n {
+        let cable_cost = |state: &State| -> f64 {
+            let data: f64 = state
+                .poses
+                .iter()
+                .enumerate()
+                .map(|(k, p)| problem.rho2(problem.residual(state, k, i, p).value))
+                .sum();
+            data + problem.prior_cost(state, i)
+        };
+        let mut cost = cable_cost(state);
+        let mut lambda = 1e-6;
+        for _ in 0..SMALL_ITERATIONS {
+            let mut h = Matrix4::zeros();
+            let mut g = Vector4::zeros();
+            for (k, p) in state.poses.iter().enumerate() {
+                let r = problem.residual(state, k, i, p);
+                let u = r.direction;
+                let j = Vector4::new(-u.x * s, -u.y * s, -u.z * s, s);
+                h += j * j.transpose() * r.weight;
+                g += j * (r.weight * r.value);
+            }
+            let a = state.anchors.get(i).copied().unwrap_or_default();
+            let a0 = problem.nominal_anchors.get(i).copied().unwrap_or_default();
+            for c in 0..3 {
+                h[(c, c)] += w_anchor;
+                g[c] += (a[c] - a0[c]) * w_anchor;
+            }
+            if problem.estimate_offsets {
+                let o = state.offsets.get(i).copied().unwrap_or(0.0);
+                let o0 = problem.nominal_offsets.get(i).copied().unwrap_or(0.0);
+                h[(3, 3)] += w_offset;
+                g[3] += (o - o0) * w_offset;
+            } else {
+                for c in 0..3 {
+                    h[(c, 3)] = 0.0;
+                    h[(3, c)] = 0.0;
+                }
+                h[(3, 3)] = 1.0;
+                g[3] = 0.0;
+            }
+            let damped = h + Matrix4::from_diagonal(&h.diagonal()) * lambda;
+            let Some(step) = damped.cholesky().map(|c| c.solve(&-g)) else {
+                break;
+            };
+            let mut next = state.clone();
+            if let Some(anchor) = next.anchors.get_mut(i) {
+                *anchor += step.xyz();
+            }
+            if let Some(offset) = next.offsets.get_mut(i) {
+                *offset += step[3];
+            }
+            let next_cost = cable_cost(&next);
+            if next_cost <= cost {
+                let done = cost - next_cost <= 1e-12 * cost;
+                *state = next;
+                cost = next_cost;
+                lambda = (lambda / 3.0).max(1e-12);
+                if done {
+                    break;
+                }
+            } else {
+                lambda *= 10.0;
+                if lambda > 1e12 {
+                    break;
+                }
+            }
+        }
+    }
+}

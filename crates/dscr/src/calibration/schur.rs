@@ -1,0 +1,290 @@
+//! The joint Levenberg-Marquardt solve, with the poses eliminated by the Schur complement.
+//!
+//! Each pose's three coordinates couple only to the robot's parameters (anchors and offsets),
+//! never to another pose, so the normal matrix is an arrow: 3x3 pose blocks on the diagonal
+//! and a dense parameter block. Eliminating the pose blocks leaves a dense system of size 3n
+//! (4n with offsets): one iteration costs O(K) plus that small dense solve.
+
+use nalgebra::{DMatrix, DVector, Dyn, Matrix3, OMatrix, U3, Vector3};
+
+use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
+use crate::error::{Error, Result};
+
+type Coupling = OMatrix<f64, U3, Dyn>;
+
+/// Relative ridge added to a pose block before inverting it, against round-off singularity.
+const POSE_RIDGE: f64 = 1e-12;
+
+/// The pose block of one pose of unknown position.
+#[derive(Debug, Clone)]
+struct PoseBlock {
+    /// `J_p^T W J_p` (1/m^2 after whitening).
+    h: Matrix3<f64>,
+    /// `J_p^T W r`.
+    g: Vector3<f64>,
+    /// `J_p^T W J_c`: the coupling to the parameters.
+    coupling: Coupling,
+    /// Scratch: the damped block's inverse times `coupling`.
+    t: Coupling,
+    /// Scratch: the damped block's inverse times `g`.
+    inv_g: Vector3<f64>,
+}
+
+/// The normal equations of the problem at one state.
+#[derive(Debug, Clone)]
+pub(crate) struct Normal {
+    poses: Vec<Option<PoseBlock>>,
+    /// `J_c^T W J_c`, with the prior when asked.
+    hcc: DMatrix<f64>,
+    /// `J_c^T W r`, with the prior when asked.
+    gc: DVector<f64>,
+}
+
+impl Normal {
+    /// Blocks of the right sizes for `problem`, all zero.
+    pub fn new(problem: &Problem) -> Self {
+        let m = problem.parameter_count();
+        let block = PoseBlock {
+            h: Matrix3::zeros(),
+            g: Vector3::zeros(),
+            coupling: Coupling::zeros(m),
+            t: Coupling::zeros(m),
+            inv_g: Vector3::zeros(),
+        };
+        Self {
+            poses: problem
+                .known
+                .iter()
+                .map(|k| k.is_none().then(|| block.clone()))
+                .collect(),
+            hcc: DMatrix::zeros(m, m),
+            gc: DVector::zeros(m),
+        }
+    }
+
+    /// Fills the blocks at `state`, with the prior on the parameters when `with_prior`.
+    pub fn linearise(&mut self, problem: &Problem, state: &State, with_prior: bool) {
+        let n = problem.n;
+        let s = 1.0 / problem.sigma;
+        self.hcc.fill(0.0);
+        self.gc.fill(0.0);
+        for (k, block) in self.poses.iter_mut().enumerate() {
+            let pose = state.poses.get(k).copied().unwrap_or_default();
+            if let Some(b) = block.as_mut() {
+                b.h = Matrix3::zeros();
+                b.g = Vector3::zeros();
+                b.coupling.fill(0.0);
+            }
+            for i in 0..n {
+                let r = problem.residual(state, k, i, &pose);
+                let u = r.direction;
+                let wss = r.weight * s * s;
+                let uut = u * u.transpose() * wss;
+                let wrs = r.weight * r.value * s;
+                let mut anchor_block = self.hcc.fixed_view_mut::<3, 3>(3 * i, 3 * i);
+                anchor_block += uut;
+                let mut anchor_gradient = self.gc.fixed_rows_mut::<3>(3 * i);
+                anchor_gradient -= u * wrs;
+                if problem.estimate_offsets {
+                    let o = 3 * n + i;
+                    for c in 0..3 {
+                        self.hcc[(3 * i + c, o)] -= u[c] * wss;
+                        self.hcc[(o, 3 * i + c)] -= u[c] * wss;
+                    }
+                    self.hcc[(o, o)] += wss;
+                    self.gc[o] += wrs;
+                }
+                if let Some(b) = block.as_mut() {
+                    b.h += uut;
+                    b.g += u * wrs;
+                    let mut coupling = b.coupling.fixed_columns_mut::<3>(3 * i);
+                    coupling -= uut;
+                    if problem.estimate_offsets {
+                        let mut column = b.coupling.column_mut(3 * n + i);
+                        column += u * wss;
+                    }
+                }
+            }
+        }
+        if with_prior {
+            let w = 1.0 / problem.prior_radius.powi(2);
+            for i in 0..n {
+                let a = state.anchors.get(i).copied().unwrap_or_default();
+                let a0 = problem.nominal_anchors.get(i).copied().unwrap_or_default();
+                for c in 0..3 {
+                    self.hcc[(3 * i + c, 3 * i + c)] += w;
+                    self.gc[3 * i + c] += (a[c] - a0[c]) * w;
+                }
+                if problem.estimate_offsets {
+                    let o = 3 * n + i;
+                    let w = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
+                    let delta = state.offsets.get(i).copied().unwrap_or(0.0)
+                        - problem.nominal_offsets.get(i).copied().unwrap_or(0.0);
+                    self.hcc[(o, o)] += w;
+                    self.gc[o] += delta * w;
+                }
+            }
+        }
+    }
+
+    /// The Schur complement `S = H_cc - sum_k H_cp,k H_pp,k^-1 H_pc,k` of the damped system
+    /// (every diagonal scaled by `1 + lambda`) and its right-hand side; `None` when a pose
+    /// block is singular.
+    pub fn schur_complement(&mut self, lambda: f64) -> Option<(DMatrix<f64>, DVector<f64>)> {
+        let mut s = self.hcc.clone();
+        for d in 0..s.nrows() {
+            s[(d, d)] *= 1.0 + lambda;
+        }
+        let mut rhs = -&self.gc;
+        for b in self.poses.iter_mut().flatten() {
+            let mut h = b.h;
+            let ridge = POSE_RIDGE * h.trace();
+            for d in 0..3 {
+                h[(d, d)] = h[(d, d)] * (1.0 + lambda) + ridge;
+            }
+            let inverse = h.cholesky()?.inverse();
+            b.t.gemm(1.0, &inverse, &b.coupling, 0.0);
+            b.inv_g = inverse * b.g;
+            s.gemm_tr(-1.0, &b.coupling, &b.t, 1.0);
+            rhs.gemv_tr(1.0, &b.t, &b.g, 1.0);
+        }
+        Some((s, rhs))
+    }
+
+    /// The damped Gauss-Newton step: parameters (anchors, then offsets) and every pose's
+    /// (zero for known poses); `None` when the damped system is not positive definite.
+    pub fn step(&mut self, lambda: f64) -> Option<(DVector<f64>, Vec<Vector3<f64>>)> {
+        let (s, rhs) = self.schur_complement(lambda)?;
+        let dc = s.cholesky()?.solve(&rhs);
+        if dc.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let dp = self
+            .poses
+            .iter()
+            .map(|b| match b {
+                Some(b) => -b.inv_g - &b.t * &dc,
+                None => Vector3::zeros(),
+            })
+            .collect();
+        Some((dc, dp))
+    }
+}
+
+/// `state` moved by a step.
+pub(crate) fn apply(
+    problem: &Problem,
+    state: &State,
+    dc: &DVector<f64>,
+    dp: &[Vector3<f64>],
+) -> State {
+    let n = problem.n;
+    let mut next = state.clone();
+    for (i, a) in next.anchors.iter_mut().enumerate() {
+        *a += Vector3::from_fn(|c, _| dc.get(3 * i + c).copied().unwrap_or(0.0));
+    }
+    if problem.estimate_offsets {
+        for (i, o) in next.offsets.iter_mut().enumerate() {
+            *o += dc.get(3 * n + i).copied().unwrap_or(0.0);
+        }
+    }
+    for (p, d) in next.poses.iter_mut().zip(dp) {
+        *p += d;
+    }
+    next
+}
+
+/// Where a joint solve ended.
+#[derive(Debug, Clone)]
+pub(crate) struct Solved {
+    pub state: State,
+    /// Twice the objective at `state`.
+    pub cost: f64,
+    pub iterations: u32,
+    pub converged: bool,
+}
+
+/// Levenberg-Marquardt on every unknown from `start`, for at most `max_iterations`
+/// linearisations. Fails when the objective stops being finite.
+pub(crate) fn levenberg_marquardt(
+    problem: &Problem,
+    start: State,
+    max_iterations: u32,
+) -> Result<Solved> {
+    let mut normal = Normal::new(problem);
+    let mut state = start;
+    let mut cost = problem.cost(&state);
+    if !cost.is_finite() {
+        return Err(Error::CalibrationDiverged { iterations: 0 });
+    }
+    let mut lambda = 1e-6;
+    let step_tolerance = 1e-12 * problem.span;
+    for iteration in 1..=max_iterations {
+        normal.linearise(problem, &state, true);
+        loop {
+            let Some((dc, dp)) = normal.step(lambda) else {
+                lambda *= 10.0;
+                if lambda > 1e16 {
+                    return Ok(Solved {
+                        state,
+                        cost,
+                        iterations: iteration,
+                        converged: true,
+                    });
+                }
+                continue;
+            };
+            let largest = dc
+                .iter()
+                .map(|v| v.abs())
+                .chain(dp.iter().map(|d| d.amax()))
+                .fold(0.0, f64::max);
+            let next = apply(problem, &state, &dc, &dp);
+            let next_cost = problem.cost(&next);
+            if next_cost <= cost {
+                let decrease = cost - next_cost;
+                state = next;
+                cost = next_cost;
+                lambda = (lambda / 3.0).max(1e-12);
+                if decrease <= 1e-12 * cost || largest <= step_tolerance {
+                    return Ok(Solved {
+                        state,
+                        cost,
+                        iterations: iteration,
+                        converged: true,
+                    });
+                }
+                break;
+            }
+            // A rejected step below the tolerance: the minimum is found to round-off.
+            if largest <= step_tolerance {
+                return Ok(Solved {
+                    state,
+                    cost,
+                    iterations: iteration,
+                    converged: true,
+                });
+            }
+            lambda *= 10.0;
+            if lambda > 1e16 {
+                return Ok(Solved {
+                    state,
+                    cost,
+                    iterations: iteration,
+                    converged: true,
+                });
+            }
+        }
+        if !cost.is_finite() {
+            return Err(Error::CalibrationDiverged {
+                iterations: iteration,
+            });
+        }
+    }
+    Ok(Solved {
+        state,
+        cost,
+        iterations: max_iterations,
+        converged: false,
+    })
+}

@@ -1,0 +1,348 @@
+//! Self-calibration on the built-in ARAS-CAM: anchors installed with the paper's 5 % error,
+//! random poses in the workspace, Gaussian reading noise.
+
+use dscr::calibration::{
+    Calibration, CalibrationOptions, Loss, Measurement, calibrate, plan_poses,
+};
+use dscr::fk::{ForwardKinematics, LeastSquares, Nonlinear};
+use dscr::sim::{AnchorError, spiral_path};
+use dscr::{Error, Robot};
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+/// Reading noise of the simulated encoders (m).
+const NOISE: f64 = 0.5e-3;
+
+/// A true robot drawn from trial `seed`'s stream: the paper's 5 % installation error.
+fn true_robot(nominal: &Robot, seed: u64) -> Robot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    AnchorError::Fraction(0.05)
+        .draw(nominal, &mut rng)
+        .expect("the 5 % model is valid")
+}
+
+/// Three reference marks spread over the workspace (m), in x, y and height, as a surveyor
+/// would place them.
+fn reference_marks(robot: &Robot) -> Vec<Vector3<f64>> {
+    let w = robot.workspace_or_default();
+    let c = w.centre();
+    vec![
+        Vector3::new(w.min.x, w.min.y, c.z),
+        Vector3::new(w.max.x, w.min.y, w.max.z),
+        Vector3::new(c.x, w.max.y, w.min.z),
+    ]
+}
+
+/// `count` poses drawn uniformly from the workspace (m).
+fn random_poses(robot: &Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
+    let w = robot.workspace_or_default();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    (0..count)
+        .map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k])))
+        .collect()
+}
+
+/// The reference marks, then `count - 3` random poses (m).
+fn marks_and_random(robot: &Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
+    let mut poses = reference_marks(robot);
+    poses.extend(random_poses(robot, count - 3, seed));
+    poses
+}
+
+/// The readings of `truth` at `poses` with Gaussian noise `noise` (m) added; the first
+/// `known` poses carry their position.
+fn measure(
+    truth: &Robot,
+    poses: &[Vector3<f64>],
+    known: usize,
+    noise: f64,
+    seed: u64,
+) -> Vec<Measurement> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xa015e);
+    let normal = Normal::new(0.0, noise.max(f64::MIN_POSITIVE)).expect("noise is finite");
+    poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let readings: Vec<f64> = truth
+                .inverse_kinematics(p)
+                .expect("poses are finite")
+                .into_iter()
+                .map(|l| {
+                    if noise > 0.0 {
+                        l + normal.sample(&mut rng)
+                    } else {
+                        l
+                    }
+                })
+                .collect();
+            Measurement {
+                readings,
+                known_position: (k < known).then_some(*p),
+            }
+        })
+        .collect()
+}
+
+/// Largest anchor error (m) against the truth.
+fn anchor_error(anchors: &[Vector3<f64>], truth: &Robot) -> f64 {
+    anchors
+        .iter()
+        .zip(truth.anchors())
+        .map(|(a, t)| (a - t).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Mean error (m) of `solver` along a 100-point spiral, on lengths read by `truth` with
+/// noise; points the solver rejects are left out.
+fn spiral_error(solver: &dyn ForwardKinematics, truth: &Robot, seed: u64) -> f64 {
+    let path = spiral_path(&truth.workspace_or_default(), 100);
+    let measurements = measure(truth, &path, 0, NOISE, seed ^ 0x5917);
+    let (sum, count) = path
+        .iter()
+        .zip(&measurements)
+        .filter_map(|(p, m)| {
+            solver
+                .solve(&m.readings)
+                .ok()
+                .map(|s| (s.position - p).norm())
+        })
+        .fold((0.0, 0usize), |(sum, count), e| (sum + e, count + 1));
+    sum / count.max(1) as f64
+}
+
+fn largest_std(calibration: &Calibration) -> f64 {
+    calibration
+        .anchor_std
+        .iter()
+        .map(|s| s.amax())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn recovers_anchors_within_10_mm_and_fk_near_the_noise_floor() {
+    let nominal = dscr::robots::aras_cam();
+    for trial in 0..4 {
+        let truth = true_robot(&nominal, trial);
+        let poses = marks_and_random(&nominal, 30, trial);
+        let measurements = measure(&truth, &poses, 3, NOISE, trial);
+        let calibration = calibrate(&nominal, &measurements, &CalibrationOptions::default())
+            .expect("calibration succeeds");
+        let error = anchor_error(&calibration.anchors, &truth);
+        assert!(error < 0.010, "trial {trial}: anchor error {error} m");
+        assert!(!calibration.frame_from_prior);
+        assert!(calibration.converged);
+        assert!(calibration.outliers.is_empty());
+        let chi2 = calibration.chi_square / calibration.degrees_of_freedom as f64;
+        assert!(chi2 > 0.3 && chi2 < 2.0, "trial {trial}: chi2/dof {chi2}");
+        // The covariance is honest: the error is within 5 standard deviations.
+        assert!(error < 5.0 * 3f64.sqrt() * largest_std(&calibration));
+        let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, trial);
+        let calibrated = spiral_error(
+            &Nonlinear::new(&calibration.robot).expect("valid"),
+            &truth,
+            trial,
+        );
+        let paper = spiral_error(&LeastSquares::new(&nominal).expect("valid"), &truth, trial);
+        assert!(
+            calibrated < 2.5 * floor,
+            "trial {trial}: {calibrated} m vs floor {floor} m"
+        );
+        assert!(
+            50.0 * calibrated < paper,
+            "trial {trial}: {calibrated} m vs paper {paper} m"
+        );
+    }
+}
+
+#[test]
+fn noiseless_readings_recover_the_anchors_to_a_micrometre() {
+    let nominal = dscr::robots::aras_cam();
+    let options = CalibrationOptions {
+        length_noise: 1e-9,
+        ..CalibrationOptions::default()
+    };
+    for trial in 0..3 {
+        let truth = true_robot(&nominal, 100 + trial);
+        let poses = marks_and_random(&nominal, 30, trial);
+        let measurements = measure(&truth, &poses, 3, 0.0, trial);
+        let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
+        let error = anchor_error(&calibration.anchors, &truth);
+        assert!(error < 1e-6, "trial {trial}: anchor error {error} m");
+        assert!(calibration.residual_rms < 1e-8);
+    }
+}
+
+#[test]
+fn estimates_length_offsets_with_40_poses() {
+    let nominal = dscr::robots::aras_cam();
+    let options = CalibrationOptions {
+        estimate_offsets: true,
+        ..CalibrationOptions::default()
+    };
+    for trial in 0..3 {
+        let mut rng = ChaCha8Rng::seed_from_u64(200 + trial);
+        let drawn = true_robot(&nominal, 200 + trial);
+        let cables = drawn
+            .cables()
+            .iter()
+            .map(|c| c.clone().with_length_offset(rng.random_range(-0.02..0.02)))
+            .collect();
+        let truth = Robot::new("true", cables).expect("valid");
+        let poses = marks_and_random(&nominal, 40, trial);
+        let measurements = measure(&truth, &poses, 3, NOISE, trial);
+        let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
+        let error = anchor_error(&calibration.anchors, &truth);
+        assert!(error < 0.025, "trial {trial}: anchor error {error} m");
+        for (o, c) in calibration.length_offsets.iter().zip(truth.cables()) {
+            assert!(
+                (o - c.length_offset).abs() < 0.025,
+                "trial {trial}: offset {o}"
+            );
+        }
+        assert!(calibration.offset_std.iter().all(|s| *s > 0.0));
+    }
+}
+
+#[test]
+fn without_known_positions_the_frame_comes_from_the_prior() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 7);
+    let poses = random_poses(&nominal, 30, 7);
+    let measurements = measure(&truth, &poses, 0, NOISE, 7);
+    let calibration =
+        calibrate(&nominal, &measurements, &CalibrationOptions::default()).expect("calibration");
+    assert!(calibration.frame_from_prior);
+    // The shape is fixed, the placement only to the prior: the std says so.
+    assert!(largest_std(&calibration) > 0.01);
+    let distances = |anchors: &[Vector3<f64>]| (anchors[0] - anchors[2]).norm();
+    let truth_anchors: Vec<Vector3<f64>> = truth.anchors().collect();
+    assert!((distances(&calibration.anchors) - distances(&truth_anchors)).abs() < 0.02);
+}
+
+#[test]
+fn huber_loss_flags_a_bad_pose_that_least_squares_cannot_explain() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 3);
+    let poses = marks_and_random(&nominal, 30, 3);
+    let mut measurements = measure(&truth, &poses, 3, NOISE, 3);
+    measurements[10].readings[1] += 0.05; // a slipped cable
+    let squared = calibrate(&nominal, &measurements, &CalibrationOptions::default());
+    assert!(
+        matches!(squared, Err(Error::CalibrationFailed { chi_square_per_dof, .. }) if chi_square_per_dof > 3.0),
+        "{squared:?}"
+    );
+    let options = CalibrationOptions {
+        loss: Loss::Huber(1.345),
+        ..CalibrationOptions::default()
+    };
+    let robust = calibrate(&nominal, &measurements, &options).expect("robust calibration");
+    assert_eq!(robust.outliers, vec![10]);
+    assert!(anchor_error(&robust.anchors, &truth) < 0.010);
+}
+
+#[test]
+fn too_few_poses_say_how_many_more_are_needed() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 1);
+    let poses = random_poses(&nominal, 4, 1);
+    let measurements = measure(&truth, &poses, 0, NOISE, 1);
+    let error = calibrate(&nominal, &measurements, &CalibrationOptions::default()).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "4 poses give 4 equations for 6 robot parameters: at least 2 more poses are needed"
+    );
+    let tripod = dscr::robots::tripod();
+    let measurements = measure(&tripod, &random_poses(&tripod, 10, 1), 0, NOISE, 1);
+    let error = calibrate(&tripod, &measurements, &CalibrationOptions::default()).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "10 poses give 0 equations for 3 robot parameters: at least 1 more poses with known positions are needed"
+    );
+}
+
+#[test]
+fn poses_at_one_point_or_on_one_line_are_degenerate() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 1);
+    let point = vec![Vector3::new(0.3, -0.2, -2.0); 30];
+    let line: Vec<Vector3<f64>> = (0..30)
+        .map(|k| {
+            Vector3::new(
+                0.1 * k as f64 - 1.5,
+                0.05 * k as f64,
+                -1.0 - 0.05 * k as f64,
+            )
+        })
+        .collect();
+    for (name, poses) in [("point", point), ("line", line)] {
+        let measurements = measure(&truth, &poses, 0, NOISE, 1);
+        let result = calibrate(&nominal, &measurements, &CalibrationOptions::default());
+        assert!(
+            matches!(result, Err(Error::DegeneratePoses { .. })),
+            "{name}: {result:?}"
+        );
+    }
+}
+
+#[test]
+fn bad_measurements_are_errors_naming_the_pose() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 1);
+    let mut measurements = measure(&truth, &random_poses(&nominal, 30, 1), 0, NOISE, 1);
+    measurements[5].readings.pop();
+    let error = calibrate(&nominal, &measurements, &CalibrationOptions::default()).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "measurement 5: 3 readings but the robot has 4 cables"
+    );
+    measurements[5].readings.push(f64::NAN);
+    let error = calibrate(&nominal, &measurements, &CalibrationOptions::default()).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "measurement 5, cable 4: reading NaN is not finite"
+    );
+    measurements[5].readings[3] = 5.0;
+    let options = CalibrationOptions {
+        length_noise: 0.0,
+        ..CalibrationOptions::default()
+    };
+    let error = calibrate(&nominal, &measurements, &options).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "length_noise = 0 must be a finite number > 0"
+    );
+}
+
+#[test]
+fn planned_poses_observe_the_anchors_better_than_random_ones() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 5);
+    let planned = plan_poses(&nominal, 27).expect("plan");
+    assert_eq!(planned.len(), 27);
+    let workspace = nominal.workspace_or_default();
+    assert!(planned.iter().all(|p| workspace.contains(p)));
+    let run = |extra: Vec<Vector3<f64>>| {
+        let mut poses = reference_marks(&nominal);
+        poses.extend(extra);
+        let measurements = measure(&truth, &poses, 3, NOISE, 5);
+        calibrate(&nominal, &measurements, &CalibrationOptions::default()).expect("calibration")
+    };
+    let planned = run(planned);
+    for seed in 0..3 {
+        let random = run(random_poses(&nominal, 27, seed));
+        assert!(
+            largest_std(&planned) < largest_std(&random),
+            "seed {seed}: planned std {} m vs random {} m",
+            largest_std(&planned),
+            largest_std(&random)
+        );
+        assert!(planned.smallest_singular_value > random.smallest_singular_value);
+    }
+    assert_eq!(
+        plan_poses(&nominal, 0).unwrap_err().to_string(),
+        "count = 0 must be a finite number > 0"
+    );
+}
