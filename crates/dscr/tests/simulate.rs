@@ -387,3 +387,26 @@ fn invalid_inputs_fail_with_messages() {
         "length_offsets has 3 values but the robot has 4 cables (give none or one per cable)"
     );
 }
+
+/// Regression: in these trials (seed 1) the simulated calibration run ended in a wrong local
+/// minimum (chi-square per degree of freedom 1e4 to 1e7) until seeded random restarts were
+/// added; now it reaches the optimum and `calibrated` is exact on exact lengths.
+#[test]
+fn calibration_runs_that_needed_random_restarts_succeed() {
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 20);
+    for trial in [11, 71] {
+        let run = simulate(&robot, &path, &SimConfig::default(), trial).expect("runs");
+        let calibrated = method(&run, "calibrated");
+        assert!(
+            calibrated.failures.is_empty(),
+            "trial {trial}: {:?}",
+            calibrated.failures.first()
+        );
+        assert!(
+            calibrated.stats().max < 1e-6,
+            "trial {trial}: {:?}",
+            calibrated.stats()
+        );
+    }
+}

@@ -2,7 +2,10 @@
 
 use nalgebra::{DMatrix, SymmetricEigen, Vector3};
 
-use crate::calibration::alternation::{alternate, initial_state, rescue_poses};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::calibration::alternation::{alternate, initial_state, refine_poses, rescue_poses};
 use crate::calibration::frame::shape_then_frame;
 use crate::calibration::options::{CalibrationOptions, Loss, Measurement};
 use crate::calibration::problem::{Problem, State};
@@ -28,6 +31,13 @@ const ANCHOR_RADIUS_FLOOR: f64 = 1e-6;
 
 /// Residual RMS of a pose, in standard deviations, above which it is an outlier.
 const OUTLIER_LIMIT: f64 = 3.0;
+
+/// Seeded restarts from anchors moved at random within the prior radius, tried only when every
+/// start above leaves a fit the noise model cannot explain (a wrong local minimum).
+const RANDOM_RESTARTS: u32 = 16;
+
+/// Seed of those restarts: the same data always gives the same calibration.
+const RESTART_SEED: u64 = 0x5eed;
 
 /// Finds the anchors (and, with [`CalibrationOptions::estimate_offsets`], the length offsets)
 /// of `nominal` that best explain `measurements`, with the pose of every measurement.
@@ -121,6 +131,28 @@ pub fn calibrate(
         let solved = levenberg_marquardt(&problem, rescued, options.max_iterations)?;
         if solved.cost < best.cost {
             best = solved;
+        }
+    }
+    let limit = CHI_SQUARE_LIMIT * problem.degrees_of_freedom().max(1) as f64;
+    if best.cost > limit {
+        let mut rng = ChaCha8Rng::seed_from_u64(RESTART_SEED);
+        for _ in 0..RANDOM_RESTARTS {
+            let mut state = start.clone();
+            for anchor in &mut state.anchors {
+                for k in 0..3 {
+                    anchor[k] += rng.random_range(-1.0..=1.0) * problem.prior_radius;
+                }
+            }
+            refine_poses(&problem, &mut state);
+            alternate(&problem, &mut state, ALTERNATION_ROUNDS);
+            if let Ok(solved) = levenberg_marquardt(&problem, state, options.max_iterations)
+                && solved.cost < best.cost
+            {
+                best = solved;
+            }
+            if best.cost <= limit {
+                break;
+            }
         }
     }
     report(nominal, &problem, best)
