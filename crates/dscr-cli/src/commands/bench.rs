@@ -43,6 +43,30 @@ struct Measurement<'a> {
     robot: &'a str,
 }
 
+impl<'a> Measurement<'a> {
+    /// A measurement with no failure, error or accuracy to report.
+    fn new(
+        task: &'static str,
+        method: &'static str,
+        n: usize,
+        (ns_per_solve, solves): (f64, u64),
+        robot: &'a dscr::Robot,
+    ) -> Self {
+        Self {
+            task,
+            method,
+            n,
+            ns_per_solve,
+            solves,
+            failures: 0,
+            max_error_m: 0.0,
+            max_relative_deviation: None,
+            accuracy_m: None,
+            robot: robot.name(),
+        }
+    }
+}
+
 pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Result<Outcome> {
     if poses == 0 {
         bail!("--poses must be at least 1");
@@ -63,18 +87,7 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
     let (ns, solves) = repeat(budget, poses, |k| {
         let _ = black_box(robot.inverse_kinematics_into(black_box(&truths[k]), &mut scratch));
     });
-    results.push(Measurement {
-        task: "ik",
-        method: "ik",
-        n,
-        ns_per_solve: ns,
-        solves,
-        failures: 0,
-        max_error_m: 0.0,
-        max_relative_deviation: None,
-        accuracy_m: None,
-        robot: robot.name(),
-    });
+    results.push(Measurement::new("ik", "ik", n, (ns, solves), robot));
     let options = FkOptions::for_robot(robot);
     for method in Method::ALL {
         let solver = match method.solver(robot, options) {
@@ -95,16 +108,10 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
             let _ = black_box(solver.solve(black_box(&readings[k * n..(k + 1) * n])));
         });
         results.push(Measurement {
-            task: "fk",
-            method: method.name(),
-            n,
-            ns_per_solve: ns,
-            solves,
             failures,
             max_error_m: max_error,
-            max_relative_deviation: None,
             accuracy_m: (method == Method::Geometric).then_some(GEOMETRIC_TOLERANCE),
-            robot: robot.name(),
+            ..Measurement::new("fk", method.name(), n, (ns, solves), robot)
         });
     }
     if robot.anchor_radius().is_some_and(|r| r > 0.0) {
@@ -148,29 +155,20 @@ fn geometric_against_monte_carlo<'a>(
     let solution = geometric.solve(pose)?;
     let centroid = solution.region.map_or(solution.position, |r| r.centroid);
     results.push(Measurement {
-        task: "fk",
-        method: "geometric-matched",
-        n: robot.cable_count(),
-        ns_per_solve: ns,
-        solves,
-        failures: 0,
-        max_error_m: 0.0,
-        max_relative_deviation: None,
         accuracy_m: Some(error),
-        robot: robot.name(),
+        ..Measurement::new(
+            "fk",
+            "geometric-matched",
+            robot.cable_count(),
+            (ns, solves),
+            robot,
+        )
     });
     results.push(Measurement {
-        task: "fk",
-        method: "monte-carlo",
-        n: robot.cable_count(),
-        ns_per_solve: mc_ns,
-        solves: 1,
-        failures: 0,
         // How far Monte Carlo's centroid lies from the geometric one (m).
         max_error_m: (mc_centroid - centroid).norm(),
-        max_relative_deviation: None,
         accuracy_m: Some(error),
-        robot: robot.name(),
+        ..Measurement::new("fk", "monte-carlo", robot.cable_count(), (mc_ns, 1), robot)
     });
     Ok(())
 }
@@ -219,17 +217,11 @@ fn calibration_task<'a>(
         black_box(calibrate(robot, black_box(&measurements), &options)?);
         solves += 1;
     }
+    let ns = start.elapsed().as_nanos() as f64 / solves as f64;
     results.push(Measurement {
-        task: "calibrate",
-        method: "schur",
-        n: count,
-        ns_per_solve: start.elapsed().as_nanos() as f64 / solves as f64,
-        solves,
         failures: u64::from(!result.converged),
         max_error_m: max_error,
-        max_relative_deviation: None,
-        accuracy_m: None,
-        robot: robot.name(),
+        ..Measurement::new("calibrate", "schur", count, (ns, solves), robot)
     });
     Ok(())
 }
@@ -264,18 +256,7 @@ fn sensitivity_tasks<'a>(
     let (ns, solves) = repeat(budget, generators.len(), |k| {
         black_box(zonotope_max_norm(black_box(&generators[k])));
     });
-    let mut zonotope = Measurement {
-        task: "sensitivity",
-        method: "zonotope",
-        n,
-        ns_per_solve: ns,
-        solves,
-        failures: 0,
-        max_error_m: 0.0,
-        max_relative_deviation: None,
-        accuracy_m: None,
-        robot: robot.name(),
-    };
+    let mut zonotope = Measurement::new("sensitivity", "zonotope", n, (ns, solves), robot);
     // Corner enumeration doubles with every parameter: measure it up to 5 cables (2^20
     // corners, milliseconds per index), as the reference the zonotope is compared with.
     if 4 * n <= BRUTE_FORCE_MAX_GENERATORS.min(20) {
@@ -289,18 +270,13 @@ fn sensitivity_tasks<'a>(
             black_box(brute_force_max_norm(black_box(&generators[k])));
         });
         results.push(zonotope);
-        results.push(Measurement {
-            task: "sensitivity",
-            method: "brute-force",
+        results.push(Measurement::new(
+            "sensitivity",
+            "brute-force",
             n,
-            ns_per_solve: ns,
-            solves,
-            failures: 0,
-            max_error_m: 0.0,
-            max_relative_deviation: None,
-            accuracy_m: None,
-            robot: robot.name(),
-        });
+            (ns, solves),
+            robot,
+        ));
     } else {
         results.push(zonotope);
     }
@@ -321,18 +297,15 @@ fn sensitivity_tasks<'a>(
         black_box(map);
         rounds += 1;
     }
-    results.push(Measurement {
-        task: "sensitivity-map",
-        method: "zonotope",
+    let ns = start.elapsed().as_nanos() as f64 / (rounds as f64 * points as f64);
+    let solves = rounds * points as u64;
+    results.push(Measurement::new(
+        "sensitivity-map",
+        "zonotope",
         n,
-        ns_per_solve: start.elapsed().as_nanos() as f64 / (rounds as f64 * points as f64),
-        solves: rounds * points as u64,
-        failures: 0,
-        max_error_m: 0.0,
-        max_relative_deviation: None,
-        accuracy_m: None,
-        robot: robot.name(),
-    });
+        (ns, solves),
+        robot,
+    ));
     Ok(())
 }
 
