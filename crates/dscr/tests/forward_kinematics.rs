@@ -451,6 +451,77 @@ fn three_tilted_anchors_give_the_pose_to_round_off() {
     }
 }
 
+/// The full linear least-squares solve of the cyclic differences, by nalgebra's SVD: the
+/// estimator THEORY.md gives for anchors that are not coplanar.
+fn full_difference_solve(anchors: &[Vector3<f64>], lengths: &[f64]) -> Vector3<f64> {
+    let n = anchors.len();
+    let d = DMatrix::from_fn(n, 3, |r, c| 2.0 * (anchors[(r + 1) % n] - anchors[r])[c]);
+    let rhs = DVector::from_fn(n, |r, _| {
+        let j = (r + 1) % n;
+        lengths[r].powi(2) - lengths[j].powi(2) - anchors[r].norm_squared()
+            + anchors[j].norm_squared()
+    });
+    let p = d.svd(true, true).solve(&rhs, 1e-15).unwrap();
+    Vector3::new(p[0], p[1], p[2])
+}
+
+/// Regression: anchors coplanar only to a millimetre (a flat ceiling, surveyed) made the full
+/// least-squares solve lose four digits on exact lengths (1.1e-8 m on a 5 m robot), and with a
+/// millimetre of length noise it is metres off along the normal. Least squares takes the
+/// normal part from cable 1's sphere there: exact on exact lengths, and with noise as good as
+/// on the truly flat robot.
+#[test]
+fn nearly_coplanar_anchors_keep_least_squares_exact_and_stable() {
+    let flat = robots::aras_cam();
+    let heights = [0.0, 0.001, -0.0005, 0.0008];
+    let anchors: Vec<[f64; 3]> = flat
+        .anchors()
+        .zip(heights)
+        .map(|(a, z)| [a.x, a.y, z])
+        .collect();
+    let robot = Robot::from_anchors("surveyed", &anchors).unwrap();
+    let points: Vec<Vector3<f64>> = robot.anchors().collect();
+    let noise = [0.001, -0.001, 0.001, -0.001];
+    for truth in [
+        Vector3::new(0.0, 0.0, -2.0),
+        Vector3::new(2.5, -1.5, -1.0),
+        Vector3::new(-3.0, 2.0, -3.0),
+    ] {
+        let exact = robot.inverse_kinematics(&truth).unwrap();
+        let s = solver(Method::LeastSquares, &robot).solve(&exact).unwrap();
+        let error = (s.position - truth).norm();
+        assert!(
+            error <= 1e-12 * robot.span(),
+            "exact at {truth:?}: {error:e} m"
+        );
+
+        let noisy: Vec<f64> = exact.iter().zip(noise).map(|(l, e)| l + e).collect();
+        let near = solver(Method::LeastSquares, &robot).solve(&noisy).unwrap();
+        let flat_noisy: Vec<f64> = flat
+            .inverse_kinematics(&truth)
+            .unwrap()
+            .iter()
+            .zip(noise)
+            .map(|(l, e)| l + e)
+            .collect();
+        let on_flat = solver(Method::LeastSquares, &flat)
+            .solve(&flat_noisy)
+            .unwrap();
+        let near_error = (near.position - truth).norm();
+        let flat_error = (on_flat.position - truth).norm();
+        assert!(
+            near_error <= 2.0 * flat_error + 0.002,
+            "at {truth:?}: {near_error} m vs {flat_error} m on the flat robot"
+        );
+        // What the full solve would have given: the test can tell the two apart.
+        let full_error = (full_difference_solve(&points, &noisy) - truth).norm();
+        assert!(
+            full_error > 10.0 * near_error.max(0.01),
+            "at {truth:?}: full solve {full_error} m"
+        );
+    }
+}
+
 #[test]
 fn wrong_length_count_is_a_cable_count_error() {
     let robot = robots::aras_cam();

@@ -104,10 +104,15 @@ proptest! {
         prop_assert!(solution.converged, "{solution:?}");
         let size = region.max - region.min;
         let (lo, hi) = (region.min - size / 2.0, region.max + size / 2.0);
-        let count = 100_000;
-        let points = samples(&c, lo, hi, count, seed);
+        // A thin region fills little of its box: draw until enough points fall inside.
+        let mut count = 0;
+        let mut points = Vec::new();
+        while points.len() < 2_000 && count < 4_000_000 {
+            points.extend(samples(&c, lo, hi, 100_000, seed.wrapping_add(count as u64)));
+            count += 100_000;
+        }
         let k = points.len() as f64;
-        prop_assert!(k >= 200.0, "{k} samples inside");
+        prop_assert!(k >= 200.0, "{k} samples inside of {count}");
         for p in &points {
             prop_assert!((0..3).all(|i| region.min[i] <= p[i] && p[i] <= region.max[i]), "{p:?} outside {region:?}");
             prop_assert!((p - solution.position).norm() <= region.max_distance);
@@ -159,8 +164,20 @@ proptest! {
         let region = solution.region.expect("geometric describes its region");
         let error = (solution.position - truth).norm();
         prop_assert!(error <= region.max_distance, "{error:e} > {:e}", region.max_distance);
+        // To first order the region's size is R times the condition; near a singularity it is
+        // not (the shells meet at a grazing angle, and with three tilted anchors the mirror
+        // pose can be below the anchors too), and the solution must say so.
         let condition = solution.condition.max(1.0);
-        prop_assert!(error <= 3.0 * radius * condition, "{error:e} m, R {radius:e} m, condition {condition}");
+        let mirror = solution.warnings.contains(Warning::AmbiguousMirror);
+        // A region thinner than the finest grid is not resolved: flagged, never silent.
+        if !solution.converged {
+            prop_assert!(solution.warnings.contains(Warning::NotConverged));
+        } else if condition <= dscr::fk::DEFAULT_CONDITION_LIMIT && !mirror {
+            prop_assert!(error <= 3.0 * radius * condition, "{error:e} m, R {radius:e} m, condition {condition}: {solution:?} truth {truth:?}");
+        } else if !mirror {
+            prop_assert!(solution.warnings.contains(Warning::NearSingular), "{solution:?}");
+        }
+
     }
 }
 
@@ -493,4 +510,47 @@ fn the_library_monte_carlo_agrees_with_the_geometric_centroid() {
         Err(Error::EmptyIntersection { .. } | Error::NoSampleInRegion { .. })
     ));
     assert!(dscr::fk::monte_carlo_centroid(&robot, &lengths, 0.25, 0, 3).is_err());
+}
+
+/// Three anchors in a plane that falls 0.5 m per metre towards +x: a pose beyond the low edge
+/// has its mirror image across the plane below every anchor too (here at (23.2, 5, -7.6)), so
+/// the lower half-shells hold both and the centroid lies between them: flagged. A pose under
+/// the anchors has its mirror above them and is not.
+#[test]
+fn a_region_holding_both_mirror_poses_is_flagged() {
+    let anchors = [[0.0, 0.0, 0.0], [0.0, 10.0, 0.0], [10.0, 5.0, -5.0]];
+    let robot = Robot::from_anchors("tilted", &anchors)
+        .unwrap()
+        .with_anchor_radius(0.01)
+        .unwrap();
+    let s = Geometric::new(&robot)
+        .unwrap()
+        .with_tolerance(1e-3)
+        .unwrap();
+    let beyond = Vector3::new(20.0, 5.0, -14.0);
+    let n = Vector3::new(1.0, 0.0, 2.0).normalize();
+    let mirror = beyond + n * (2.0 * (Vector3::new(0.0, 0.0, 0.0) - beyond).dot(&n));
+    assert!(mirror.z < -5.0, "{mirror:?}");
+    let lengths = robot.inverse_kinematics(&beyond).unwrap();
+    let mirrored = robot.inverse_kinematics(&mirror).unwrap();
+    for (a, b) in lengths.iter().zip(&mirrored) {
+        assert!((a - b).abs() < 1e-12, "the mirror has the same lengths");
+    }
+    let solution = s.solve(&lengths).unwrap();
+    assert!(
+        solution.warnings.contains(Warning::AmbiguousMirror),
+        "{solution:?}"
+    );
+    let region = solution.region.unwrap();
+    for p in [beyond, mirror] {
+        assert!((0..3).all(|k| region.min[k] <= p[k] && p[k] <= region.max[k]));
+    }
+
+    let under = Vector3::new(4.0, 5.0, -10.0);
+    let solution = s.solve(&robot.inverse_kinematics(&under).unwrap()).unwrap();
+    assert!(
+        !solution.warnings.contains(Warning::AmbiguousMirror),
+        "{solution:?}"
+    );
+    assert!((solution.position - under).norm() < 0.05, "{solution:?}");
 }

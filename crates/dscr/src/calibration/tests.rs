@@ -14,7 +14,8 @@ use crate::sim::AnchorError;
 
 /// Trial of the same data model as `tests/calibration.rs` (5 % anchor error, three reference
 /// marks and 27 random poses, 0.5 mm noise), found by a seed search: the plain solve from the
-/// nominal robot ends with chi-square per degree of freedom near 60000.
+/// nominal robot ends with chi-square per degree of freedom far above 1 (60000 with Gauss-Newton
+/// pose starts, 83 with Newton's).
 const HARD_SEED: u64 = 2;
 
 #[test]
@@ -53,8 +54,10 @@ fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
     let plain =
         levenberg_marquardt(&problem, initial_state(&problem, &nominal), 100).expect("finite");
     let plain_chi2 = plain.cost / problem.degrees_of_freedom() as f64;
+    // At the optimum chi-square per degree of freedom is about 1; `calibrate` gives up
+    // above 3.
     assert!(
-        plain_chi2 > 100.0,
+        plain_chi2 > 10.0,
         "plain solve found the minimum: {plain_chi2}"
     );
 

@@ -24,6 +24,12 @@ use crate::fk::solution::{Warning, Warnings};
 /// Relative size below which a singular value of the difference matrix counts as zero.
 const RANK_TOLERANCE: f64 = 1e-10;
 
+/// Relative size of the smallest singular value below which the anchors count as nearly
+/// coplanar: the full solve would turn round-off (and any length noise) into metres of error
+/// along the normal (1e-4 of the span loses four digits on exact lengths), so the out-of-plane
+/// part comes from cable 1's sphere instead, which is still exact on exact lengths.
+const NEAR_COPLANAR: f64 = 1e-3;
+
 /// Below this |normal.z| the anchor plane counts as vertical: height cannot pick the root.
 const VERTICAL_PLANE: f64 = 1e-9;
 
@@ -34,6 +40,9 @@ struct Plane {
     normal: Vector3<f64>,
     /// Whether the plane is vertical, so that "below" does not decide between the roots.
     vertical: bool,
+    /// Whether the anchors lie in the plane to round-off, so that reflecting a position
+    /// across it keeps every residual.
+    exact: bool,
 }
 
 /// The precomputed least-squares solution of the cyclic differences of the first `used` cables.
@@ -51,8 +60,10 @@ pub(crate) struct DifferenceSystem {
 pub(crate) enum Estimate {
     /// The position (relative to the geometry's origin).
     Full(Vector3<f64>),
-    /// A point in the anchor plane and the squared distance from it, `t^2` (m^2), which may be
-    /// negative when the lengths are too short for cable 1 to reach.
+    /// The point of the plane's normal line through the in-plane solution that is nearest
+    /// anchor 1, and the squared distance `t^2` (m^2) from it to cable 1's sphere along that
+    /// line, which may be negative when the lengths are too short for cable 1 to reach. For
+    /// coplanar anchors the point lies in the anchor plane.
     Plane {
         in_plane: Vector3<f64>,
         out_of_plane_sq: f64,
@@ -93,7 +104,8 @@ impl DifferenceSystem {
             });
         }
         // Three anchors are always coplanar, whatever round-off says.
-        let coplanar = used == 3 || smallest <= RANK_TOLERANCE * largest;
+        let exactly_coplanar = used == 3 || smallest <= RANK_TOLERANCE * largest;
+        let coplanar = exactly_coplanar || smallest <= NEAR_COPLANAR * largest;
         // The inverse of the Gram matrix restricted to the span of the differences.
         let (inverse, plane, origin) = if same_height {
             // The paper's own form: x and y by least squares, z from cable 1 (eqs. 18-19),
@@ -106,6 +118,7 @@ impl DifferenceSystem {
             let plane = Plane {
                 normal: Vector3::z(),
                 vertical: false,
+                exact: true,
             };
             (inverse, Some(plane), origin)
         } else if coplanar {
@@ -119,7 +132,12 @@ impl DifferenceSystem {
                 normal = -normal;
             }
             let vertical = normal.z < VERTICAL_PLANE;
-            (inverse, Some(Plane { normal, vertical }), centroid)
+            let plane = Plane {
+                normal,
+                vertical,
+                exact: exactly_coplanar,
+            };
+            (inverse, Some(plane), centroid)
         } else {
             (gram.try_inverse().unwrap_or_default(), None, centroid)
         };
@@ -143,6 +161,16 @@ impl DifferenceSystem {
         })
     }
 
+    /// The upward unit normal of the anchors' plane when they are coplanar to round-off and
+    /// the plane is neither horizontal nor vertical: the case where "below every anchor" does
+    /// not tell a pose from its mirror image across the plane.
+    pub(crate) fn tilted_plane_normal(&self) -> Option<Vector3<f64>> {
+        self.plane
+            .as_ref()
+            .filter(|p| p.exact && !p.vertical && p.normal.z < 1.0 - VERTICAL_PLANE)
+            .map(|p| p.normal)
+    }
+
     /// Cables used, counted from cable 1.
     pub(crate) fn used(&self) -> usize {
         self.used
@@ -159,12 +187,18 @@ impl DifferenceSystem {
                 .sum::<Vector3<f64>>();
         match &self.plane {
             None => Estimate::Full(point),
-            Some(_) => {
+            Some(plane) => {
+                // The in-plane least-squares part does not depend on the position along the
+                // normal (the normal is an eigenvector of the Gram matrix), so the solution
+                // lies on the line `point + t n`, and cable 1's sphere fixes t: exact for
+                // exact lengths even when the anchors are only nearly coplanar.
                 let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
                 let a1 = geometry.anchors.first().copied().unwrap_or_default();
+                let height = (a1 - point).dot(&plane.normal);
+                let foot = point + plane.normal * height;
                 Estimate::Plane {
-                    in_plane: point,
-                    out_of_plane_sq: l1 * l1 - (point - a1).norm_squared(),
+                    in_plane: foot,
+                    out_of_plane_sq: l1 * l1 - (foot - a1).norm_squared(),
                 }
             }
         }
@@ -236,10 +270,11 @@ impl DifferenceSystem {
     }
 
     /// For coplanar anchors, `p` reflected to the lower side of the anchor plane through
-    /// cable 1's anchor when it lies above it; the residuals do not change.
+    /// cable 1's anchor when it lies above it; the residuals do not change. Nearly coplanar
+    /// anchors have no such symmetry and `p` is kept.
     pub(crate) fn to_lower_side(&self, geometry: &CableGeometry, p: Vector3<f64>) -> Vector3<f64> {
         match &self.plane {
-            Some(plane) if !plane.vertical => {
+            Some(plane) if plane.exact && !plane.vertical => {
                 let a1 = geometry.anchors.first().copied().unwrap_or_default();
                 let height = (p - a1).dot(&plane.normal);
                 if height > 0.0 {

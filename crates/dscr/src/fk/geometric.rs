@@ -4,10 +4,11 @@
 use nalgebra::Vector3;
 
 use crate::error::{Error, Result};
+use crate::fk::difference::DifferenceSystem;
 use crate::fk::geometry::CableGeometry;
 use crate::fk::method::{ForwardKinematics, Method};
 use crate::fk::options::FkOptions;
-use crate::fk::solution::{FeasibleRegion, FkSolution, Warnings};
+use crate::fk::solution::{FeasibleRegion, FkSolution, Warning, Warnings};
 use crate::robot::Robot;
 
 /// Default [`Geometric::with_tolerance`] (m): 0.1 mm.
@@ -84,6 +85,8 @@ pub struct Geometric {
     tolerance: f64,
     home: Option<HomeMapping>,
     home_correction: bool,
+    /// Upward normal of the anchors' plane when they are coplanar in a tilted plane.
+    tilted_plane: Option<Vector3<f64>>,
 }
 
 /// The home pose and the offset from its readings' centroid to its position.
@@ -150,8 +153,13 @@ impl Geometric {
                 anchor_radius: radius,
             });
         }
+        let geometry = CableGeometry::new(robot, options);
+        let tilted_plane = DifferenceSystem::new(&geometry, geometry.cable_count(), "geometric")
+            .ok()
+            .and_then(|system| system.tilted_plane_normal());
         let mut solver = Self {
-            geometry: CableGeometry::new(robot, options),
+            tilted_plane,
+            geometry,
             radius,
             tolerance: DEFAULT_TOLERANCE,
             home: robot.home().map(|h| HomeMapping {
@@ -322,13 +330,29 @@ impl ForwardKinematics for Geometric {
         let (min, max, max_distance) = shells.bounds(&integral.grid, &position).ok_or(empty)?;
         let g = &self.geometry;
         let n = g.cable_count();
+        // With the anchors in a tilted plane, the lower half-shells also hold the mirror image
+        // of a pose across that plane; a suspended robot cannot hang above the plane of its
+        // anchors, so a region that reaches more than R above it may hold both poses.
+        let mirror = self.tilted_plane.is_some_and(|normal| {
+            let a1 = g.anchors.first().copied().unwrap_or_default();
+            (0..8).any(|corner| {
+                let p = Vector3::from_fn(|k, _| {
+                    if corner & (1 << k) != 0 {
+                        max[k]
+                    } else {
+                        min[k]
+                    }
+                });
+                (p - a1).dot(&normal) > self.radius
+            })
+        });
         let solution = g.finish(
             &position,
             readings,
             n,
             integral.iterations,
             integral.converged,
-            Warnings::NONE,
+            Warnings::NONE.with_if(Warning::AmbiguousMirror, mirror),
         );
         let origin = g.origin;
         Ok(FkSolution {

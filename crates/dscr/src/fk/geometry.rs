@@ -31,6 +31,9 @@ pub(crate) struct Evaluation {
     pub(crate) max_abs: f64,
     /// `J^T J` over the cables used, `J` the unit cable directions.
     pub(crate) gram: Matrix3<f64>,
+    /// The Hessian of half the cost over the cables used (1): `J^T J` plus, from
+    /// [`CableGeometry::evaluate_newton`], the residuals' curvature `sum (r_i / d_i) (I - u_i u_i^T)`.
+    pub(crate) hessian: Matrix3<f64>,
     /// `J^T r` over the cables used (m).
     pub(crate) gradient: Vector3<f64>,
 }
@@ -80,14 +83,40 @@ impl CableGeometry {
     /// Residuals `|P - A_i| - l_i` at `p` (relative to `origin`); the Gram matrix and gradient
     /// over the first `used` cables.
     pub(crate) fn evaluate(&self, p: &Vector3<f64>, readings: &[f64], used: usize) -> Evaluation {
+        self.evaluate_with(p, readings, used, false)
+    }
+
+    /// [`Self::evaluate`] with [`Evaluation::hessian`] the exact Hessian of half the cost, for
+    /// Newton steps that converge fast also when the residuals are large.
+    pub(crate) fn evaluate_newton(
+        &self,
+        p: &Vector3<f64>,
+        readings: &[f64],
+        used: usize,
+    ) -> Evaluation {
+        self.evaluate_with(p, readings, used, true)
+    }
+
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        p: &Vector3<f64>,
+        readings: &[f64],
+        used: usize,
+        second_order: bool,
+    ) -> Evaluation {
         let mut e = Evaluation {
             cost: 0.0,
             max_abs: 0.0,
             gram: Matrix3::zeros(),
+            hessian: Matrix3::zeros(),
             gradient: Vector3::zeros(),
         };
-        // The Gram matrix is symmetric: accumulate its six distinct entries.
+        // Symmetric matrices: accumulate the six distinct entries. The residuals' own
+        // curvature is `(r / d) (I - u u^T)` per cable, `u` the unit direction.
         let [mut xx, mut xy, mut xz, mut yy, mut yz, mut zz] = [0.0; 6];
+        let [mut cxx, mut cxy, mut cxz, mut cyy, mut cyz, mut czz] = [0.0; 6];
+        let mut trace = 0.0;
         for (i, (anchor, length)) in self.anchors.iter().zip(self.lengths(readings)).enumerate() {
             let d = p - anchor;
             let distance = d.norm();
@@ -97,8 +126,9 @@ impl CableGeometry {
             // At the anchor itself the direction is undefined and the cable constrains nothing
             // to first order: it adds no row.
             if i < used && distance > 0.0 {
-                let inverse = 1.0 / distance;
-                let w = inverse * inverse;
+                // 1/d^2 from d^2, not from d: the division need not wait for the square root.
+                let w = 1.0 / d.norm_squared();
+                let inverse = distance * w;
                 xx += d.x * d.x * w;
                 xy += d.x * d.y * w;
                 xz += d.x * d.z * w;
@@ -106,9 +136,25 @@ impl CableGeometry {
                 yz += d.y * d.z * w;
                 zz += d.z * d.z * w;
                 e.gradient += d * (r * inverse);
+                if second_order {
+                    let c = r * inverse * w;
+                    trace += r * inverse;
+                    cxx += d.x * d.x * c;
+                    cxy += d.x * d.y * c;
+                    cxz += d.x * d.z * c;
+                    cyy += d.y * d.y * c;
+                    cyz += d.y * d.z * c;
+                    czz += d.z * d.z * c;
+                }
             }
         }
         e.gram = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        e.hessian = if second_order {
+            e.gram + Matrix3::from_diagonal_element(trace)
+                - Matrix3::new(cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz)
+        } else {
+            e.gram
+        };
         e
     }
 

@@ -14,7 +14,11 @@ use crate::robot::Robot;
 /// When all anchors share one height this is exactly the paper's estimator: x and y from
 /// `X = (U^T U)^-1 U^T theta` (eq. 18) and z from cable 1 (eq. 19), so it equals the paper's
 /// numbers even on inconsistent lengths. Anchors in a tilted plane get the same treatment in
-/// the plane's own axes. Otherwise the z column is kept and exact lengths give the exact pose.
+/// the plane's own axes, and so do anchors that are only nearly coplanar (smallest singular
+/// value of the difference matrix below 1e-3 of the largest), where the full solve would
+/// amplify round-off and noise along the normal by the inverse of that ratio; the normal part
+/// then comes from cable 1's sphere, still exact on exact lengths. Otherwise the z column is
+/// kept and exact lengths give the exact pose.
 ///
 /// # Example
 ///

@@ -134,19 +134,23 @@ impl Nonlinear {
     fn iterate(&self, readings: &[f64], mut p: Vector3<f64>) -> (Vector3<f64>, u32, bool) {
         let geometry = &self.start.geometry;
         let n = geometry.cable_count();
-        let mut e = geometry.evaluate(&p, readings, n);
+        let mut e = geometry.evaluate_newton(&p, readings, n);
         let mut lambda = 1e-9;
         let max_iterations = geometry.options.max_iterations();
         for iteration in 1..=max_iterations {
+            // Newton steps on the exact Hessian, damped towards gradient descent scaled by
+            // the Gram matrix's diagonal; a Hessian that is not positive definite (far from
+            // the minimum, or large residuals) fails the Cholesky factorisation and raises
+            // the damping until it is.
             let floor = 1e-12 * e.gram.trace().max(1e-300);
             let damping = Matrix3::from_diagonal(&e.gram.diagonal().map(|d| d.max(floor)));
-            let Some(step) = cholesky_solve(&(e.gram + damping * lambda), &-e.gradient) else {
+            let Some(step) = cholesky_solve(&(e.hessian + damping * lambda), &-e.gradient) else {
                 lambda = lambda * 10.0 + 1e-9;
                 continue;
             };
             let small = step.norm() <= self.step_tolerance;
             let candidate = p + step;
-            let trial = geometry.evaluate(&candidate, readings, n);
+            let trial = geometry.evaluate_newton(&candidate, readings, n);
             if trial.cost <= e.cost {
                 p = candidate;
                 e = trial;

@@ -21,7 +21,9 @@ pub enum Warning {
     NotConverged,
     /// The two mirror solutions cannot be told apart (the anchors used lie in a vertical plane
     /// and no other cable decides); the one on the side of the plane's negative normal is
-    /// returned.
+    /// returned. For `geometric`: the anchors lie in a tilted plane and the region reaches
+    /// more than R above it, so it may hold a pose and its mirror image, and the centroid may
+    /// lie between them.
     AmbiguousMirror,
 }
 
