@@ -295,7 +295,9 @@ fn bench_json_reports_every_task() {
     let expected: Vec<(String, String)> = [
         ("ik", "ik"),
         ("fk", "conventional"),
+        ("fk-position", "conventional"),
         ("fk", "least-squares"),
+        ("fk-position", "least-squares"),
         ("fk", "nonlinear"),
         ("fk", "geometric"),
         ("fk", "geometric-matched"),
@@ -310,34 +312,35 @@ fn bench_json_reports_every_task() {
     .map(|(t, m)| (t.to_string(), m.to_string()))
     .collect();
     assert_eq!(tasks, expected);
-    for v in &lines[..10] {
+    for v in &lines[..12] {
         assert_eq!(v["n"], 4);
         assert!(v["ns_per_solve"].as_f64().is_some_and(|ns| ns > 0.0));
         assert_eq!(v["failures"], 0);
     }
     // Calibrations from 30 and 3000 poses find the anchors to millimetres.
-    assert_eq!(lines[10]["n"], 30);
-    assert_eq!(lines[11]["n"], 3000);
-    for v in &lines[10..] {
+    assert_eq!(lines[12]["n"], 30);
+    assert_eq!(lines[13]["n"], 3000);
+    for v in &lines[12..] {
         assert_eq!(v["failures"], 0);
         assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 0.01), "{v}");
     }
-    // The exact methods recover every pose to round-off.
-    for v in &lines[..4] {
+    // The exact methods, and the closed forms' positions alone, recover every pose to
+    // round-off.
+    for v in &lines[..6] {
         assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 1e-9), "{v}");
     }
     // The geometric estimate stays within the region's size (R = 0.25 m) of the truth.
-    assert!(lines[4]["max_error_m"].as_f64().is_some_and(|e| e < 0.5));
+    assert!(lines[6]["max_error_m"].as_f64().is_some_and(|e| e < 0.5));
     // Monte Carlo and the geometric method agree to a few standard errors.
-    let accuracy = lines[6]["accuracy_m"].as_f64().unwrap_or(f64::NAN);
+    let accuracy = lines[8]["accuracy_m"].as_f64().unwrap_or(f64::NAN);
     assert!(
-        lines[6]["max_error_m"]
+        lines[8]["max_error_m"]
             .as_f64()
             .is_some_and(|e| e < 6.0 * accuracy)
     );
     // The exact index agrees with corner enumeration.
     assert!(
-        lines[7]["max_relative_deviation"]
+        lines[9]["max_relative_deviation"]
             .as_f64()
             .is_some_and(|d| d < 1e-12)
     );

@@ -59,6 +59,15 @@ fn kinematics(c: &mut Criterion) {
                 }
             });
         });
+        if matches!(method, Method::Conventional | Method::LeastSquares) {
+            group.bench_function(format!("{}-position", method.name()), |b| {
+                b.iter(|| {
+                    for lengths in readings.chunks_exact(n) {
+                        let _ = black_box(solver.solve_position(black_box(lengths)));
+                    }
+                });
+            });
+        }
     }
     // Tracking: each pose warm-started from a point 1.7 cm away, as from the previous sample.
     let nonlinear = Method::Nonlinear

@@ -109,6 +109,7 @@ proptest! {
             prop_assert_eq!(s.method(), method);
             let solution = s.solve(&readings)?;
             assert_recovers(method, &robot, &truth, &solution)?;
+            prop_assert_eq!(s.solve_position(&readings)?, solution.position);
         }
     }
 
@@ -121,6 +122,7 @@ proptest! {
         prop_assert_eq!(s.method(), Method::Conventional);
         let solution = s.solve(&readings)?;
         assert_recovers(Method::Conventional, &robot, &truth, &solution)?;
+        prop_assert_eq!(s.solve_position(&readings)?, solution.position);
     }
 
     /// Readings are the true lengths plus each cable's offset, and every method removes it.
@@ -417,9 +419,9 @@ proptest! {
         let condition = direction_condition(&robot, &reference, anchors.len());
         for solution in [solver.solve(&lengths)?, solver.solve_near(&lengths, &(truth + Vector3::z() * span))?] {
             prop_assert!(solution.position.z < highest, "{solution:?} is above the anchors (truth {truth:?})");
-            // Near a singularity Gauss-Newton steps, which leave out the residuals' own
-            // curvature, converge too slowly to reach the minimum in the iteration limit
-            // (the solution says so with `NotConverged`); elsewhere it is found to round-off.
+            // Near a singularity the minimum is so flat that the iteration limit can stop
+            // the iteration short of it (the solution says so with `NotConverged`);
+            // elsewhere it is found to round-off.
             if condition <= dscr::fk::DEFAULT_CONDITION_LIMIT {
                 prop_assert!(solution.converged, "{solution:?}");
                 let error = (solution.position - reference).norm();
@@ -625,6 +627,15 @@ fn lengths_no_position_has_are_errors_not_nan() {
             }
             other => panic!("{method}: {other:?}"),
         }
+        // The position alone fails the same way.
+        assert!(matches!(
+            solver(method, &robot).solve_position(&lengths),
+            Err(Error::NoRealRoot { .. })
+        ));
+        assert!(matches!(
+            solver(method, &robot).solve_position(&[1.0, f64::NAN, 1.0, 1.0]),
+            Err(Error::InvalidCableLength { cable: 2, .. })
+        ));
     }
     // |P - A1| + |P - A3| >= 10 m and likewise for A2, A4, so the residuals sum to at least
     // 16 m and their RMS is at least 4 m wherever P is.

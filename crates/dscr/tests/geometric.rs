@@ -112,11 +112,12 @@ proptest! {
             count += 100_000;
         }
         let k = points.len() as f64;
-        prop_assert!(k >= 200.0, "{k} samples inside of {count}");
         for p in &points {
             prop_assert!((0..3).all(|i| region.min[i] <= p[i] && p[i] <= region.max[i]), "{p:?} outside {region:?}");
             prop_assert!((p - solution.position).norm() <= region.max_distance);
         }
+        // A sliver (a few in a million of its box) leaves too few samples for statistics.
+        prop_assume!(k >= 200.0);
         let mean = points.iter().sum::<Vector3<f64>>() / k;
         for i in 0..3 {
             let variance = points.iter().map(|p| (p[i] - mean[i]).powi(2)).sum::<f64>() / (k - 1.0);

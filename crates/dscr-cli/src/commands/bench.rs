@@ -113,6 +113,20 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
             accuracy_m: (method == Method::Geometric).then_some(GEOMETRIC_TOLERANCE),
             ..Measurement::new("fk", method.name(), n, (ns, solves), robot)
         });
+        // The closed forms' position alone, without the trust diagnostics.
+        if matches!(method, Method::Conventional | Method::LeastSquares) {
+            let (failures, max_error) = errors(&readings[..count * n], &truths[..count], n, |p| {
+                solver.solve_position(p).ok()
+            });
+            let (ns, solves) = repeat(budget, count, |k| {
+                let _ = black_box(solver.solve_position(black_box(&readings[k * n..(k + 1) * n])));
+            });
+            results.push(Measurement {
+                failures,
+                max_error_m: max_error,
+                ..Measurement::new("fk-position", method.name(), n, (ns, solves), robot)
+            });
+        }
     }
     if robot.anchor_radius().is_some_and(|r| r > 0.0) {
         geometric_against_monte_carlo(robot, &readings[..n], budget, &mut results)?;
@@ -326,12 +340,28 @@ fn accuracy(
     truths: &[Vector3<f64>],
     n: usize,
 ) -> (u64, f64) {
+    errors(readings, truths, n, |pose| {
+        solver
+            .solve(pose)
+            .ok()
+            .filter(|s| s.converged)
+            .map(|s| s.position)
+    })
+}
+
+/// Failures and the largest error (m) of `position` over the poses.
+fn errors(
+    readings: &[f64],
+    truths: &[Vector3<f64>],
+    n: usize,
+    position: impl Fn(&[f64]) -> Option<Vector3<f64>>,
+) -> (u64, f64) {
     let mut failures = 0;
     let mut max_error: f64 = 0.0;
     for (pose, truth) in readings.chunks(n).zip(truths) {
-        match solver.solve(pose) {
-            Ok(s) if s.converged => max_error = max_error.max((s.position - truth).norm()),
-            _ => failures += 1,
+        match position(pose) {
+            Some(p) => max_error = max_error.max((p - truth).norm()),
+            None => failures += 1,
         }
     }
     (failures, max_error)

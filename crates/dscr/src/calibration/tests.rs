@@ -8,8 +8,10 @@ use rand_distr::{Distribution, Normal};
 
 use crate::calibration::alternation::initial_state;
 use crate::calibration::calibrate::problem;
+use crate::calibration::problem::State;
 use crate::calibration::schur::levenberg_marquardt;
 use crate::calibration::{CalibrationOptions, Measurement, calibrate};
+use crate::robot::Robot;
 use crate::sim::AnchorError;
 
 /// Trial of the same data model as `tests/calibration.rs` (5 % anchor error, three reference
@@ -18,24 +20,34 @@ use crate::sim::AnchorError;
 /// pose starts, 83 with Newton's).
 const HARD_SEED: u64 = 2;
 
-#[test]
-fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
+/// One trial of the data model: the true robot, and 30 measurements with 0.5 mm noise of
+/// which the first 3 carry their known position; with `marks`, those 3 are spread over the
+/// workspace as a surveyor would place them, otherwise all 30 poses are random.
+fn trial(seed: u64, marks: bool) -> (Robot, Vec<Vector3<f64>>, Vec<Measurement>) {
     let nominal = crate::robots::aras_cam();
     let truth = AnchorError::Fraction(0.05)
-        .draw(&nominal, &mut ChaCha8Rng::seed_from_u64(HARD_SEED))
+        .draw(&nominal, &mut ChaCha8Rng::seed_from_u64(seed))
         .expect("valid model");
     let w = nominal.workspace_or_default();
     let c = w.centre();
-    let mut poses = vec![
-        Vector3::new(w.min.x, w.min.y, c.z),
-        Vector3::new(w.max.x, w.min.y, w.max.z),
-        Vector3::new(c.x, w.max.y, w.min.z),
-    ];
-    let mut rng = ChaCha8Rng::seed_from_u64(HARD_SEED ^ 0x5eed);
-    poses.extend((0..27).map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k]))));
-    let mut rng = ChaCha8Rng::seed_from_u64(HARD_SEED ^ 0xa015e);
+    let mut poses = if marks {
+        vec![
+            Vector3::new(w.min.x, w.min.y, c.z),
+            Vector3::new(w.max.x, w.min.y, w.max.z),
+            Vector3::new(c.x, w.max.y, w.min.z),
+        ]
+    } else {
+        Vec::new()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    while poses.len() < 30 {
+        poses.push(Vector3::from_fn(|k, _| {
+            rng.random_range(w.min[k]..w.max[k])
+        }));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xa015e);
     let noise = Normal::new(0.0, 0.5e-3).expect("finite");
-    let measurements: Vec<Measurement> = poses
+    let measurements = poses
         .iter()
         .enumerate()
         .map(|(k, p)| Measurement {
@@ -48,6 +60,13 @@ fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
             known_position: (k < 3).then_some(*p),
         })
         .collect();
+    (truth, poses, measurements)
+}
+
+#[test]
+fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
+    let nominal = crate::robots::aras_cam();
+    let (truth, _, measurements) = trial(HARD_SEED, true);
     let options = CalibrationOptions::default();
 
     let problem = problem(&nominal, &measurements, &options).expect("valid");
@@ -66,5 +85,53 @@ fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
     assert!(chi2 < 2.0, "{chi2}");
     for (a, t) in calibration.anchors.iter().zip(truth.anchors()) {
         assert!((a - t).norm() < 0.010);
+    }
+}
+
+/// The hardest of 100 trials with all 30 poses random (the 3 known ones too), by anchor
+/// error: 55, 40, 39 and 17 mm. That is what the data allows, not a local minimum:
+/// `calibrate` ends where a solve started at the true anchors and poses ends, and its
+/// reported standard deviations cover the error.
+#[test]
+fn random_marks_reach_the_optimum_the_truth_leads_to() {
+    let nominal = crate::robots::aras_cam();
+    let options = CalibrationOptions::default();
+    for seed in [67, 84, 56, 11] {
+        let (truth, poses, measurements) = trial(seed, false);
+        let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
+        let problem = problem(&nominal, &measurements, &options).expect("valid");
+        let start = State {
+            anchors: truth.anchors().collect(),
+            offsets: vec![0.0; truth.cable_count()],
+            poses,
+        };
+        let from_truth = levenberg_marquardt(&problem, start, 200).expect("finite");
+        assert!(
+            (calibration.chi_square - from_truth.cost).abs() <= 1e-6 * from_truth.cost,
+            "seed {seed}: chi-square {} against {} from the truth",
+            calibration.chi_square,
+            from_truth.cost
+        );
+        let mut worst: f64 = 0.0;
+        for ((a, b), (t, s)) in calibration
+            .anchors
+            .iter()
+            .zip(&from_truth.state.anchors)
+            .zip(truth.anchors().zip(&calibration.anchor_std))
+        {
+            assert!((a - b).norm() < 1e-6, "seed {seed}: {a} vs {b}");
+            let error = a - t;
+            worst = worst.max(error.norm());
+            for k in 0..3 {
+                assert!(
+                    error[k].abs() <= 4.0 * s[k],
+                    "seed {seed}: {error} against std {s}"
+                );
+            }
+        }
+        assert!(
+            worst > 0.010,
+            "seed {seed}: {worst} m is not one of the hard trials"
+        );
     }
 }

@@ -1,5 +1,7 @@
 //! `conventional`: the paper's closed form from cables 1-3 (THEORY.md eq. 4, corrected).
 
+use nalgebra::Vector3;
+
 use crate::error::Result;
 use crate::fk::difference::ClosedForm;
 use crate::fk::method::{ForwardKinematics, Method};
@@ -51,5 +53,9 @@ impl ForwardKinematics for Conventional {
 
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
         self.0.solve(readings)
+    }
+
+    fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
+        self.0.solve_position(readings)
     }
 }

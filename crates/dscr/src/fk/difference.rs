@@ -177,6 +177,7 @@ impl DifferenceSystem {
     }
 
     /// The least-squares estimate for checked `readings`, before the root is chosen.
+    #[inline]
     pub(crate) fn estimate(&self, geometry: &CableGeometry, readings: &[f64]) -> Estimate {
         let point = self.constant
             + self
@@ -207,6 +208,7 @@ impl DifferenceSystem {
     /// The position (relative to the geometry's origin) for checked `readings`: the linear
     /// solution, or for coplanar anchors its lower root. Fails when the root is imaginary
     /// beyond round-off.
+    #[inline]
     pub(crate) fn solve(
         &self,
         geometry: &CableGeometry,
@@ -307,6 +309,13 @@ impl ClosedForm {
         let used = used.unwrap_or(geometry.cable_count());
         let system = DifferenceSystem::new(&geometry, used, method)?;
         Ok(Self { geometry, system })
+    }
+
+    /// The position without the diagnostics (m).
+    pub(crate) fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
+        self.geometry.check(readings)?;
+        let (p, _) = self.system.solve(&self.geometry, readings)?;
+        Ok(p + self.geometry.origin)
     }
 
     pub(crate) fn solve(&self, readings: &[f64]) -> Result<crate::fk::solution::FkSolution> {

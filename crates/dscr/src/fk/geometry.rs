@@ -55,6 +55,7 @@ impl CableGeometry {
     }
 
     /// Checks the count and every reading; afterwards [`Self::lengths`] yields valid lengths.
+    #[inline]
     pub(crate) fn check(&self, readings: &[f64]) -> Result<()> {
         if readings.len() != self.anchors.len() {
             return Err(Error::CableCount {

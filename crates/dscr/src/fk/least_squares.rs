@@ -1,6 +1,8 @@
 //! `least-squares`: the paper's linear least squares on the cyclic differences of all cables
 //! (THEORY.md eqs. 13-19, corrected).
 
+use nalgebra::Vector3;
+
 use crate::error::Result;
 use crate::fk::difference::ClosedForm;
 use crate::fk::method::{ForwardKinematics, Method};
@@ -55,5 +57,9 @@ impl ForwardKinematics for LeastSquares {
 
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
         self.0.solve(readings)
+    }
+
+    fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
+        self.0.solve_position(readings)
     }
 }

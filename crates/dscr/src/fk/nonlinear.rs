@@ -14,8 +14,11 @@ use crate::robot::Robot;
 const STEP_TOLERANCE: f64 = 1e-10;
 
 /// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables by Levenberg-Marquardt with the
-/// analytic Jacobian (rows `(P - A_i)^T / |P - A_i|`), started from `least-squares` (which is
-/// `conventional` for three cables) or, when tracking, from the previous pose.
+/// analytic Jacobian (rows `u_i^T = (P - A_i)^T / d_i`, `d_i = |P - A_i|`) and the exact
+/// Hessian `J^T J + sum_i (r_i / d_i) (I - u_i u_i^T)`, which keeps the convergence quadratic
+/// when the residuals `r_i` are large (noisy lengths near a singularity, where Gauss-Newton
+/// crawls), started from `least-squares` (which is `conventional` for three cables) or, when
+/// tracking, from the previous pose.
 ///
 /// A suspended end effector cannot hang above its highest anchor (gravity and every cable
 /// pull it down there), but with nearly coplanar anchors the residuals have a second,
@@ -151,7 +154,12 @@ impl Nonlinear {
             let small = step.norm() <= self.step_tolerance;
             let candidate = p + step;
             let trial = geometry.evaluate_newton(&candidate, readings, n);
-            if trial.cost <= e.cost {
+            // Within a few hundred step tolerances of the minimum the cost's own round-off
+            // (each residual is a difference of two lengths) can hide the decrease a Newton
+            // step brings: such a step is taken unless the cost rises beyond round-off.
+            let near =
+                step.norm() <= 100.0 * self.step_tolerance && trial.cost <= e.cost * (1.0 + 1e-12);
+            if trial.cost <= e.cost || near {
                 p = candidate;
                 e = trial;
                 lambda = (lambda * 0.1).max(1e-15);

@@ -125,7 +125,10 @@ pub fn layout() -> impl Strategy<Value = Layout> {
 }
 
 /// A pose below `layout`: horizontally within 60 % of the ellipse, and from
-/// `depth.start` to `depth.end` spans (fractions of the span) below the lowest anchor.
+/// `depth.start` to `depth.end` spans (fractions of the span) below the lowest anchor. With
+/// three anchors also that far below their plane (measured vertically): a pose above a tilted
+/// triangle's plane has the same lengths as its mirror image below it, and a suspended robot
+/// cannot hang there.
 pub fn position_below(
     layout: &Layout,
     depth: std::ops::Range<f64>,
@@ -134,12 +137,20 @@ pub fn position_below(
     let [rx, ry] = layout.radii;
     let lowest = layout.lowest();
     let span = layout.span();
+    let plane = (layout.anchors.len() == 3).then(|| {
+        let a: Vec<Vector3<f64>> = layout.anchors.iter().map(|a| Vector3::from(*a)).collect();
+        let normal = (a[1] - a[0]).cross(&(a[2] - a[0]));
+        (a[0], normal / normal.z)
+    });
     (0.0f64..0.6, 0.0..TAU, depth).prop_map(move |(rho, angle, depth)| {
-        Vector3::new(
-            centre.x + rho * rx * angle.cos(),
-            centre.y + rho * ry * angle.sin(),
-            lowest - depth * span,
-        )
+        let x = centre.x + rho * rx * angle.cos();
+        let y = centre.y + rho * ry * angle.sin();
+        let mut z = lowest - depth * span;
+        if let Some((a, n)) = plane {
+            let on_plane = a.z - n.x * (x - a.x) - n.y * (y - a.y);
+            z = z.min(on_plane - depth * span);
+        }
+        Vector3::new(x, y, z)
     })
 }
 
