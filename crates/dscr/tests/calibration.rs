@@ -1,5 +1,7 @@
 //! Self-calibration on the built-in ARAS-CAM: anchors installed with the paper's 5 % error,
-//! random poses in the workspace, Gaussian reading noise.
+//! random poses in the workspace, Gaussian reading noise; and on random robots.
+
+mod common;
 
 use dscr::calibration::{
     Calibration, CalibrationOptions, Loss, Measurement, calibrate, plan_poses,
@@ -8,6 +10,7 @@ use dscr::fk::{ForwardKinematics, LeastSquares, Nonlinear};
 use dscr::sim::{AnchorError, spiral_path};
 use dscr::{Error, Robot};
 use nalgebra::Vector3;
+use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -345,4 +348,46 @@ fn planned_poses_observe_the_anchors_better_than_random_ones() {
         plan_poses(&nominal, 0).unwrap_err().to_string(),
         "count = 0 must be a finite number > 0"
     );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// On random robots (4 to 6 cables, flat or not, 2 m to 100 m, off the origin), anchors
+    /// installed up to 3 % of the span off, 30 poses hanging below them of which 3 are known:
+    /// exact readings give back the true anchors.
+    #[test]
+    fn noiseless_readings_recover_the_anchors_of_random_robots(
+        (layout, poses, errors) in common::layout_with(4..=6, common::Heights::Any).prop_flat_map(|l| {
+            let n = l.anchors.len();
+            let poses = proptest::collection::vec(common::position_below(&l, 0.1..0.8), 30);
+            let errors = proptest::collection::vec(proptest::array::uniform3(-0.03f64..0.03), n);
+            (Just(l), poses, errors)
+        })
+    ) {
+        let span = layout.span();
+        let nominal = layout.robot().with_anchor_radius(0.05 * span)?;
+        let anchors: Vec<[f64; 3]> = layout
+            .anchors
+            .iter()
+            .zip(&errors)
+            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2] + e[2] * span])
+            .collect();
+        let truth = Robot::from_anchors("installed", &anchors)?;
+        let measurements = measure(&truth, &poses, 3, 0.0, 0);
+        let options = CalibrationOptions {
+            length_noise: 1e-9 * span,
+            ..CalibrationOptions::default()
+        };
+        match calibrate(&nominal, &measurements, &options) {
+            Ok(calibration) => {
+                let error = anchor_error(&calibration.anchors, &truth);
+                prop_assert!(error < 1e-6 * span, "anchor error {error} m on a {span} m robot");
+            }
+            // Three random marks can be nearly collinear: then the data do not fix the
+            // anchors, and saying so is the right answer.
+            Err(Error::DegeneratePoses { .. }) => {}
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
 }

@@ -215,6 +215,16 @@ fn xyz(p: &Vector3<f64>) -> String {
     format!("({:.4}, {:.4}, {:.4})", p.x, p.y, p.z)
 }
 
+/// How many times smaller than `conventional` the error `m` is (both in m); an error at
+/// round-off (below a nanometre) is said so rather than given as a ratio of round-off.
+fn ratio(conventional: f64, m: f64) -> String {
+    if m < 1e-9 {
+        "exact to round-off".to_owned()
+    } else {
+        format!("{:.2}x", conventional / m)
+    }
+}
+
 /// Whether the paper's claim holds for `means` (method name, mean error in m), in words.
 fn claim(means: &[(&str, f64)], what: &str) -> String {
     let of = |name: &str| means.iter().find(|(n, _)| *n == name).map(|(_, m)| *m);
@@ -227,7 +237,7 @@ fn claim(means: &[(&str, f64)], what: &str) -> String {
         match of(name) {
             Some(m) if m.is_finite() => {
                 holds &= m < conventional;
-                parts.push(format!("{name} {} mm ({:.2}x)", mm(m), conventional / m));
+                parts.push(format!("{name} {} mm ({})", mm(m), ratio(conventional, m)));
             }
             _ => {
                 holds = false;
@@ -238,7 +248,7 @@ fn claim(means: &[(&str, f64)], what: &str) -> String {
     let home: String = ["geometric+home", "calibrated"]
         .iter()
         .filter_map(|name| {
-            of(name).map(|m| format!("; {name} {} mm ({:.2}x)", mm(m), conventional / m))
+            of(name).map(|m| format!("; {name} {} mm ({})", mm(m), ratio(conventional, m)))
         })
         .collect();
     format!(

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
 use crate::fk::{FkOptions, ForwardKinematics, Nonlinear};
 use crate::linalg::cholesky_solve;
-use crate::robot::{Robot, Workspace};
+use crate::robot::{Cable, Robot, Workspace};
 
 /// Iteration limit of each small Gauss-Newton problem.
 const SMALL_ITERATIONS: u32 = 30;
@@ -28,12 +28,23 @@ const PARALLEL_POSES: usize = 512;
 /// several times the prior radius, since the anchors are off), or the workspace's centre
 /// where that fails.
 pub(crate) fn initial_state(problem: &Problem, nominal: &Robot) -> State {
-    let centre = nominal.workspace_or_default().centre();
-    let solver = FkOptions::for_robot(nominal)
+    State {
+        anchors: problem.nominal_anchors.clone(),
+        offsets: problem.nominal_offsets.clone(),
+        poses: poses_by_fk(problem, nominal),
+    }
+}
+
+/// Every pose by `nonlinear` forward kinematics with `robot` (its consistency limit loosened
+/// to several times the prior radius), the known ones as given, the workspace's centre where
+/// the solve fails.
+fn poses_by_fk(problem: &Problem, robot: &Robot) -> Vec<Vector3<f64>> {
+    let centre = robot.workspace_or_default().centre();
+    let solver = FkOptions::for_robot(robot)
         .with_anchor_radius(4.0 * problem.prior_radius)
-        .and_then(|options| Nonlinear::with_options(nominal, options))
+        .and_then(|options| Nonlinear::with_options(robot, options))
         .ok();
-    let poses = problem
+    problem
         .known
         .iter()
         .enumerate()
@@ -45,11 +56,22 @@ pub(crate) fn initial_state(problem: &Problem, nominal: &Robot) -> State {
                     .map_or(centre, |solution| solution.position)
             })
         })
+        .collect()
+}
+
+/// Every pose of unknown position afresh by forward kinematics with the anchors and offsets
+/// of `state` (on `nominal`'s workspace), rather than refined from where it was: after the
+/// anchors have moved a long way the old poses can sit in the wrong basin.
+pub(crate) fn poses_from_anchors(problem: &Problem, nominal: &Robot, state: &mut State) {
+    let cables = state
+        .anchors
+        .iter()
+        .zip(&state.offsets)
+        .map(|(a, &o)| Cable::new([a.x, a.y, a.z]).with_length_offset(o))
         .collect();
-    State {
-        anchors: problem.nominal_anchors.clone(),
-        offsets: problem.nominal_offsets.clone(),
-        poses,
+    if let Ok(robot) = Robot::new("calibrating", cables) {
+        let robot = robot.with_workspace(nominal.workspace_or_default());
+        state.poses = poses_by_fk(problem, &robot);
     }
 }
 
@@ -207,6 +229,24 @@ fn refine_pose(
 /// Every anchor (and its offset, when estimated) by Levenberg-Marquardt on its cable's
 /// readings at all poses and its prior, the poses fixed.
 pub(crate) fn refine_anchors(problem: &Problem, state: &mut State) {
+    refine_anchors_from(problem, state, false);
+}
+
+/// Every anchor by multilateration from the poses of known position alone (the reference
+/// marks: spheres of the readings' radii around them), from the anchors in `state`; false,
+/// with `state` unchanged, when fewer than three poses are known. The other poses' estimates
+/// carry the nominal anchors' error, the marks do not.
+pub(crate) fn anchors_from_marks(problem: &Problem, state: &mut State) -> bool {
+    if problem.known.iter().flatten().count() < 3 {
+        return false;
+    }
+    refine_anchors_from(problem, state, true);
+    true
+}
+
+/// [`refine_anchors`] over every pose, or over the poses of known position only.
+fn refine_anchors_from(problem: &Problem, state: &mut State, marks_only: bool) {
+    let used = |k: usize| !marks_only || problem.known.get(k).is_some_and(Option::is_some);
     let s = 1.0 / problem.sigma;
     let w_anchor = 1.0 / problem.prior_radius.powi(2);
     let w_offset = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
@@ -216,6 +256,7 @@ pub(crate) fn refine_anchors(problem: &Problem, state: &mut State) {
                 .poses
                 .iter()
                 .enumerate()
+                .filter(|&(k, _)| used(k))
                 .map(|(k, p)| problem.rho2(problem.residual(state, k, i, p).value))
                 .sum();
             data + problem.prior_cost(state, i)
@@ -225,7 +266,7 @@ pub(crate) fn refine_anchors(problem: &Problem, state: &mut State) {
         for _ in 0..SMALL_ITERATIONS {
             let mut h = Matrix4::zeros();
             let mut g = Vector4::zeros();
-            for (k, p) in state.poses.iter().enumerate() {
+            for (k, p) in state.poses.iter().enumerate().filter(|&(k, _)| used(k)) {
                 let r = problem.residual(state, k, i, p);
                 let u = r.direction;
                 let j = Vector4::new(-u.x * s, -u.y * s, -u.z * s, s);

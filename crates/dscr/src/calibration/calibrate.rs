@@ -5,7 +5,9 @@ use nalgebra::{DMatrix, SymmetricEigen, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::calibration::alternation::{alternate, initial_state, refine_poses, rescue_poses};
+use crate::calibration::alternation::{
+    alternate, anchors_from_marks, initial_state, poses_from_anchors, refine_poses, rescue_poses,
+};
 use crate::calibration::frame::shape_then_frame;
 use crate::calibration::options::{CalibrationOptions, Loss, Measurement};
 use crate::calibration::problem::{Problem, State};
@@ -49,10 +51,12 @@ const RESTART_SEED: u64 = 0x5eed;
 /// estimated offset. The poses start from `nonlinear` forward kinematics with the nominal
 /// robot; a few rounds of alternation (poses with the anchors fixed, then anchors with the
 /// poses fixed) precede a joint Levenberg-Marquardt solve that eliminates the poses by the
-/// Schur complement. When that fit leaves a chi-square per degree of freedom above 3, two
-/// restarts follow (a joint solve straight from the nominal robot, and the shape solved with
-/// every position unknown then moved rigidly onto the known positions) and the lowest end is
-/// kept.
+/// Schur complement. When that fit leaves a chi-square per degree of freedom above 3,
+/// restarts follow (a joint solve straight from the nominal robot; the shape solved with
+/// every position unknown then moved rigidly onto the known positions; and, with three or
+/// more known positions, every anchor multilaterated from the known poses alone, the other
+/// poses solved afresh with those anchors) and the lowest end is kept; then seeded random
+/// restarts while the check still fails.
 ///
 /// Without any known position the readings fix the anchors only up to a rigid motion, which
 /// the prior then fixes ([`Calibration::frame_from_prior`]).
@@ -111,6 +115,12 @@ pub fn calibrate(
                 ALTERNATION_ROUNDS,
                 options.max_iterations,
             )?);
+        }
+        let mut marks = start.clone();
+        if anchors_from_marks(&problem, &mut marks) {
+            poses_from_anchors(&problem, nominal, &mut marks);
+            alternate(&problem, &mut marks, ALTERNATION_ROUNDS);
+            restarts.push(marks);
         }
         for restart in restarts {
             let solved = levenberg_marquardt(&problem, restart, options.max_iterations)?;

@@ -135,3 +135,25 @@ fn random_marks_reach_the_optimum_the_truth_leads_to() {
         );
     }
 }
+
+/// Regression: trial 985 of `dscr simulate --trials 1000` (exact lengths, planned poses, the
+/// 1st, 11th and 21st known) ended every start and restart in a wrong minimum (chi-square per
+/// degree of freedom 7e6). Its three marks fix every anchor exactly by multilateration; the
+/// poses then solved afresh with those anchors start the joint solve at the optimum.
+#[test]
+fn anchors_from_the_marks_rescue_a_trial_every_other_start_lost() {
+    let nominal = crate::robots::aras_cam();
+    let path = crate::sim::spiral_path(&nominal.workspace_or_default(), 200);
+    // The true anchors depend on the trial alone; a short path keeps the test quick.
+    let run = crate::sim::simulate(&nominal, &path[..3], &crate::sim::SimConfig::default(), 985)
+        .expect("simulation");
+    let calibrated = run
+        .methods
+        .iter()
+        .find(|m| m.name == "calibrated")
+        .expect("calibrated is a method");
+    assert!(calibrated.failures.is_empty(), "{:?}", calibrated.failures);
+    for e in &calibrated.errors {
+        assert!(*e < 1e-6, "{e} m");
+    }
+}
