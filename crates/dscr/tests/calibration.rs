@@ -391,3 +391,77 @@ proptest! {
         }
     }
 }
+
+/// The README's calibration figures: `cargo test --release -p dscr --test calibration --
+/// --ignored --nocapture`. Per data model, over 200 trials: the largest anchor error (m) and
+/// FK along the spiral over the noise floor, as median and maximum, and how many trials miss
+/// the targets.
+#[test]
+#[ignore = "a measurement that takes a few seconds in release; run it by name"]
+fn measure_calibration_over_200_trials() {
+    let nominal = dscr::robots::aras_cam();
+    let floor_solver = |truth: &Robot| Nonlinear::new(truth).expect("valid");
+    for (label, known_spread, offsets, count) in [
+        ("spread marks, 30 poses", true, false, 30),
+        ("random marks, 30 poses", false, false, 30),
+        ("spread marks, offsets, 40 poses", true, true, 40),
+    ] {
+        let mut anchors = Vec::new();
+        let mut ratios = Vec::new();
+        let mut failed = 0;
+        for trial in 0..200 {
+            let truth = true_robot(&nominal, trial);
+            let poses = if known_spread {
+                marks_and_random(&nominal, count, trial)
+            } else {
+                random_poses(&nominal, count, trial)
+            };
+            let mut measurements = measure(&truth, &poses, 3, NOISE, trial);
+            let true_offsets: Vec<f64> = (0..4).map(|i| 0.05 * (i as f64 - 1.5)).collect();
+            if offsets {
+                for m in &mut measurements {
+                    for (r, o) in m.readings.iter_mut().zip(&true_offsets) {
+                        *r += o;
+                    }
+                }
+            }
+            let options = CalibrationOptions {
+                estimate_offsets: offsets,
+                ..CalibrationOptions::default()
+            };
+            let Ok(calibration) = calibrate(&nominal, &measurements, &options) else {
+                failed += 1;
+                continue;
+            };
+            anchors.push(anchor_error(&calibration.anchors, &truth));
+            let installed = if offsets {
+                let cables = truth
+                    .anchors()
+                    .zip(&true_offsets)
+                    .map(|(a, &o)| dscr::Cable::new([a.x, a.y, a.z]).with_length_offset(o))
+                    .collect();
+                Robot::new("installed", cables)
+                    .expect("valid")
+                    .with_workspace(nominal.workspace_or_default())
+            } else {
+                truth.clone()
+            };
+            let floor = spiral_error(&floor_solver(&installed), &installed, trial);
+            let calibrated = spiral_error(&floor_solver(&calibration.robot), &installed, trial);
+            ratios.push(calibrated / floor);
+        }
+        let summary = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            (v[v.len() / 2], v[v.len() - 1])
+        };
+        let over_2_5 = ratios.iter().filter(|r| **r > 2.5).count();
+        let over_10mm = anchors.iter().filter(|a| **a > 0.010).count();
+        let (a_med, a_max) = summary(&mut anchors);
+        let (r_med, r_max) = summary(&mut ratios);
+        println!(
+            "{label}: failed {failed}; anchors median {:.1} mm max {:.1} mm ({over_10mm} over 10 mm); FK/floor median {r_med:.2} max {r_max:.2} ({over_2_5} over 2.5)",
+            a_med * 1e3,
+            a_max * 1e3
+        );
+    }
+}
