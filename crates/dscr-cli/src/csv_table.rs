@@ -27,9 +27,22 @@ pub fn process(
     io: &Io,
     needed: &[String],
     added: &[&str],
-    mut row: impl FnMut(&[f64]) -> RowResult,
+    row: impl FnMut(&[f64]) -> RowResult,
 ) -> Result<Outcome> {
     let (source, input) = open_input(io.input.as_deref())?;
+    let output = open_output(io.output.as_deref())?;
+    process_streams(&source, input, output, needed, added, row)
+}
+
+/// [`process`] on open streams; `source` names the input in messages.
+pub fn process_streams(
+    source: &str,
+    input: impl Read,
+    output: impl Write,
+    needed: &[String],
+    added: &[&str],
+    mut row: impl FnMut(&[f64]) -> RowResult,
+) -> Result<Outcome> {
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
         .has_headers(false)
@@ -90,7 +103,7 @@ pub fn process(
     let outputs: Vec<usize> = added.iter().map(|name| place(name)).collect();
     let error_column = place("error");
 
-    let mut writer = csv::Writer::from_writer(open_output(io.output.as_deref())?);
+    let mut writer = csv::Writer::from_writer(output);
     writer.write_record(&out_header)?;
     let mut record = ByteRecord::new();
     let mut fields: Vec<Vec<u8>> = Vec::new();
