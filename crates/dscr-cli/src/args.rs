@@ -41,6 +41,36 @@ pub struct Io {
     pub output: Option<PathBuf>,
 }
 
+/// The forward-kinematics method and its settings, shared by `fk` and `track`.
+#[derive(Debug, clap::Args)]
+pub struct FkArgs {
+    /// Forward-kinematics method.
+    #[arg(long, short, default_value = "nonlinear", value_parser = method_names())]
+    pub method: String,
+    /// Anchor-uncertainty radius R (m) for the consistency check (default: the robot's
+    /// uncertainty.anchor_radius, or 0).
+    #[arg(long, value_name = "M")]
+    pub anchor_radius: Option<f64>,
+    /// Tolerance on the readings beyond R (m) (default: the robot's
+    /// uncertainty.length_tolerance, or 0.01).
+    #[arg(long, value_name = "M")]
+    pub length_tolerance: Option<f64>,
+    /// Condition number above which a solution is flagged near-singular.
+    #[arg(long, value_name = "C", default_value_t = dscr::fk::DEFAULT_CONDITION_LIMIT)]
+    pub condition_limit: f64,
+    #[command(flatten)]
+    pub geometric: GeometricArgs,
+}
+
+/// Line formats of `track`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StreamFormat {
+    /// CSV with a header row.
+    Csv,
+    /// One JSON object per line.
+    Jsonl,
+}
+
 /// Options of the geometric method.
 #[derive(Debug, clap::Args)]
 pub struct GeometricArgs {
@@ -81,22 +111,32 @@ pub enum Command {
     /// when every anchor is within R (m). Other columns are carried through unchanged. A row that cannot
     /// be solved gets empty numbers and an `error`, and the exit status is 1.
     Fk {
-        /// Forward-kinematics method.
-        #[arg(long, short, default_value = "nonlinear", value_parser = method_names())]
-        method: String,
-        /// Anchor-uncertainty radius R (m) for the consistency check (default: the robot's
-        /// uncertainty.anchor_radius, or 0).
-        #[arg(long, value_name = "M")]
-        anchor_radius: Option<f64>,
-        /// Tolerance on the readings beyond R (m) (default: the robot's
-        /// uncertainty.length_tolerance, or 0.01).
-        #[arg(long, value_name = "M")]
-        length_tolerance: Option<f64>,
-        /// Condition number above which a solution is flagged near-singular.
-        #[arg(long, value_name = "C", default_value_t = dscr::fk::DEFAULT_CONDITION_LIMIT)]
-        condition_limit: f64,
         #[command(flatten)]
-        geometric: GeometricArgs,
+        fk: FkArgs,
+        #[command(flatten)]
+        io: Io,
+    },
+
+    /// Forward kinematics on a live stream: one sample of encoder readings per input line, one
+    /// position per output line, written and flushed at once.
+    ///
+    /// `encoder-reader | dscr track | consumer`. CSV (default): a header row first, then one
+    /// row per sample with columns l1..ln (m); the output adds the columns of `dscr fk`
+    /// (x, y, z, residual_rms, residual_max, condition, iterations, converged, warning, error),
+    /// other columns (a timestamp) carried through. JSON lines (--format jsonl): one object per
+    /// line with numbers l1..ln, or an array `lengths`; the output is the object with x, y, z,
+    /// residual_rms, residual_max, condition (null when infinite), iterations, converged and
+    /// warnings (a list of codes) added, or an `error` string. Each sample is warm-started
+    /// from the previous solution, with a cold start when that fails or there is none. A bad
+    /// line gives an output line with the error in its place and the stream goes on; the
+    /// command stops at the end of the input, and quietly when the output pipe closes. Memory
+    /// stays constant however long it runs. Exit status 1 when some lines failed.
+    Track {
+        #[command(flatten)]
+        fk: FkArgs,
+        /// Input and output format.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: StreamFormat,
         #[command(flatten)]
         io: Io,
     },

@@ -172,7 +172,8 @@ pub fn process_streams(
     })
 }
 
-fn open_input(path: Option<&Path>) -> Result<(String, Box<dyn Read>)> {
+/// The input `path` names (standard input for none or `-`), and its name for messages.
+pub fn open_input(path: Option<&Path>) -> Result<(String, Box<dyn Read>)> {
     match path {
         None => Ok(("standard input".to_owned(), Box::new(io::stdin().lock()))),
         Some(p) if p.as_os_str() == "-" => {
@@ -186,7 +187,8 @@ fn open_input(path: Option<&Path>) -> Result<(String, Box<dyn Read>)> {
     }
 }
 
-fn open_output(path: Option<&Path>) -> Result<Box<dyn Write>> {
+/// The output `path` names (standard output for none or `-`), buffered.
+pub fn open_output(path: Option<&Path>) -> Result<Box<dyn Write>> {
     match path {
         None => Ok(Box::new(BufWriter::new(io::stdout().lock()))),
         Some(p) if p.as_os_str() == "-" => Ok(Box::new(BufWriter::new(io::stdout().lock()))),

@@ -13,7 +13,7 @@ fn main() -> ExitCode {
     match commands::run(args) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::RowsFailed(count)) => {
-            eprintln!("dscr: {count} row(s) could not be solved; see the error column");
+            eprintln!("dscr: {count} row(s) could not be solved; see `error` in the output");
             ExitCode::from(1)
         }
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,

@@ -3,12 +3,25 @@
 /// `value` with the shortest digits that read back to the same f64; exponent notation for very
 /// large or small magnitudes, `inf`/`-inf`/`NaN` as Rust reads them back.
 pub fn format(value: f64) -> String {
+    let mut text = String::new();
+    write(&mut text, value);
+    text
+}
+
+/// [`format`] appended to `out`, without allocating.
+pub fn write(out: &mut impl std::fmt::Write, value: f64) {
     let magnitude = value.abs();
-    if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&magnitude) {
-        format!("{value}")
+    // Writing to a String or a byte buffer cannot fail.
+    let _ = if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&magnitude) {
+        write!(out, "{value}")
     } else {
-        format!("{value:e}")
-    }
+        write!(out, "{value:e}")
+    };
+}
+
+/// The number in `field` when it is one, with no message built: the fast path of [`parse`].
+pub fn parse_fast(field: &str) -> Option<f64> {
+    field.trim().parse().ok()
 }
 
 /// The number in `field` of `column`, or a message that names the column and the text.

@@ -307,6 +307,7 @@ fn bench_json_reports_every_task() {
         ("sensitivity-map", "zonotope"),
         ("calibrate", "schur"),
         ("calibrate", "schur"),
+        ("track", "nonlinear"),
     ]
     .iter()
     .map(|(t, m)| (t.to_string(), m.to_string()))
@@ -320,10 +321,23 @@ fn bench_json_reports_every_task() {
     // Calibrations from 30 and 3000 poses find the anchors to millimetres.
     assert_eq!(lines[12]["n"], 30);
     assert_eq!(lines[13]["n"], 3000);
-    for v in &lines[12..] {
+    for v in &lines[12..14] {
         assert_eq!(v["failures"], 0);
         assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 0.01), "{v}");
     }
+    // The stream loop recovers every pose of its recorded path to round-off.
+    let track = &lines[14];
+    assert_eq!(track["failures"], 0);
+    assert!(
+        track["max_error_m"].as_f64().is_some_and(|e| e < 1e-9),
+        "{track}"
+    );
+    assert!(
+        track["samples_per_second"]
+            .as_f64()
+            .is_some_and(|r| r > 0.0),
+        "{track}"
+    );
     // The exact methods, and the closed forms' positions alone, recover every pose to
     // round-off.
     for v in &lines[..6] {

@@ -40,6 +40,9 @@ struct Measurement<'a> {
     /// tolerance or Monte Carlo's standard error.
     #[serde(skip_serializing_if = "Option::is_none")]
     accuracy_m: Option<f64>,
+    /// For `track`: samples per second through the whole line loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    samples_per_second: Option<f64>,
     robot: &'a str,
 }
 
@@ -62,6 +65,7 @@ impl<'a> Measurement<'a> {
             max_error_m: 0.0,
             max_relative_deviation: None,
             accuracy_m: None,
+            samples_per_second: None,
             robot: robot.name(),
         }
     }
@@ -135,8 +139,94 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
     for count in CALIBRATION_POSES {
         calibration_task(robot, count, budget, &mut results)?;
     }
+    track_task(robot, budget, &mut results)?;
     print(&results, json)?;
     Ok(Outcome::Success)
+}
+
+/// Samples of the recorded stream `track` is measured on.
+const TRACK_SAMPLES: usize = 20_000;
+
+/// `dscr track` on a recorded stream, as it runs on a pipe: CSV lines `t,l1..ln` along a
+/// smooth loop through the workspace (about 2 cm between samples), through the whole line
+/// loop (parse, warm-started `nonlinear` solve, format) into memory.
+fn track_task<'a>(
+    robot: &'a dscr::Robot,
+    budget: Duration,
+    results: &mut Vec<Measurement<'a>>,
+) -> Result<()> {
+    use super::track::Tracker;
+    use crate::args::StreamFormat;
+    use std::io::BufReader;
+
+    let w = robot.workspace_or_default();
+    let (c, half) = (w.centre(), (w.max - w.min) / 2.0);
+    let path: Vec<Vector3<f64>> = (0..TRACK_SAMPLES)
+        .map(|k| {
+            let a = k as f64 * 0.01;
+            c + Vector3::new(
+                0.8 * half.x * a.cos(),
+                0.8 * half.y * a.sin(),
+                0.6 * half.z * (0.37 * a).sin(),
+            )
+        })
+        .collect();
+    let n = robot.cable_count();
+    let mut text = format!("t,{}\n", super::length_columns(n).join(","));
+    for (k, p) in path.iter().enumerate() {
+        text.push_str(&k.to_string());
+        for l in robot.inverse_kinematics(p)? {
+            text.push(',');
+            crate::number::write(&mut text, l);
+        }
+        text.push('\n');
+    }
+    let solver = Method::Nonlinear.solver(robot, FkOptions::for_robot(robot))?;
+    let stream = |output: &mut Vec<u8>| {
+        Tracker::new(solver.as_ref(), Method::Nonlinear, n).run(
+            "the bench stream",
+            StreamFormat::Csv,
+            BufReader::new(text.as_bytes()),
+            output,
+        )
+    };
+    // Once for the answers, checked against the path; then timed.
+    let mut output = Vec::with_capacity(2 * text.len());
+    let outcome = stream(&mut output)?;
+    let failures = match outcome {
+        Outcome::Success => 0,
+        Outcome::RowsFailed(k) => k as u64,
+    };
+    let mut max_error: f64 = 0.0;
+    for (line, truth) in String::from_utf8_lossy(&output).lines().skip(1).zip(&path) {
+        let mut fields = line.split(',').skip(n + 1);
+        let p: Vec<f64> = fields
+            .by_ref()
+            .take(3)
+            .filter_map(|f| f.parse().ok())
+            .collect();
+        if let [x, y, z] = p[..] {
+            max_error = max_error.max((Vector3::new(x, y, z) - truth).norm());
+        }
+    }
+    let (ns, calls) = repeat(budget, 1, |_| {
+        output.clear();
+        let _ = black_box(stream(&mut output));
+    });
+    let ns_per_sample = ns / TRACK_SAMPLES as f64;
+    results.push(Measurement {
+        failures,
+        max_error_m: max_error,
+        samples_per_second: Some(1e9 / ns_per_sample),
+        ..Measurement::new(
+            "track",
+            "nonlinear",
+            n,
+            (ns_per_sample, calls * TRACK_SAMPLES as u64),
+            robot,
+        )
+    });
+    Ok(())
 }
 
 /// The geometric centroid against Monte Carlo rejection sampling at the same accuracy, on the

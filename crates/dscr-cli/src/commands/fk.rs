@@ -2,7 +2,7 @@
 //! trust them.
 
 use anyhow::{Context, Result};
-use dscr::fk::{FkOptions, ForwardKinematics, Geometric, Method};
+use dscr::fk::{FkOptions, FkSolution, ForwardKinematics, Geometric, Method};
 
 use crate::Outcome;
 use crate::args::Io;
@@ -21,8 +21,22 @@ pub struct Settings {
     pub tolerance: Option<f64>,
 }
 
+impl Settings {
+    /// The settings `args` give.
+    pub fn new(args: &crate::args::FkArgs) -> Result<Self> {
+        Ok(Self {
+            method: args.method.parse()?,
+            anchor_radius: args.anchor_radius,
+            length_tolerance: args.length_tolerance,
+            condition_limit: args.condition_limit,
+            home_correction: !args.geometric.no_home_correction,
+            tolerance: args.geometric.tolerance,
+        })
+    }
+}
+
 /// Columns `fk --method geometric` adds after [`COLUMNS`].
-const REGION_COLUMNS: [&str; 8] = [
+pub const REGION_COLUMNS: [&str; 8] = [
     "volume",
     "xmin",
     "xmax",
@@ -34,7 +48,7 @@ const REGION_COLUMNS: [&str; 8] = [
 ];
 
 /// Columns `fk` adds, in order.
-const COLUMNS: [&str; 9] = [
+pub const COLUMNS: [&str; 9] = [
     "x",
     "y",
     "z",
@@ -87,32 +101,79 @@ pub fn run(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome>
         columns.extend(REGION_COLUMNS);
     }
     csv_table::process(io, &needed, &columns, |readings| {
-        let s = solver.solve(readings).map_err(|e| e.to_string())?;
-        if !s.converged {
-            return Err(format!(
-                "{} did not converge in {} iterations (RMS residual {} m)",
-                settings.method,
-                s.iterations,
-                number::format(s.residual_rms)
-            ));
-        }
-        let mut cells: Vec<String> = s.position.iter().map(|&c| number::format(c)).collect();
-        cells.extend([
-            number::format(s.residual_rms),
-            number::format(s.residual_max),
-            number::format(s.condition),
-            s.iterations.to_string(),
-            s.converged.to_string(),
-            s.warnings.to_string(),
-        ]);
-        if let Some(region) = &s.region {
-            cells.push(number::format(region.volume));
-            for k in 0..3 {
-                cells.push(number::format(region.min[k]));
-                cells.push(number::format(region.max[k]));
-            }
-            cells.push(number::format(region.max_distance));
-        }
-        Ok(cells)
+        cells(
+            settings.method,
+            &solver.solve(readings).map_err(|e| e.to_string())?,
+        )
     })
+}
+
+/// The output cells of a solution, in the order of [`COLUMNS`] (and [`REGION_COLUMNS`] when it
+/// describes a region), or the error a solution that did not converge is reported as.
+pub fn cells(method: Method, s: &FkSolution) -> Result<Vec<String>, String> {
+    converged(method, s)?;
+    Ok((0..cell_count(s))
+        .map(|j| {
+            let mut cell = String::new();
+            write_cell(&mut cell, s, j);
+            cell
+        })
+        .collect())
+}
+
+/// How many cells [`write_cell`] has for `s`.
+pub fn cell_count(s: &FkSolution) -> usize {
+    COLUMNS.len()
+        + if s.region.is_some() {
+            REGION_COLUMNS.len()
+        } else {
+            0
+        }
+}
+
+/// Cell `j` of `s` (the column `j` of [`COLUMNS`] then [`REGION_COLUMNS`]) appended to `out`.
+pub fn write_cell(out: &mut impl std::fmt::Write, s: &FkSolution, j: usize) {
+    let region = s.region.as_ref();
+    let value = match j {
+        0..=2 => s.position[j],
+        3 => s.residual_rms,
+        4 => s.residual_max,
+        5 => s.condition,
+        6 => {
+            let _ = write!(out, "{}", s.iterations);
+            return;
+        }
+        7 => {
+            let _ = write!(out, "{}", s.converged);
+            return;
+        }
+        8 => {
+            let _ = write!(out, "{}", s.warnings);
+            return;
+        }
+        9 => region.map_or(f64::NAN, |r| r.volume),
+        10..=15 => region.map_or(f64::NAN, |r| {
+            let axis = (j - 10) / 2;
+            if (j - 10) % 2 == 0 {
+                r.min[axis]
+            } else {
+                r.max[axis]
+            }
+        }),
+        16 => region.map_or(f64::NAN, |r| r.max_distance),
+        _ => return,
+    };
+    number::write(out, value);
+}
+
+/// A solution that did not converge is an error for the CLI, with its iterations and residual.
+pub fn converged(method: Method, s: &FkSolution) -> Result<(), String> {
+    if s.converged {
+        return Ok(());
+    }
+    Err(format!(
+        "{method} did not converge in {} iterations (RMS residual {} m)",
+        s.iterations,
+        number::format(s.residual_rms)
+    ))
 }

@@ -7,6 +7,7 @@ mod geometric_plot;
 mod ik;
 pub mod sensitivity;
 mod simulate;
+mod track;
 
 use anyhow::Result;
 
@@ -26,23 +27,9 @@ pub fn run(args: Args) -> Result<Outcome> {
             Ok(Outcome::Success)
         }
         Command::Ik { io } => ik::run(&robot, &io),
-        Command::Fk {
-            method,
-            anchor_radius,
-            length_tolerance,
-            condition_limit,
-            geometric,
-            io,
-        } => {
-            let settings = fk::Settings {
-                method: method.parse()?,
-                anchor_radius,
-                length_tolerance,
-                condition_limit,
-                home_correction: !geometric.no_home_correction,
-                tolerance: geometric.tolerance,
-            };
-            fk::run(&robot, &settings, &io)
+        Command::Fk { fk, io } => fk::run(&robot, &fk::Settings::new(&fk)?, &io),
+        Command::Track { fk, format, io } => {
+            track::run(&robot, &fk::Settings::new(&fk)?, format, &io)
         }
         Command::Simulate {
             anchor_error,

@@ -15,8 +15,12 @@ pub fn dscr() -> Command {
 
 /// Runs `dscr args` with `stdin` as standard input.
 pub fn run(args: &[&str], stdin: &str) -> Output {
-    let mut child = dscr()
-        .args(args)
+    run_command(dscr().args(args), stdin.as_bytes())
+}
+
+/// Runs `command` with the bytes `stdin` as standard input.
+pub fn run_command(command: &mut Command, stdin: &[u8]) -> Output {
+    let mut child = command
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -27,7 +31,7 @@ pub fn run(args: &[&str], stdin: &str) -> Output {
         .stdin
         .take()
         .expect("stdin")
-        .write_all(stdin.as_bytes());
+        .write_all(stdin);
     child.wait_with_output().expect("dscr runs")
 }
 

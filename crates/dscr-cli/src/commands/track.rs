@@ -1,0 +1,463 @@
+//! `dscr track`: forward kinematics on a live stream of encoder readings, one line in, one line
+//! out, each flushed as soon as no further input is waiting.
+
+use std::io::{BufRead, BufReader, Read, Write};
+
+use anyhow::{Context, Result, bail};
+use dscr::fk::{FkSolution, ForwardKinematics, Method};
+use nalgebra::Vector3;
+use serde_json::{Map, Value};
+
+use super::fk::{self, COLUMNS, REGION_COLUMNS, Settings};
+use crate::Outcome;
+use crate::args::{Io, StreamFormat};
+use crate::csv_table::{open_input, open_output};
+use crate::number;
+
+/// Bytes read from the input at a time. Lines that have arrived together are solved together
+/// and flushed once; a line that arrives alone is flushed alone.
+const INPUT_BUFFER: usize = 1 << 16;
+
+/// At most this many line errors are echoed on stderr; the output lines have them all.
+const STDERR_LINE_ERRORS: usize = 100;
+
+/// Runs `track` on the input and output `io` names.
+pub fn run(
+    robot: &dscr::Robot,
+    settings: &Settings,
+    format: StreamFormat,
+    io: &Io,
+) -> Result<Outcome> {
+    let solver = fk::solver(robot, settings)
+        .with_context(|| format!("method {} cannot be used on this robot", settings.method))?;
+    let (source, input) = open_input(io.input.as_deref())?;
+    let output = open_output(io.output.as_deref())?;
+    let mut tracker = Tracker::new(solver.as_ref(), settings.method, robot.cable_count());
+    tracker.run(
+        &source,
+        format,
+        BufReader::with_capacity(INPUT_BUFFER, input),
+        output,
+    )
+}
+
+/// The state of one stream: the solver, the previous solution for the warm start, counts.
+pub struct Tracker<'a> {
+    solver: &'a dyn ForwardKinematics,
+    method: Method,
+    cables: usize,
+    previous: Option<Vector3<f64>>,
+    failed: usize,
+    /// Reused per line: the fields' byte ranges and the readings.
+    spans: Vec<(usize, usize)>,
+    readings: Vec<f64>,
+}
+
+/// Where the columns of a CSV stream are.
+struct CsvLayout {
+    /// Fields of the header.
+    width: usize,
+    /// Field index of l1..ln.
+    inputs: Vec<usize>,
+    /// What goes in each field of an output line.
+    slots: Vec<Slot>,
+}
+
+/// The content of one output field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    /// Input field k, carried through.
+    Input(usize),
+    /// Cell j of the solution ([`fk::write_cell`]).
+    Output(usize),
+    /// The error message.
+    Error,
+}
+
+impl<'a> Tracker<'a> {
+    /// A tracker for a robot of `cables` cables solved by `solver` (of `method`).
+    pub fn new(solver: &'a dyn ForwardKinematics, method: Method, cables: usize) -> Self {
+        Self {
+            solver,
+            method,
+            cables,
+            previous: None,
+            failed: 0,
+            spans: Vec::new(),
+            readings: Vec::new(),
+        }
+    }
+
+    /// Reads `input` line by line to its end and writes one line to `output` for each (after
+    /// the header, for CSV). `source` names the input in messages.
+    pub fn run<R: Read, W: Write>(
+        &mut self,
+        source: &str,
+        format: StreamFormat,
+        mut input: BufReader<R>,
+        mut output: W,
+    ) -> Result<Outcome> {
+        let mut line = Vec::new();
+        let mut number = 0usize;
+        let mut layout = None;
+        let mut out = String::new();
+        loop {
+            line.clear();
+            let read = input
+                .read_until(b'\n', &mut line)
+                .with_context(|| format!("cannot read {source}"))?;
+            if read == 0 {
+                break;
+            }
+            number += 1;
+            let text = String::from_utf8_lossy(trim_newline(&line));
+            out.clear();
+            let result = match format {
+                StreamFormat::Csv => match &layout {
+                    None => {
+                        let (l, header) = self.csv_header(source, &text)?;
+                        layout = Some(l);
+                        out.push_str(&header);
+                        Ok(())
+                    }
+                    Some(l) => self.csv_line(l, &text, &mut out),
+                },
+                StreamFormat::Jsonl => self.json_line(&text, &mut out),
+            };
+            if let Err(message) = result {
+                self.failed += 1;
+                if self.failed <= STDERR_LINE_ERRORS {
+                    eprintln!("dscr: {source}: line {number}: {message}");
+                } else if self.failed == STDERR_LINE_ERRORS + 1 {
+                    eprintln!("dscr: {source}: further line errors are only in the output");
+                }
+            }
+            out.push('\n');
+            output.write_all(out.as_bytes())?;
+            // Nothing more has arrived: the consumer gets this line now, not when the next
+            // one comes.
+            if input.buffer().is_empty() {
+                output.flush()?;
+            }
+        }
+        output.flush()?;
+        if format == StreamFormat::Csv && layout.is_none() {
+            bail!(
+                "{source} is empty: expected a CSV header row naming the columns {}",
+                super::length_columns(self.cables).join(",")
+            );
+        }
+        Ok(if self.failed == 0 {
+            Outcome::Success
+        } else {
+            Outcome::RowsFailed(self.failed)
+        })
+    }
+
+    /// The solution for `readings`: warm-started from the previous one where there is one
+    /// (the solver falls back to a cold start when that fails), and the new previous.
+    fn solve(&mut self, readings: &[f64]) -> Result<FkSolution, String> {
+        let result = match &self.previous {
+            Some(p) => self.solver.solve_near(readings, p),
+            None => self.solver.solve(readings),
+        };
+        let solution = result
+            .map_err(|e| e.to_string())
+            .and_then(|s| fk::converged(self.method, &s).map(|()| s));
+        self.previous = solution.as_ref().ok().map(|s| s.position);
+        solution
+    }
+
+    /// The layout of the stream and the output header, from the input header.
+    fn csv_header(&self, source: &str, text: &str) -> Result<(CsvLayout, String)> {
+        let mut spans = Vec::new();
+        split_csv(text, &mut spans);
+        let mut names: Vec<String> = spans
+            .iter()
+            .map(|&(a, b)| {
+                unquote(text.get(a..b).unwrap_or_default())
+                    .trim()
+                    .to_owned()
+            })
+            .collect();
+        if let Some(first) = names.first_mut() {
+            *first = first.trim_start_matches('\u{feff}').to_owned();
+        }
+        if names.iter().all(String::is_empty) {
+            bail!(
+                "{source}: the first line must be a CSV header naming the columns {}",
+                super::length_columns(self.cables).join(",")
+            );
+        }
+        let find =
+            |names: &[String], name: &str| names.iter().position(|n| n.eq_ignore_ascii_case(name));
+        let needed = super::length_columns(self.cables);
+        let mut inputs = Vec::with_capacity(needed.len());
+        for name in &needed {
+            let Some(k) = find(&names, name) else {
+                bail!(
+                    "{source} has no column `{name}` (its columns: {}); track needs {}",
+                    names.join(", "),
+                    needed.join(", ")
+                );
+            };
+            inputs.push(k);
+        }
+        let width = names.len();
+        let mut header = text.trim_start_matches('\u{feff}').to_owned();
+        let mut place = |names: &mut Vec<String>, name: &str| match find(names, name) {
+            Some(k) => k,
+            None => {
+                names.push(name.to_owned());
+                header.push(',');
+                header.push_str(name);
+                names.len() - 1
+            }
+        };
+        let mut columns = COLUMNS.to_vec();
+        if self.method == Method::Geometric {
+            columns.extend(REGION_COLUMNS);
+        }
+        let outputs: Vec<usize> = columns.iter().map(|c| place(&mut names, c)).collect();
+        let error = place(&mut names, "error");
+        let slots = (0..names.len())
+            .map(|k| {
+                if k == error {
+                    Slot::Error
+                } else if let Some(j) = outputs.iter().position(|&o| o == k) {
+                    Slot::Output(j)
+                } else {
+                    Slot::Input(k)
+                }
+            })
+            .collect();
+        let layout = CsvLayout {
+            width,
+            inputs,
+            slots,
+        };
+        Ok((layout, header))
+    }
+
+    /// One CSV sample: its fields with the outputs (or the error) in place, into `out`.
+    fn csv_line(&mut self, layout: &CsvLayout, text: &str, out: &mut String) -> Result<(), String> {
+        split_csv(text, &mut self.spans);
+        let result = if self.spans.len() != layout.width {
+            Err(format!(
+                "the line has {} fields but the header has {}",
+                self.spans.len(),
+                layout.width
+            ))
+        } else {
+            self.csv_readings(layout, text).and_then(|()| {
+                let readings = std::mem::take(&mut self.readings);
+                let solution = self.solve(&readings);
+                self.readings = readings;
+                solution
+            })
+        };
+        for (k, slot) in layout.slots.iter().enumerate() {
+            if k > 0 {
+                out.push(',');
+            }
+            match (slot, &result) {
+                (Slot::Input(i), _) => {
+                    let field = self.spans.get(*i).and_then(|&(a, b)| text.get(a..b));
+                    out.push_str(field.unwrap_or_default());
+                }
+                (Slot::Output(j), Ok(s)) => fk::write_cell(out, s, *j),
+                (Slot::Error, Err(message)) => out.push_str(&quote(message)),
+                _ => {}
+            }
+        }
+        result.map(|_| ())
+    }
+
+    /// The readings l1..ln of a CSV sample into `self.readings`.
+    fn csv_readings(&mut self, layout: &CsvLayout, text: &str) -> Result<(), String> {
+        self.readings.clear();
+        for (i, &k) in layout.inputs.iter().enumerate() {
+            let field = self
+                .spans
+                .get(k)
+                .and_then(|&(a, b)| text.get(a..b))
+                .unwrap_or_default();
+            let value = match number::parse_fast(&unquote(field)) {
+                Some(v) => v,
+                None => number::parse(&format!("l{}", i + 1), &unquote(field))?,
+            };
+            self.readings.push(value);
+        }
+        Ok(())
+    }
+
+    /// One JSON sample: the object with the outputs (or the error) added, into `out`.
+    fn json_line(&mut self, text: &str, out: &mut String) -> Result<(), String> {
+        let mut object = match serde_json::from_str::<Value>(text) {
+            Ok(Value::Object(map)) => map,
+            Ok(_) => Map::new(),
+            Err(_) => Map::new(),
+        };
+        let result =
+            json_readings(text, &object, self.cables).and_then(|readings| self.solve(&readings));
+        for key in [
+            "x",
+            "y",
+            "z",
+            "residual_rms",
+            "residual_max",
+            "condition",
+            "iterations",
+        ]
+        .into_iter()
+        .chain([
+            "converged",
+            "warnings",
+            "error",
+            "volume",
+            "min",
+            "max",
+            "max_error",
+        ]) {
+            object.remove(key);
+        }
+        let message = match result {
+            Ok(s) => {
+                for (key, value) in ["x", "y", "z"].into_iter().zip(s.position.iter()) {
+                    object.insert(key.into(), Value::from(*value));
+                }
+                object.insert("residual_rms".into(), Value::from(s.residual_rms));
+                object.insert("residual_max".into(), Value::from(s.residual_max));
+                // JSON has no infinity: an infinite condition number is null.
+                object.insert("condition".into(), Value::from(s.condition));
+                object.insert("iterations".into(), Value::from(s.iterations));
+                object.insert("converged".into(), Value::from(s.converged));
+                let codes: Vec<Value> = s.warnings.iter().map(|w| Value::from(w.code())).collect();
+                object.insert("warnings".into(), Value::from(codes));
+                if let Some(region) = &s.region {
+                    object.insert("volume".into(), Value::from(region.volume));
+                    object.insert("min".into(), Value::from(region.min.as_slice().to_vec()));
+                    object.insert("max".into(), Value::from(region.max.as_slice().to_vec()));
+                    object.insert("max_error".into(), Value::from(region.max_distance));
+                }
+                None
+            }
+            Err(message) => {
+                object.insert("error".into(), Value::from(message.clone()));
+                Some(message)
+            }
+        };
+        out.push_str(&serde_json::to_string(&object).map_err(|e| e.to_string())?);
+        message.map_or(Ok(()), Err)
+    }
+}
+
+/// The readings of a JSON sample: numbers `l1`..`ln`, or an array `lengths` of n numbers.
+fn json_readings(
+    text: &str,
+    object: &Map<String, Value>,
+    cables: usize,
+) -> Result<Vec<f64>, String> {
+    if object.is_empty() {
+        return match serde_json::from_str::<Value>(text) {
+            Ok(Value::Object(_)) => Err(format!(
+                "the object has no readings: expected numbers l1..l{cables} or an array lengths"
+            )),
+            Ok(_) => Err("the line is not a JSON object".to_owned()),
+            Err(e) => Err(format!("the line is not valid JSON: {e}")),
+        };
+    }
+    let number = |name: &str, v: &Value| {
+        v.as_f64()
+            .ok_or_else(|| format!("{name} = {v} is not a number"))
+    };
+    if let Some(lengths) = object.get("lengths") {
+        let Some(array) = lengths.as_array() else {
+            return Err("lengths is not an array".to_owned());
+        };
+        if array.len() != cables {
+            return Err(format!(
+                "lengths has {} values; the robot has {cables} cables",
+                array.len()
+            ));
+        }
+        return array
+            .iter()
+            .enumerate()
+            .map(|(i, v)| number(&format!("lengths[{i}]"), v))
+            .collect();
+    }
+    (1..=cables)
+        .map(|i| {
+            let name = format!("l{i}");
+            object
+                .get(&name)
+                .ok_or_else(|| format!("{name} is missing (expected l1..l{cables} or lengths)"))
+                .and_then(|v| number(&name, v))
+        })
+        .collect()
+}
+
+/// `line` without its line ending (`\n` or `\r\n`).
+fn trim_newline(line: &[u8]) -> &[u8] {
+    let line = line.strip_suffix(b"\n").unwrap_or(line);
+    line.strip_suffix(b"\r").unwrap_or(line)
+}
+
+/// The byte ranges of the fields of one CSV line as they stand (quotes kept), split at commas
+/// outside quotes, into `spans`.
+pub fn split_csv(line: &str, spans: &mut Vec<(usize, usize)>) {
+    spans.clear();
+    let mut start = 0;
+    let mut quoted = false;
+    for (k, &c) in line.as_bytes().iter().enumerate() {
+        match c {
+            b'"' => quoted = !quoted,
+            b',' if !quoted => {
+                spans.push((start, k));
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    spans.push((start, line.len()));
+}
+
+/// A field's text: surrounding quotes removed and doubled quotes made single.
+fn unquote(field: &str) -> std::borrow::Cow<'_, str> {
+    let trimmed = field.trim();
+    match trimmed.strip_prefix('"').and_then(|f| f.strip_suffix('"')) {
+        Some(inner) => inner.replace("\"\"", "\"").into(),
+        None => field.into(),
+    }
+}
+
+/// `text` as one CSV field: quoted when it holds a comma, quote or line break.
+fn quote(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fields(line: &str) -> Vec<&str> {
+        let mut spans = Vec::new();
+        split_csv(line, &mut spans);
+        spans.iter().map(|&(a, b)| &line[a..b]).collect()
+    }
+
+    #[test]
+    fn csv_fields_split_outside_quotes() {
+        assert_eq!(fields("a,b,,c"), ["a", "b", "", "c"]);
+        assert_eq!(fields(r#""x,y",2"#), [r#""x,y""#, "2"]);
+        assert_eq!(fields(""), [""]);
+        assert_eq!(unquote(r#""say ""hi""""#), r#"say "hi""#);
+        assert_eq!(quote("a,b"), r#""a,b""#);
+        assert_eq!(quote("plain"), "plain");
+    }
+}
