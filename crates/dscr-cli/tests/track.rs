@@ -93,8 +93,8 @@ fn bad_lines_are_answered_in_place_and_the_stream_goes_on() {
     assert!(error(4).contains("l1 is empty"), "{}", error(4));
     assert!(error(5).contains("cable 1"), "{}", error(5));
     assert!(error(6).contains("cable 1"), "{}", error(6));
-    for k in 1..=6 {
-        assert_eq!(rows[k][column(&h, "x")], "", "line {k}");
+    for (k, row) in rows.iter().enumerate().take(7).skip(1) {
+        assert_eq!(row[column(&h, "x")], "", "line {k}");
     }
     // After the bad lines a cold start finds the pose again.
     for (k, truth) in [(0, poses[0]), (7, poses[1]), (8, poses[2])] {

@@ -24,6 +24,16 @@ pub enum Error {
         /// The anchor as given (m).
         anchor: [f64; 3],
     },
+    /// An anchor coordinate is beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE).
+    #[error(
+        "cable {cable}: anchor {anchor:?} is too large: dscr computes with coordinates and lengths up to 1e9 m"
+    )]
+    AnchorTooLarge {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The anchor as given (m).
+        anchor: [f64; 3],
+    },
     /// Two cables share an anchor, so they carry the same information.
     #[error(
         "cables {first} and {second} have the same anchor {anchor:?}; every cable needs its own anchor"
@@ -134,6 +144,17 @@ pub enum Error {
         /// Number of lengths given.
         found: usize,
     },
+    /// A cable length (once the cable's length offset is removed) or a coordinate is beyond
+    /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE).
+    #[error(
+        "{what} = {value:e} m is too large: dscr computes with coordinates and lengths up to 1e9 m"
+    )]
+    OutOfRange {
+        /// What the value is, in words (`cable 2 length`, `position`).
+        what: String,
+        /// The value (m).
+        value: f64,
+    },
     /// A cable length is NaN, infinite, or negative once the cable's length offset is removed.
     #[error("cable {cable}: length {reading} (offset {offset}) is not a finite length >= 0")]
     InvalidCableLength {
@@ -143,6 +164,15 @@ pub enum Error {
         reading: f64,
         /// The cable's length offset subtracted from it (m).
         offset: f64,
+    },
+    /// A solve ended in a position that is not finite: the computation overflowed (readings
+    /// and geometry too far apart in scale), and no number is returned rather than NaN.
+    #[error(
+        "{method}: the computation overflowed and gave no finite position; the readings are out of scale with this robot"
+    )]
+    NonFiniteSolution {
+        /// The method's name.
+        method: &'static str,
     },
     /// The closed form's root is imaginary: cable 1 cannot reach the point the other equations
     /// fix in the anchor plane, so no position has these lengths (THEORY.md eqs. 4 and 19).
@@ -275,6 +305,17 @@ pub enum Error {
     NoSampleInRegion {
         /// Number of samples drawn.
         samples: u64,
+    },
+    /// A value is finite but so large that a quantity computed from it overflows to infinity,
+    /// where the computation cannot go on (a random draw from an interval needs its width).
+    #[error("{what} = {value:e} m is too large: {overflows} would overflow to infinity")]
+    TooLarge {
+        /// What the value is, in words.
+        what: &'static str,
+        /// The value (m).
+        value: f64,
+        /// What would overflow, in words.
+        overflows: &'static str,
     },
     /// A simulation was given a path with no points.
     #[error("the simulation path has no points; give at least one position")]

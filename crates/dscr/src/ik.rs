@@ -45,16 +45,39 @@ impl Robot {
         Ok(())
     }
 
-    /// Cable-length readings at `position` (m), as a new vector; see
-    /// [`Robot::inverse_kinematics_into`].
+    /// Cable-length readings at `position` (m), as a new vector: `|P - A_i|` (eq. 3) plus
+    /// each cable's `length_offset`; see [`Robot::inverse_kinematics_into`], which writes
+    /// into a buffer instead.
+    ///
+    /// Fails when `position` is not finite, or beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use dscr::{Cable, Robot};
+    /// use nalgebra::Vector3;
+    ///
+    /// let robot = Robot::new(
+    ///     "lab",
+    ///     vec![
+    ///         Cable::new([0.0, 0.0, 3.0]),
+    ///         Cable::new([4.0, 0.0, 3.0]).with_length_offset(0.1), // reads 10 cm long
+    ///         Cable::new([0.0, 3.0, 3.0]),
+    ///     ],
+    /// )?;
+    /// let lengths = robot.inverse_kinematics(&Vector3::new(0.0, 0.0, 0.0))?;
+    /// assert_eq!(lengths, vec![3.0, 5.1, 18f64.sqrt()]);
+    /// assert!(robot.inverse_kinematics(&Vector3::new(f64::NAN, 0.0, 0.0)).is_err());
+    /// # Ok::<(), dscr::Error>(())
+    /// ```
     pub fn inverse_kinematics(&self, position: &Vector3<f64>) -> Result<Vec<f64>> {
         let mut readings = vec![0.0; self.cable_count()];
         self.inverse_kinematics_into(position, &mut readings)?;
         Ok(readings)
     }
 
-    /// Cable-length readings for many positions (m), in parallel, one result per position in
-    /// order: a bad position fails alone.
+    /// Cable-length readings (m) for many positions (m), in parallel, one result per position
+    /// in order: a bad position fails alone.
     pub fn inverse_kinematics_batch(&self, positions: &[Vector3<f64>]) -> Vec<Result<Vec<f64>>> {
         positions
             .par_iter()
@@ -64,12 +87,5 @@ impl Robot {
 }
 
 fn check_position(position: &Vector3<f64>) -> Result<()> {
-    if position.iter().all(|c| c.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::NonFinitePosition {
-            what: "position",
-            position: (*position).into(),
-        })
-    }
+    crate::robot::check_position("position", position)
 }

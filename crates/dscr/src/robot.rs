@@ -69,16 +69,14 @@ impl Workspace {
     /// The box between `min` and `max` (m); every coordinate of `min` must be below `max`.
     pub fn new(min: [f64; 3], max: [f64; 3]) -> Result<Self> {
         for (what, p) in [("workspace.min", min), ("workspace.max", max)] {
-            if p.iter().any(|c| !c.is_finite()) {
-                return Err(Error::NonFinitePosition { what, position: p });
-            }
+            check_position(what, &Vector3::from(p))?;
         }
-        if let Some(axis) = (0..3).find(|&k| min[k] >= max[k]) {
-            return Err(Error::EmptyWorkspace {
-                min,
-                max,
-                axis: ["x", "y", "z"][axis],
-            });
+        if let Some((axis, _)) = ["x", "y", "z"]
+            .into_iter()
+            .zip(min.iter().zip(&max))
+            .find(|(_, (lo, hi))| lo >= hi)
+        {
+            return Err(Error::EmptyWorkspace { min, max, axis });
         }
         Ok(Self {
             min: Vector3::from(min),
@@ -88,7 +86,10 @@ impl Workspace {
 
     /// Whether `position` (m) lies in the box, faces included.
     pub fn contains(&self, position: &Vector3<f64>) -> bool {
-        (0..3).all(|k| position[k] >= self.min[k] && position[k] <= self.max[k])
+        position
+            .iter()
+            .zip(self.min.iter().zip(self.max.iter()))
+            .all(|(p, (lo, hi))| p >= lo && p <= hi)
     }
 
     /// Centre of the box (m).
@@ -187,12 +188,7 @@ impl Robot {
 
     /// The same robot with a home pose: a position (m) and the readings (m) taken there.
     pub fn with_home(mut self, position: [f64; 3], cable_lengths: Vec<f64>) -> Result<Self> {
-        if position.iter().any(|c| !c.is_finite()) {
-            return Err(Error::NonFinitePosition {
-                what: "home.position",
-                position,
-            });
-        }
+        check_position("home.position", &Vector3::from(position))?;
         if cable_lengths.len() != self.cables.len() {
             return Err(Error::HomeLengthCount {
                 expected: self.cables.len(),
@@ -216,7 +212,7 @@ impl Robot {
         Ok(self)
     }
 
-    /// The same robot with a workspace box.
+    /// The same robot with a workspace box (m).
     pub fn with_workspace(mut self, workspace: Workspace) -> Self {
         self.workspace = Some(workspace);
         self
@@ -252,12 +248,12 @@ impl Robot {
         self.length_tolerance
     }
 
-    /// The home pose, if any.
+    /// The home pose (position and readings, m), if any.
     pub fn home(&self) -> Option<&Home> {
         self.home.as_ref()
     }
 
-    /// The workspace box, if any.
+    /// The workspace box (m), if any.
     pub fn workspace(&self) -> Option<&Workspace> {
         self.workspace.as_ref()
     }
@@ -323,7 +319,7 @@ impl Robot {
     pub fn span(&self) -> f64 {
         let mut span: f64 = 0.0;
         for (i, a) in self.cables.iter().enumerate() {
-            for b in &self.cables[i + 1..] {
+            for b in self.cables.iter().skip(i + 1) {
                 span = span.max((a.anchor - b.anchor).norm());
             }
         }
@@ -344,15 +340,45 @@ pub(crate) fn non_negative(key: &'static str, value: f64) -> Result<f64> {
     }
 }
 
+/// Largest magnitude (m) of any coordinate or length dscr computes with: 1e9 m, a million
+/// kilometres. Beyond it the squares the kinematics needs lose every digit that a robot's
+/// size would show, or overflow; no cable robot is that large, so such a value is an error
+/// rather than a silently meaningless result.
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
+/// Checks that `position` (m) is finite and within [`MAX_MAGNITUDE`]; `what` names it.
+pub(crate) fn check_position(what: &'static str, position: &Vector3<f64>) -> Result<()> {
+    if !position.iter().all(|c| c.is_finite()) {
+        return Err(Error::NonFinitePosition {
+            what,
+            position: (*position).into(),
+        });
+    }
+    match position.iter().find(|c| c.abs() > MAX_MAGNITUDE) {
+        Some(&value) => Err(Error::OutOfRange {
+            what: what.to_owned(),
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
 fn validate_cables(cables: &[Cable]) -> Result<()> {
-    if cables.len() < 3 {
+    let [first, _, _, ..] = cables else {
         return Err(Error::TooFewCables {
             count: cables.len(),
         });
-    }
+    };
+    let first = first.anchor;
     for (i, c) in cables.iter().enumerate() {
         if c.anchor.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFiniteAnchor {
+                cable: i + 1,
+                anchor: c.anchor.into(),
+            });
+        }
+        if c.anchor.iter().any(|v| v.abs() > MAX_MAGNITUDE) {
+            return Err(Error::AnchorTooLarge {
                 cable: i + 1,
                 anchor: c.anchor.into(),
             });
@@ -364,7 +390,6 @@ fn validate_cables(cables: &[Cable]) -> Result<()> {
             });
         }
     }
-    let first = cables[0].anchor;
     let far = cables
         .iter()
         .map(|c| c.anchor)

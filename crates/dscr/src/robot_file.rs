@@ -209,6 +209,7 @@ impl Robot {
         let mut robot = Robot::new(file.name.clone().unwrap_or_default(), cables).map_err(|e| {
             let span = match &e {
                 Error::NonFiniteAnchor { cable, .. }
+                | Error::AnchorTooLarge { cable, .. }
                 | Error::NonFiniteLengthOffset { cable, .. } => cable_span(*cable),
                 Error::DuplicateAnchors { second, .. } => cable_span(*second),
                 _ => whole.clone(),
@@ -239,7 +240,9 @@ impl Robot {
                 .with_home(position, h.lengths.get_ref().clone())
                 .map_err(|e| {
                     let span = match e {
-                        Error::NonFinitePosition { .. } => h.position.span(),
+                        Error::NonFinitePosition { .. } | Error::OutOfRange { .. } => {
+                            h.position.span()
+                        }
                         _ => h.lengths.span(),
                     };
                     located(text, span, e)

@@ -151,6 +151,11 @@ fn finite() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// Any finite float a position may have: within `MAX_MAGNITUDE`, the limit itself included.
+fn in_range() -> impl Strategy<Value = f64> {
+    finite().prop_map(|v| v.clamp(-dscr::MAX_MAGNITUDE, dscr::MAX_MAGNITUDE))
+}
+
 /// Any finite float >= 0, -0.0 included.
 fn non_negative() -> impl Strategy<Value = f64> {
     prop_oneof![finite().prop_map(f64::abs), Just(-0.0)]
@@ -175,7 +180,7 @@ fn random_robot() -> impl Strategy<Value = Robot> {
             proptest::option::of(non_negative()),
             proptest::option::of(non_negative()),
             proptest::option::of((
-                proptest::array::uniform3(finite()),
+                proptest::array::uniform3(in_range()),
                 proptest::collection::vec(non_negative(), n),
             )),
             proptest::option::of((

@@ -887,7 +887,7 @@ fn singular_positions_have_infinite_indices() {
 }
 
 /// Far-away and tiny positions neither panic nor hang nor give NaN: the index is a number or
-/// infinite, and `J` is finite.
+/// infinite, and `J` is finite; beyond `MAX_MAGNITUDE` a position is an error that says so.
 #[test]
 fn extreme_positions_give_numbers_or_infinity() {
     let robot = robots::aras_cam();
@@ -895,6 +895,21 @@ fn extreme_positions_give_numbers_or_infinity() {
         [0.0, 0.0, -1e200],
         [3e307, -2e307, -1e308],
         [1e308, 1e308, -1e308],
+    ] {
+        let p = Vector3::from(p);
+        for result in [
+            jacobians(&robot, &p).map(|_| 0.0),
+            sensitivity(&robot, &p, ParameterSet::All, Norm::Infinity),
+        ] {
+            assert!(
+                matches!(result, Err(dscr::Error::OutOfRange { .. })),
+                "{p:?}: {result:?}"
+            );
+        }
+    }
+    for p in [
+        [0.0, 0.0, -dscr::MAX_MAGNITUDE],
+        [dscr::MAX_MAGNITUDE, -dscr::MAX_MAGNITUDE, -1.0],
         [0.0, 0.0, -1e-300],
         [-4.0, -3.0, -2e-8],
     ] {

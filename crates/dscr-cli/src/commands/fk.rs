@@ -154,7 +154,7 @@ pub fn write_cell(out: &mut impl std::fmt::Write, s: &FkSolution, j: usize) {
         9 => region.map_or(f64::NAN, |r| r.volume),
         10..=15 => region.map_or(f64::NAN, |r| {
             let axis = (j - 10) / 2;
-            if (j - 10) % 2 == 0 {
+            if (j - 10).is_multiple_of(2) {
                 r.min[axis]
             } else {
                 r.max[axis]

@@ -27,11 +27,7 @@ pub fn run_command(command: &mut Command, stdin: &[u8]) -> Output {
         .spawn()
         .expect("dscr starts");
     // dscr may stop before reading its input (a bad argument): then the pipe is closed.
-    let _ = child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(stdin);
+    let _ = child.stdin.take().expect("stdin").write_all(stdin);
     child.wait_with_output().expect("dscr runs")
 }
 

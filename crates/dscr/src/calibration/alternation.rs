@@ -275,22 +275,24 @@ fn refine_anchors_from(problem: &Problem, state: &mut State, marks_only: bool) {
             }
             let a = state.anchors.get(i).copied().unwrap_or_default();
             let a0 = problem.nominal_anchors.get(i).copied().unwrap_or_default();
-            for c in 0..3 {
-                h[(c, c)] += w_anchor;
-                g[c] += (a[c] - a0[c]) * w_anchor;
-            }
+            let pull = (a - a0) * w_anchor;
+            h.m11 += w_anchor;
+            h.m22 += w_anchor;
+            h.m33 += w_anchor;
+            g.x += pull.x;
+            g.y += pull.y;
+            g.z += pull.z;
             if problem.estimate_offsets {
                 let o = state.offsets.get(i).copied().unwrap_or(0.0);
                 let o0 = problem.nominal_offsets.get(i).copied().unwrap_or(0.0);
-                h[(3, 3)] += w_offset;
-                g[3] += (o - o0) * w_offset;
+                h.m44 += w_offset;
+                g.w += (o - o0) * w_offset;
             } else {
-                for c in 0..3 {
-                    h[(c, 3)] = 0.0;
-                    h[(3, c)] = 0.0;
-                }
-                h[(3, 3)] = 1.0;
-                g[3] = 0.0;
+                // The offset is fixed: its row and column become the identity's.
+                (h.m14, h.m24, h.m34) = (0.0, 0.0, 0.0);
+                (h.m41, h.m42, h.m43) = (0.0, 0.0, 0.0);
+                h.m44 = 1.0;
+                g.w = 0.0;
             }
             let damped = h + Matrix4::from_diagonal(&h.diagonal()) * lambda;
             let Some(step) = damped.cholesky().map(|c| c.solve(&-g)) else {
@@ -301,7 +303,7 @@ fn refine_anchors_from(problem: &Problem, state: &mut State, marks_only: bool) {
                 *anchor += step.xyz();
             }
             if let Some(offset) = next.offsets.get_mut(i) {
-                *offset += step[3];
+                *offset += step.w;
             }
             let next_cost = cable_cost(&next);
             if next_cost <= cost {

@@ -148,10 +148,8 @@ pub fn calibrate(
         let mut rng = ChaCha8Rng::seed_from_u64(RESTART_SEED);
         for _ in 0..RANDOM_RESTARTS {
             let mut state = start.clone();
-            for anchor in &mut state.anchors {
-                for k in 0..3 {
-                    anchor[k] += rng.random_range(-1.0..=1.0) * problem.prior_radius;
-                }
+            for coordinate in state.anchors.iter_mut().flat_map(|a| a.iter_mut()) {
+                *coordinate += rng.random_range(-1.0..=1.0) * problem.prior_radius;
             }
             refine_poses(&problem, &mut state);
             alternate(&problem, &mut state, ALTERNATION_ROUNDS);
@@ -285,9 +283,12 @@ fn observability(
         .iter()
         .map(|d| 1.0 / d.max(f64::MIN_POSITIVE).sqrt())
         .collect();
-    let scaled = DMatrix::from_fn(data.nrows(), data.ncols(), |r, c| {
-        data[(r, c)] * scale.get(r).unwrap_or(&0.0) * scale.get(c).unwrap_or(&0.0)
-    });
+    let mut scaled = data;
+    for (mut column, scale_c) in scaled.column_iter_mut().zip(&scale) {
+        for (value, scale_r) in column.iter_mut().zip(&scale) {
+            *value = *value * scale_r * scale_c;
+        }
+    }
     let mut eigenvalues: Vec<f64> = SymmetricEigen::new(scaled)
         .eigenvalues
         .iter()

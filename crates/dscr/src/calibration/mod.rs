@@ -1,5 +1,7 @@
-//! Self-calibration: the true anchors (and optionally the encoders' length offsets) of a robot
-//! from the cable-length readings of many poses (THEORY.md, "What the paper leaves open").
+//! Self-calibration: the true anchors (m, and optionally the encoders' length offsets, m) of a
+//! robot from the cable-length readings (m) of many poses (THEORY.md, "What the paper leaves
+//! open"): [`plan_poses`] chooses the poses, [`calibrate`] fits the anchors to their readings
+//! and reports how far to trust them ([`Calibration`]).
 
 mod alternation;
 mod calibrate;

@@ -89,11 +89,17 @@ fn reduced_jacobian(anchors: &[Vector3<f64>], p: &Vector3<f64>) -> Option<DMatri
     let n = anchors.len();
     let mut u = DMatrix::<f64>::zeros(n, 3);
     let mut ja = DMatrix::<f64>::zeros(n, 3 * n);
-    for (i, a) in anchors.iter().enumerate() {
+    let rows = u.row_iter_mut().zip(ja.row_iter_mut());
+    for (i, (a, (mut u_row, mut ja_row))) in anchors.iter().zip(rows).enumerate() {
         let d = (p - a).try_normalize(1e-12)?;
-        for c in 0..3 {
-            u[(i, c)] = d[c];
-            ja[(i, 3 * i + c)] = -d[c];
+        // Row i of `J_a` is `-u_i^T` in the columns of anchor i.
+        for ((u, ja), d) in u_row
+            .iter_mut()
+            .zip(ja_row.iter_mut().skip(3 * i))
+            .zip(d.iter())
+        {
+            *u = *d;
+            *ja = -d;
         }
     }
     let gram_inverse = (u.transpose() * &u).try_inverse()?;

@@ -87,12 +87,14 @@ impl Normal {
                 anchor_gradient -= u * wrs;
                 if problem.estimate_offsets {
                     let o = 3 * n + i;
-                    for c in 0..3 {
-                        self.hcc[(3 * i + c, o)] -= u[c] * wss;
-                        self.hcc[(o, 3 * i + c)] -= u[c] * wss;
+                    let mut column = self.hcc.fixed_view_mut::<3, 1>(3 * i, o);
+                    column -= u * wss;
+                    let mut row = self.hcc.fixed_view_mut::<1, 3>(o, 3 * i);
+                    row -= u.transpose() * wss;
+                    add_to_diagonal(&mut self.hcc, o..o + 1, wss);
+                    if let Some(g) = self.gc.get_mut(o) {
+                        *g += wrs;
                     }
-                    self.hcc[(o, o)] += wss;
-                    self.gc[o] += wrs;
                 }
                 if let Some(b) = block.as_mut() {
                     b.h += uut;
@@ -111,17 +113,18 @@ impl Normal {
             for i in 0..n {
                 let a = state.anchors.get(i).copied().unwrap_or_default();
                 let a0 = problem.nominal_anchors.get(i).copied().unwrap_or_default();
-                for c in 0..3 {
-                    self.hcc[(3 * i + c, 3 * i + c)] += w;
-                    self.gc[3 * i + c] += (a[c] - a0[c]) * w;
-                }
+                add_to_diagonal(&mut self.hcc, 3 * i..3 * i + 3, w);
+                let mut anchor_gradient = self.gc.fixed_rows_mut::<3>(3 * i);
+                anchor_gradient += (a - a0) * w;
                 if problem.estimate_offsets {
                     let o = 3 * n + i;
                     let w = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
                     let delta = state.offsets.get(i).copied().unwrap_or(0.0)
                         - problem.nominal_offsets.get(i).copied().unwrap_or(0.0);
-                    self.hcc[(o, o)] += w;
-                    self.gc[o] += delta * w;
+                    add_to_diagonal(&mut self.hcc, o..o + 1, w);
+                    if let Some(g) = self.gc.get_mut(o) {
+                        *g += delta * w;
+                    }
                 }
             }
         }
@@ -132,16 +135,12 @@ impl Normal {
     /// block is singular.
     pub fn schur_complement(&mut self, lambda: f64) -> Option<(DMatrix<f64>, DVector<f64>)> {
         let mut s = self.hcc.clone();
-        for d in 0..s.nrows() {
-            s[(d, d)] *= 1.0 + lambda;
-        }
+        s.set_diagonal(&(s.diagonal() * (1.0 + lambda)));
         let mut rhs = -&self.gc;
         for b in self.poses.iter_mut().flatten() {
             let mut h = b.h;
             let ridge = POSE_RIDGE * h.trace();
-            for d in 0..3 {
-                h[(d, d)] = h[(d, d)] * (1.0 + lambda) + ridge;
-            }
+            h.set_diagonal(&h.diagonal().map(|d| d * (1.0 + lambda) + ridge));
             let inverse = h.cholesky()?.inverse();
             b.t.gemm(1.0, &inverse, &b.coupling, 0.0);
             b.inv_g = inverse * b.g;
@@ -168,6 +167,15 @@ impl Normal {
             })
             .collect();
         Some((dc, dp))
+    }
+}
+
+/// Adds `value` to the diagonal entries `(d, d)` of `matrix` for `d` in `range`.
+fn add_to_diagonal(matrix: &mut DMatrix<f64>, range: std::ops::Range<usize>, value: f64) {
+    for d in range {
+        if let Some(entry) = matrix.get_mut((d, d)) {
+            *entry += value;
+        }
     }
 }
 

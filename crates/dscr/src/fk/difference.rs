@@ -73,35 +73,44 @@ pub(crate) enum Estimate {
 impl DifferenceSystem {
     /// The system of cables `1..=used`; fails when their anchors lie on one line.
     pub(crate) fn new(geometry: &CableGeometry, used: usize, method: &'static str) -> Result<Self> {
-        let anchors = &geometry.anchors[..used.min(geometry.anchors.len())];
+        let collinear = Error::DegenerateGeometry {
+            method,
+            reason: "the anchors of the cables it uses lie on one line",
+        };
+        let anchors = geometry.anchors.get(..used).unwrap_or(&geometry.anchors);
+        let Some(&a1) = anchors.first() else {
+            return Err(collinear);
+        };
         let used = anchors.len();
         let centroid = anchors.iter().sum::<Vector3<f64>>() / used as f64;
         let rel: Vec<Vector3<f64>> = anchors.iter().map(|a| a - centroid).collect();
-        let pair = |i: usize| rel[(i + 1) % used] - rel[i];
-        let gram: Matrix3<f64> = (0..used).map(|i| pair(i) * pair(i).transpose()).sum();
+        // Anchors relative to the centroid, each with the next one cyclically: (i, i + 1), and
+        // their differences `A_j - A_i`, one per equation.
+        let cyclic = || rel.iter().zip(rel.iter().cycle().skip(1));
+        let pairs: Vec<Vector3<f64>> = cyclic().map(|(a, b)| b - a).collect();
+        let gram: Matrix3<f64> = pairs.iter().map(|d| d * d.transpose()).sum();
 
-        let same_height = anchors.iter().all(|a| a.z == anchors[0].z);
+        let same_height = anchors.iter().all(|a| a.z == a1.z);
         // Singular values of the difference matrix itself (not eigenvalues of its Gram matrix,
         // whose round-off would hide a rank deficiency below 1e-8 of the span), as the lengths
         // of the differences along the Gram matrix's eigenvectors, which are accurate.
         // nalgebra's SVD is not used: with a singular value near zero, as always for three
         // anchors, it can lose half the digits (dimforge/nalgebra#1172).
         let axes = SymmetricEigen::new(gram).eigenvectors;
-        let singular_values: [f64; 3] = std::array::from_fn(|k| {
-            let axis = axes.column(k);
-            (0..used)
-                .map(|i| pair(i).dot(&axis).powi(2))
+        // Each singular value with its axis, in increasing order.
+        let mut singular: [(f64, Vector3<f64>); 3] = std::array::from_fn(|k| {
+            let axis = axes.column(k).into_owned();
+            let value = pairs
+                .iter()
+                .map(|d| d.dot(&axis).powi(2))
                 .sum::<f64>()
-                .sqrt()
+                .sqrt();
+            (value, axis)
         });
-        let mut order = [0usize, 1, 2];
-        order.sort_by(|&a, &b| singular_values[a].total_cmp(&singular_values[b]));
-        let [smallest, middle, largest] = order.map(|k| singular_values[k]);
+        singular.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let [(smallest, normal_axis), (middle, _), (largest, _)] = singular;
         if !(middle > RANK_TOLERANCE * largest) {
-            return Err(Error::DegenerateGeometry {
-                method,
-                reason: "the anchors of the cables it uses lie on one line",
-            });
+            return Err(collinear);
         }
         // Three anchors are always coplanar, whatever round-off says.
         let exactly_coplanar = used == 3 || smallest <= RANK_TOLERANCE * largest;
@@ -114,7 +123,7 @@ impl DifferenceSystem {
             let xy_inverse = xy.try_inverse().unwrap_or_default();
             let mut inverse = Matrix3::zeros();
             inverse.fixed_view_mut::<2, 2>(0, 0).copy_from(&xy_inverse);
-            let origin = Vector3::new(centroid.x, centroid.y, anchors[0].z);
+            let origin = Vector3::new(centroid.x, centroid.y, a1.z);
             let plane = Plane {
                 normal: Vector3::z(),
                 vertical: false,
@@ -123,11 +132,10 @@ impl DifferenceSystem {
             (inverse, Some(plane), origin)
         } else if coplanar {
             let mut inverse = Matrix3::zeros();
-            for &k in &order[1..] {
-                let v = axes.column(k);
-                inverse += v * v.transpose() / singular_values[k].powi(2);
+            for (value, v) in singular.iter().skip(1) {
+                inverse += v * v.transpose() / value.powi(2);
             }
-            let mut normal: Vector3<f64> = axes.column(order[0]).into_owned();
+            let mut normal = normal_axis;
             if normal.z < 0.0 {
                 normal = -normal;
             }
@@ -143,14 +151,18 @@ impl DifferenceSystem {
         };
         // P - origin = sum_p K d_p rhs_p / 2 with rhs_p = l_i^2 - l_j^2 - |a_i|^2 + |a_j|^2
         // (anchors relative to the system's centroid); collect the terms per cable.
-        let coefficients = (0..used)
-            .map(|i| inverse * (pair(i) - pair((i + used - 1) % used)) / 2.0)
+        // Cable i enters equations i - 1 (as j) and i (as i), cyclically.
+        let previous = pairs.last().into_iter().chain(&pairs);
+        let coefficients = pairs
+            .iter()
+            .zip(previous)
+            .map(|(d, d_previous)| inverse * (d - d_previous) / 2.0)
             .collect();
         let constant = origin
-            + (0..used)
-                .map(|i| {
-                    let j = (i + 1) % used;
-                    inverse * pair(i) * (rel[j].norm_squared() - rel[i].norm_squared()) / 2.0
+            + cyclic()
+                .zip(&pairs)
+                .map(|((a_i, a_j), d)| {
+                    inverse * d * (a_j.norm_squared() - a_i.norm_squared()) / 2.0
                 })
                 .sum::<Vector3<f64>>();
         Ok(Self {
@@ -296,6 +308,8 @@ impl DifferenceSystem {
 pub(crate) struct ClosedForm {
     pub(crate) geometry: CableGeometry,
     pub(crate) system: DifferenceSystem,
+    /// The method's name, for errors.
+    pub(crate) method: &'static str,
 }
 
 impl ClosedForm {
@@ -308,21 +322,37 @@ impl ClosedForm {
         let geometry = CableGeometry::new(robot, options);
         let used = used.unwrap_or(geometry.cable_count());
         let system = DifferenceSystem::new(&geometry, used, method)?;
-        Ok(Self { geometry, system })
+        Ok(Self {
+            method,
+            geometry,
+            system,
+        })
     }
 
     /// The position without the diagnostics (m).
     pub(crate) fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
         self.geometry.check(readings)?;
         let (p, _) = self.system.solve(&self.geometry, readings)?;
-        Ok(p + self.geometry.origin)
+        let position = p + self.geometry.origin;
+        if !position.iter().all(|c| c.is_finite()) {
+            return Err(Error::NonFiniteSolution {
+                method: self.method,
+            });
+        }
+        Ok(position)
     }
 
     pub(crate) fn solve(&self, readings: &[f64]) -> Result<crate::fk::solution::FkSolution> {
         self.geometry.check(readings)?;
         let (p, warnings) = self.system.solve(&self.geometry, readings)?;
-        Ok(self
-            .geometry
-            .finish(&p, readings, self.system.used(), 0, true, warnings))
+        self.geometry.finish(
+            self.method,
+            &p,
+            readings,
+            self.system.used(),
+            0,
+            true,
+            warnings,
+        )
     }
 }

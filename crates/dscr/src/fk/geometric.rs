@@ -21,6 +21,12 @@ const CELLS: usize = 16;
 /// bounds use (a multiple of `CELLS`, at most 32: one `u32` bit per cell).
 const FINE_CELLS: usize = 32;
 
+/// Fine cells per coarse cell and axis.
+const PARTS: usize = FINE_CELLS / CELLS;
+
+// The fine grid splits every coarse cell evenly, and a row of it fits in a `u32` mask.
+const _: () = assert!(PARTS * CELLS == FINE_CELLS && FINE_CELLS <= 32);
+
 /// Limit on the rounds that zoom the (x, y) box onto the region; each round shrinks it by a
 /// factor of about 5 until it fits, so this reaches from a stadium down to round-off.
 const MAX_ZOOM_ROUNDS: u32 = 48;
@@ -217,12 +223,7 @@ impl Geometric {
     /// `R` of the offset-corrected length from the nominal anchor, and not above the anchor.
     pub fn contains(&self, readings: &[f64], point: &Vector3<f64>) -> Result<bool> {
         self.geometry.check(readings)?;
-        if point.iter().any(|c| !c.is_finite()) {
-            return Err(Error::NonFinitePosition {
-                what: "point",
-                position: (*point).into(),
-            });
-        }
+        crate::robot::check_position("point", point)?;
         let p = point - self.geometry.origin;
         let r = self.radius;
         Ok(self
@@ -335,25 +336,25 @@ impl ForwardKinematics for Geometric {
         // anchors, so a region that reaches more than R above it may hold both poses.
         let mirror = self.tilted_plane.is_some_and(|normal| {
             let a1 = g.anchors.first().copied().unwrap_or_default();
-            (0..8).any(|corner| {
-                let p = Vector3::from_fn(|k, _| {
-                    if corner & (1 << k) != 0 {
-                        max[k]
-                    } else {
-                        min[k]
-                    }
-                });
+            (0..8).any(|corner: u32| {
+                let pick = |bit: u32, lo: f64, hi: f64| if corner & bit != 0 { hi } else { lo };
+                let p = Vector3::new(
+                    pick(1, min.x, max.x),
+                    pick(2, min.y, max.y),
+                    pick(4, min.z, max.z),
+                );
                 (p - a1).dot(&normal) > self.radius
             })
         });
         let solution = g.finish(
+            Method::Geometric.name(),
             &position,
             readings,
             n,
             integral.iterations,
             integral.converged,
             Warnings::NONE.with_if(Warning::AmbiguousMirror, mirror),
-        );
+        )?;
         let origin = g.origin;
         Ok(FkSolution {
             region: Some(FeasibleRegion {
@@ -419,35 +420,39 @@ impl Shells<'_> {
             cells: CELLS,
             mask: [0; FINE_CELLS],
         };
-        for j in 0..CELLS {
-            let (y0, y1) = grid.cell_range(1, j, 1, 0);
+        let mut mask = grid.mask;
+        for (j, row) in mask.iter_mut().enumerate().take(CELLS) {
+            let (y0, y1) = grid.y_range(j, 1, 0);
             for i in 0..CELLS {
-                let (x0, x1) = grid.cell_range(0, i, 1, 0);
+                let (x0, x1) = grid.x_range(i, 1, 0);
                 if self.cell(x0, x1, y0, y1).is_some() {
-                    grid.mask[j] |= 1 << i;
+                    *row |= 1 << i;
                 }
             }
         }
+        grid.mask = mask;
         grid.mask.iter().any(|&row| row != 0).then_some(grid)
     }
 
-    /// The `FINE_CELLS` grid over the box of `coarse`, testing only the parts of its possibly
-    /// non-empty cells; `None` when they are all certainly empty.
+    /// The `FINE_CELLS` grid over the box of `coarse` (a grid of [`scan`](Self::scan)),
+    /// testing only the parts of its possibly non-empty cells; `None` when they are all
+    /// certainly empty.
     fn refine(&self, coarse: &Grid) -> Option<Grid> {
-        let parts = FINE_CELLS / coarse.cells;
         let mut fine = Grid {
             cells: FINE_CELLS,
             mask: [0; FINE_CELLS],
             ..*coarse
         };
-        for (j, &row) in coarse.mask.iter().enumerate().take(coarse.cells) {
+        // Coarse row j becomes fine rows `PARTS j .. PARTS (j + 1)`.
+        let fine_rows = fine.mask.chunks_exact_mut(PARTS);
+        for (j, (&row, fine_rows)) in coarse.mask.iter().zip(fine_rows).enumerate() {
             for i in (0..coarse.cells).filter(|i| row & (1 << i) != 0) {
-                for q in 0..parts {
-                    let (y0, y1) = coarse.cell_range(1, j, parts, q);
-                    for p in 0..parts {
-                        let (x0, x1) = coarse.cell_range(0, i, parts, p);
+                for (q, fine_row) in fine_rows.iter_mut().enumerate() {
+                    let (y0, y1) = coarse.y_range(j, PARTS, q);
+                    for p in 0..PARTS {
+                        let (x0, x1) = coarse.x_range(i, PARTS, p);
                         if self.cell(x0, x1, y0, y1).is_some() {
-                            fine.mask[j * parts + q] |= 1 << (i * parts + p);
+                            *fine_row |= 1 << (i * PARTS + p);
                         }
                     }
                 }
@@ -463,16 +468,16 @@ impl Shells<'_> {
         let mut lo = [f64::NEG_INFINITY; 2];
         let mut hi = [f64::INFINITY; 2];
         for (a, outer, _) in self.cables() {
-            for k in 0..2 {
-                lo[k] = lo[k].max(a[k] - outer);
-                hi[k] = hi[k].min(a[k] + outer);
+            for ((lo, hi), centre) in lo.iter_mut().zip(&mut hi).zip([a.x, a.y]) {
+                *lo = lo.max(centre - outer);
+                *hi = hi.min(centre + outer);
             }
         }
         let slack = MARGIN * self.scale;
-        for k in 0..2 {
-            lo[k] -= slack;
-            hi[k] += slack;
-            if !(lo[k] <= hi[k]) {
+        for (lo, hi) in lo.iter_mut().zip(&mut hi) {
+            *lo -= slack;
+            *hi += slack;
+            if !(*lo <= *hi) {
                 return None;
             }
         }
@@ -487,12 +492,11 @@ impl Shells<'_> {
             if full || rounds >= MAX_ZOOM_ROUNDS {
                 return Some((self.refine(&grid)?, rounds));
             }
-            for (k, &(first, last)) in used.iter().enumerate() {
-                let (new_lo, _) = grid.cell_range(k, first, 1, 0);
-                let (_, new_hi) = grid.cell_range(k, last, 1, 0);
-                lo[k] = new_lo;
-                hi[k] = new_hi;
-            }
+            let [(x_first, x_last), (y_first, y_last)] = used;
+            let ((x0, _), (_, x1)) = (grid.x_range(x_first, 1, 0), grid.x_range(x_last, 1, 0));
+            let ((y0, _), (_, y1)) = (grid.y_range(y_first, 1, 0), grid.y_range(y_last, 1, 0));
+            lo = [x0, y0];
+            hi = [x1, y1];
         }
     }
 
@@ -534,7 +538,14 @@ impl Shells<'_> {
                     }
                 }
             }
-            let (xs, bottom, top) = (&xs[..count], &mut bottom[..count], &mut top[..count]);
+            // `count` is at most `LINE`, the length of the three (`get_mut` above).
+            let (Some(xs), Some(bottom), Some(top)) = (
+                xs.get(..count),
+                bottom.get_mut(..count),
+                top.get_mut(..count),
+            ) else {
+                continue;
+            };
             for q in 0..subdivision {
                 let y = grid.lo[1] + ((j * subdivision + q) as f64 + 0.5) * step[1];
                 bottom.fill(f64::NEG_INFINITY);
@@ -591,9 +602,9 @@ impl Shells<'_> {
     /// Calls `f` with the rectangle and bounds of every possibly non-empty cell of `grid`.
     fn for_each_bounded_cell(&self, grid: &Grid, mut f: impl FnMut([f64; 4], CellBounds)) {
         for (j, &row) in grid.mask.iter().enumerate() {
-            let (y0, y1) = grid.cell_range(1, j, 1, 0);
+            let (y0, y1) = grid.y_range(j, 1, 0);
             for i in (0..grid.cells).filter(|i| row & (1 << i) != 0) {
-                let (x0, x1) = grid.cell_range(0, i, 1, 0);
+                let (x0, x1) = grid.x_range(i, 1, 0);
                 if let Some(bounds) = self.cell(x0, x1, y0, y1) {
                     f([x0, x1, y0, y1], bounds);
                 }
@@ -639,21 +650,24 @@ impl Shells<'_> {
 }
 
 impl Grid {
-    /// The extent along `axis` (0 = x, 1 = y) of part `part` of `parts` of cell `index` (m).
-    /// Neighbours share their edge value, and the outer edges are the box's own, so the
-    /// cells cover the box without gaps.
-    fn cell_range(&self, axis: usize, index: usize, parts: usize, part: usize) -> (f64, f64) {
-        let count = self.cells * parts;
-        let k = index * parts + part;
-        let (lo, hi) = (self.lo[axis], self.hi[axis]);
-        let edge = |k: usize| {
-            if k >= count {
-                hi
-            } else {
-                lo + (hi - lo) * (k as f64 / count as f64)
-            }
-        };
-        (edge(k), edge(k + 1))
+    /// The x extent of part `part` of `parts` of column `index` (m); see [`split`].
+    fn x_range(&self, index: usize, parts: usize, part: usize) -> (f64, f64) {
+        split(
+            self.lo[0],
+            self.hi[0],
+            self.cells * parts,
+            index * parts + part,
+        )
+    }
+
+    /// The y extent of part `part` of `parts` of row `index` (m); see [`split`].
+    fn y_range(&self, index: usize, parts: usize, part: usize) -> (f64, f64) {
+        split(
+            self.lo[1],
+            self.hi[1],
+            self.cells * parts,
+            index * parts + part,
+        )
     }
 
     /// The first and last used cell index along x and y (the mask is not empty).
@@ -667,6 +681,19 @@ impl Grid {
         let last_row = self.mask.iter().rposition(|&r| r != 0).unwrap_or(0);
         [x, (first_row, last_row)]
     }
+}
+
+/// Edges `k` and `k + 1` of `count` equal parts of `[lo, hi]` (m). Neighbours share their
+/// edge value, and the outer edges are the interval's own, so the parts cover it without gaps.
+fn split(lo: f64, hi: f64, count: usize, k: usize) -> (f64, f64) {
+    let edge = |k: usize| {
+        if k >= count {
+            hi
+        } else {
+            lo + (hi - lo) * (k as f64 / count as f64)
+        }
+    };
+    (edge(k), edge(k + 1))
 }
 
 /// The running minimum of `z - sqrt(q)` (m) over the cables, the top of the region: a square

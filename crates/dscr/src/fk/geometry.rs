@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
-use crate::robot::{Robot, Workspace};
+use crate::robot::{MAX_MAGNITUDE, Robot, Workspace};
 
 /// Anchors, offsets and limits of one robot, prepared once per solver.
 #[derive(Debug, Clone)]
@@ -54,7 +54,8 @@ impl CableGeometry {
         self.anchors.len()
     }
 
-    /// Checks the count and every reading; afterwards [`Self::lengths`] yields valid lengths.
+    /// Checks the count and every reading (finite, at least its offset, a length within
+    /// [`MAX_MAGNITUDE`]); afterwards [`Self::lengths`] yields valid lengths.
     #[inline]
     pub(crate) fn check(&self, readings: &[f64]) -> Result<()> {
         if readings.len() != self.anchors.len() {
@@ -70,6 +71,12 @@ impl CableGeometry {
                     cable: i + 1,
                     reading,
                     offset,
+                });
+            }
+            if length > MAX_MAGNITUDE {
+                return Err(Error::OutOfRange {
+                    what: format!("cable {} length", i + 1),
+                    value: length,
                 });
             }
         }
@@ -159,22 +166,28 @@ impl CableGeometry {
         e
     }
 
-    /// The solution value at `p` (relative to `origin`), with the shared diagnostics.
+    /// The solution value at `p` (relative to `origin`), with the shared diagnostics; an
+    /// error naming `method` when `p` is not finite.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn finish(
         &self,
+        method: &'static str,
         p: &Vector3<f64>,
         readings: &[f64],
         used: usize,
         iterations: u32,
         converged: bool,
         warnings: Warnings,
-    ) -> FkSolution {
+    ) -> Result<FkSolution> {
+        if !p.iter().all(|c| c.is_finite()) {
+            return Err(Error::NonFiniteSolution { method });
+        }
         let e = self.evaluate(p, readings, used);
         let condition = condition_from_gram(&e.gram);
         let position = p + self.origin;
         let limit = self.options.consistency_limit();
         let outside = self.workspace.is_some_and(|w| !w.contains(&position));
-        FkSolution {
+        Ok(FkSolution {
             position,
             residual_rms: (e.cost / self.anchors.len() as f64).sqrt(),
             residual_max: e.max_abs,
@@ -190,6 +203,6 @@ impl CableGeometry {
                 .with_if(Warning::OutsideWorkspace, outside)
                 .with_if(Warning::NotConverged, !converged),
             region: None,
-        }
+        })
     }
 }

@@ -56,9 +56,22 @@ pub trait ForwardKinematics: Send + Sync {
         self.solve(readings)
     }
 
-    /// Solves many poses in parallel; `readings` holds n values per pose, pose after pose.
-    /// One result per pose, in order; a trailing partial pose fails with
+    /// Solves many poses in parallel; `readings` (m) holds `cable_count` values per pose, pose
+    /// after pose. One result per pose, in order; a trailing partial pose fails with
     /// [`Error::CableCount`].
+    ///
+    /// ```
+    /// use dscr::fk::{ForwardKinematics, LeastSquares};
+    /// use nalgebra::Vector3;
+    ///
+    /// let robot = dscr::robots::aras_cam();
+    /// let mut readings = robot.inverse_kinematics(&Vector3::new(0.5, 1.0, -2.0))?;
+    /// readings.extend(robot.inverse_kinematics(&Vector3::new(-1.0, 0.0, -3.0))?);
+    /// let solutions = LeastSquares::new(&robot)?.solve_batch(&readings, robot.cable_count());
+    /// assert_eq!(solutions.len(), 2);
+    /// assert!((solutions[1].clone()?.position.x + 1.0).abs() < 1e-12);
+    /// # Ok::<(), dscr::Error>(())
+    /// ```
     fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
         readings
             .par_chunks(cable_count.max(1))

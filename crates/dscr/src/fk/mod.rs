@@ -1,5 +1,14 @@
-//! Forward kinematics: end-effector position from cable lengths, by several methods behind one
-//! interface, [`ForwardKinematics`].
+//! Forward kinematics: end-effector position (m) from cable-length readings (m), by several
+//! methods behind one interface, [`ForwardKinematics`]:
+//!
+//! - [`Conventional`]: the paper's closed form from cables 1-3 (THEORY.md eq. 4);
+//! - [`LeastSquares`]: linear least squares on the cyclic differences of all cables
+//!   (eqs. 13-19);
+//! - [`Nonlinear`]: Levenberg-Marquardt on the length residuals of all cables;
+//! - [`Geometric`]: the centroid of the intersection of the cables' shells, with guaranteed
+//!   bounds (Section IV-B); [`monte_carlo_centroid`] is its slow reference.
+//!
+//! [`Method`] names them for the command line; [`FkOptions`] holds the settings they share.
 
 mod conventional;
 mod difference;

@@ -10,19 +10,21 @@ use crate::fk::geometry::CableGeometry;
 use crate::fk::options::FkOptions;
 use crate::robot::{Robot, non_negative};
 
-/// Centroid (m), volume (m^3) and the standard error of the centroid (m) of the intersection
-/// of the lower half-shells `l_i - R <= |P - A_i| <= l_i + R`, `z <= z_i`, by rejection
-/// sampling: `samples` points uniform in a box that holds the intersection (the horizontal box
-/// of the discs `rho_i <= l_i + R`, from `max_i(z_i - l_i - R)` up to the lowest anchor),
-/// drawn from a [`ChaCha8Rng`] seeded with `rng_seed`, so a run is reproducible.
+/// Centroid (m), volume (m^3) and the standard error of the centroid (m) of the region of the
+/// geometric method (the paper's Section IV-B), the intersection of the lower half-shells
+/// `l_i - R <= |P - A_i| <= l_i + R`, `z <= z_i`, by rejection sampling: `samples` points
+/// uniform in a box that holds the intersection (the horizontal box of the discs
+/// `rho_i <= l_i + R`, from `max_i(z_i - l_i - R)` up to the lowest anchor), drawn from a
+/// [`ChaCha8Rng`] seeded with `rng_seed`, so a run is reproducible.
 ///
 /// The standard error is `sqrt(trace(C) / k)`, `C` the covariance of the `k` accepted points:
 /// the root-mean-square distance of such an estimate from the true centroid. It falls as
 /// `1 / sqrt(samples)`; the geometric method reaches 0.1 mm hundreds of times faster.
 ///
 /// Fails on invalid readings (as the solvers do), a negative or non-finite `anchor_radius`,
-/// zero samples, a box that is empty ([`Error::EmptyIntersection`]) and when no sample falls
-/// in the region ([`Error::NoSampleInRegion`]).
+/// zero samples, a box that is empty ([`Error::EmptyIntersection`]) or so large that its
+/// extent overflows ([`Error::TooLarge`], for lengths near `f64::MAX`), and when no sample
+/// falls in the region ([`Error::NoSampleInRegion`]).
 ///
 /// # Example
 ///
@@ -65,8 +67,16 @@ pub fn monte_carlo_centroid(
         lo = lo.sup(&Vector3::new(a.x - reach, a.y - reach, a.z - reach));
         hi = hi.inf(&Vector3::new(a.x + reach, a.y + reach, a.z));
     }
-    if !(0..3).all(|k| lo[k] < hi[k]) {
+    if !lo.iter().zip(hi.iter()).all(|(lo, hi)| lo < hi) {
         return Err(Error::EmptyIntersection { anchor_radius: r });
+    }
+    // Uniform draws need the box's extent, which lengths near `f64::MAX` overflow.
+    if !(hi - lo).iter().all(|e| e.is_finite()) {
+        return Err(Error::TooLarge {
+            what: "the longest cable length plus the anchor radius",
+            value: geometry.lengths(readings).fold(0.0, f64::max) + r,
+            overflows: "the extent of the box the samples are drawn from",
+        });
     }
     let centre = (lo + hi) / 2.0;
     let mut rng = ChaCha8Rng::seed_from_u64(rng_seed);
@@ -102,4 +112,35 @@ pub fn monte_carlo_centroid(
         box_volume * k / samples as f64,
         (variance.sum() / k).sqrt(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: lengths near `f64::MAX` were finite and passed the checks, but the sampling
+    /// box's extent overflowed and the uniform draw panicked. Such lengths are now out of
+    /// range; a radius that large still reaches the box's own check.
+    #[test]
+    fn lengths_whose_box_overflows_are_an_error_not_a_panic() {
+        let robot = crate::robots::aras_cam();
+        let error = monte_carlo_centroid(&robot, &[1e308; 4], 0.25, 10, 1);
+        assert_eq!(
+            error.map_err(|e| e.to_string()),
+            Err(
+                "cable 1 length = 1e308 m is too large: dscr computes with coordinates and \
+                 lengths up to 1e9 m"
+                    .to_owned()
+            )
+        );
+        let error = monte_carlo_centroid(&robot, &[5.0; 4], 1e308, 10, 1);
+        assert_eq!(
+            error.map_err(|e| e.to_string()),
+            Err(
+                "the longest cable length plus the anchor radius = 1e308 m is too large: the \
+                 extent of the box the samples are drawn from would overflow to infinity"
+                    .to_owned()
+            )
+        );
+    }
 }

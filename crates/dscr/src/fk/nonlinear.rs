@@ -200,10 +200,15 @@ impl Nonlinear {
     ) -> Result<FkSolution> {
         let p = self.start.system.to_lower_side(&self.start.geometry, p);
         let n = self.start.geometry.cable_count();
-        let solution =
-            self.start
-                .geometry
-                .finish(&p, readings, n, iterations, converged, Default::default());
+        let solution = self.start.geometry.finish(
+            Method::Nonlinear.name(),
+            &p,
+            readings,
+            n,
+            iterations,
+            converged,
+            Default::default(),
+        )?;
         let limit = self.start.geometry.options.consistency_limit();
         if solution.residual_rms > limit {
             return Err(Error::InconsistentLengths {
@@ -227,7 +232,8 @@ impl ForwardKinematics for Nonlinear {
     }
 
     /// Starts from `previous` (m) and falls back to a cold start when that does not converge
-    /// to a consistent position at least as good as where a cold start begins.
+    /// to a consistent position that fits the readings within the length tolerance (RMS) or
+    /// at least as well as where a cold start begins.
     fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
         let geometry = &self.start.geometry;
         geometry.check(readings)?;
@@ -237,13 +243,19 @@ impl ForwardKinematics for Nonlinear {
             // From a poor start the iteration can stop in another local minimum, or in the
             // plane of coplanar anchors (a stationary set); either is worse than the cold
             // start's own starting point.
+            // A fit within the length tolerance (RMS) is no such trap: it explains the readings,
+            // and the check, which costs as much as the warm solve itself, is skipped.
             let n = geometry.cable_count();
+            let warm = geometry.evaluate(&p, readings, n).cost;
+            let fits = warm <= n as f64 * geometry.options.length_tolerance().powi(2);
             let round_off = n as f64 * self.step_tolerance.powi(2);
-            let cold = geometry
-                .evaluate(&self.cold_start(readings), readings, n)
-                .cost;
             if converged
-                && geometry.evaluate(&p, readings, n).cost <= cold + round_off
+                && (fits
+                    || warm
+                        <= geometry
+                            .evaluate(&self.cold_start(readings), readings, n)
+                            .cost
+                            + round_off)
                 && let Ok(solution) = self.finish(readings, p, iterations, converged)
             {
                 return Ok(solution);

@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, non_negative};
 
-/// Default [`FkOptions::condition_limit`].
+/// Default [`FkOptions::condition_limit`] (no unit).
 pub const DEFAULT_CONDITION_LIMIT: f64 = 100.0;
 
 /// Default [`FkOptions::max_iterations`].
@@ -56,7 +56,8 @@ impl FkOptions {
         Ok(self)
     }
 
-    /// Condition number above which a solution is flagged [`NearSingular`]; at least 1.
+    /// Condition number (no unit, at least 1) above which a solution is flagged
+    /// [`NearSingular`]; see [`FkSolution::condition`](crate::fk::FkSolution::condition).
     ///
     /// [`NearSingular`]: crate::fk::Warning::NearSingular
     pub fn with_condition_limit(mut self, limit: f64) -> Result<Self> {
@@ -70,7 +71,8 @@ impl FkOptions {
         Ok(self)
     }
 
-    /// Iteration limit of the iterative methods; at least 1.
+    /// Iteration limit of the iterative methods (`nonlinear`: Levenberg-Marquardt steps);
+    /// at least 1.
     pub fn with_max_iterations(mut self, iterations: u32) -> Result<Self> {
         if iterations == 0 {
             return Err(Error::NonPositiveSetting {
@@ -92,7 +94,7 @@ impl FkOptions {
         self.length_tolerance
     }
 
-    /// Condition-number limit.
+    /// Condition-number limit (no unit).
     pub fn condition_limit(&self) -> f64 {
         self.condition_limit
     }

@@ -118,7 +118,7 @@ pub struct FkSolution {
     pub residual_rms: f64,
     /// Largest absolute length residual over all cables (m).
     pub residual_max: f64,
-    /// Condition number of the matrix `J` of unit cable directions of the cables the method
+    /// Condition number (no unit) of the matrix `J` of unit cable directions of the cables the method
     /// used, at `position`: how much length errors can grow into position errors. It is
     /// `sqrt(|H|_F |H^-1|_F)` with `H = J^T J`, which lies between the 2-norm condition
     /// number of `J` and sqrt(3) times it (sqrt(3) for an ideal pose); infinite at a

@@ -85,15 +85,11 @@ impl SensitivityGeometry {
         }
     }
 
-    /// Checks that the sensitivity is defined at `position` (m): finite, not at an anchor
+    /// Checks that the sensitivity is defined at `position` (m): finite and within
+    /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE), not at an anchor
     /// (within 1e-9 of the span), and below the anchors.
     pub(crate) fn check(&self, position: &Vector3<f64>) -> Result<()> {
-        if !position.iter().all(|c| c.is_finite()) {
-            return Err(Error::NonFinitePosition {
-                what: "position",
-                position: (*position).into(),
-            });
-        }
+        crate::robot::check_position("position", position)?;
         if let Some(i) = self
             .anchors
             .iter()

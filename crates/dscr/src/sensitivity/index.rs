@@ -103,11 +103,21 @@ pub(crate) fn index(
     if first_order.singular {
         return f64::INFINITY;
     }
-    let generators: Vec<Vector3<f64>> = set
-        .columns(first_order.cable_count())
-        .into_iter()
-        .map(|c| first_order.column(c) * bounds.map_or(1.0, |b| b[c]))
-        .collect();
+    let generators: Vec<Vector3<f64>> = match bounds {
+        None => first_order
+            .columns()
+            .enumerate()
+            .filter(|(parameter, _)| set.covers(*parameter))
+            .map(|(_, column)| column)
+            .collect(),
+        Some(bounds) => first_order
+            .columns()
+            .zip(bounds)
+            .enumerate()
+            .filter(|(parameter, _)| set.covers(*parameter))
+            .map(|(_, (column, bound))| column * *bound)
+            .collect(),
+    };
     match norm {
         Norm::Infinity => zonotope_max_norm(&generators),
         Norm::Two => largest_singular_value(&generators),
@@ -141,11 +151,16 @@ fn check_bounds(bounds: &[f64], cable_count: usize) -> Result<()> {
             found: bounds.len(),
         });
     }
-    match bounds.iter().position(|b| !(b.is_finite() && *b >= 0.0)) {
-        Some(k) => Err(Error::InvalidBound {
+    let invalid = bounds
+        .iter()
+        .zip(COMPONENTS.iter().cycle())
+        .enumerate()
+        .find(|(_, (b, _))| !(b.is_finite() && **b >= 0.0));
+    match invalid {
+        Some((k, (&value, &component))) => Err(Error::InvalidBound {
             cable: k / PER_CABLE + 1,
-            component: COMPONENTS[k % PER_CABLE],
-            value: bounds[k],
+            component,
+            value,
         }),
         None => Ok(()),
     }

@@ -118,32 +118,44 @@ impl FirstOrder {
         self.rows.len()
     }
 
-    /// Entry `k` of `v_i` (m).
-    fn block_entry(&self, cable: usize, k: usize) -> f64 {
-        if k < 3 {
-            self.rows[cable][k]
-        } else {
-            self.lengths[cable]
-        }
+    /// `v_i = [x - x_i, y - y_i, z - z_i, l_i]` (m), block i of `Jp`, cable 1 first.
+    fn blocks(&self) -> impl Iterator<Item = [f64; PER_CABLE]> + '_ {
+        self.rows
+            .iter()
+            .zip(&self.lengths)
+            .map(|(r, &l)| [r.x, r.y, r.z, l])
     }
 
-    /// Column `parameter` of `J` (dimensionless), for `parameter < 4n`.
-    pub(crate) fn column(&self, parameter: usize) -> Vector3<f64> {
-        let (cable, k) = (parameter / PER_CABLE, parameter % PER_CABLE);
-        self.directions[cable] * self.block_entry(cable, k)
+    /// The 4n columns of `J` (dimensionless) in the order of eq. 9: column `4 i + k` is
+    /// column i of `Jx^+` times `v_i[k]`.
+    pub(crate) fn columns(&self) -> impl Iterator<Item = Vector3<f64>> + '_ {
+        self.directions
+            .iter()
+            .zip(self.blocks())
+            .flat_map(|(direction, v)| v.map(|entry| direction * entry))
     }
 
     fn jacobians(&self) -> Jacobians {
         let n = self.cable_count();
-        let jx = DMatrix::from_fn(n, 3, |i, c| self.rows[i][c]);
-        let jp = DMatrix::from_fn(n, PER_CABLE * n, |i, c| {
-            if c / PER_CABLE == i {
-                self.block_entry(i, c % PER_CABLE)
-            } else {
-                0.0
+        let mut jx = DMatrix::zeros(n, 3);
+        let mut jp = DMatrix::zeros(n, PER_CABLE * n);
+        let rows = jx.row_iter_mut().zip(jp.row_iter_mut());
+        for (i, ((mut jx_row, mut jp_row), v)) in rows.zip(self.blocks()).enumerate() {
+            // Row i of `Jx` is the first three entries of `v_i`; row i of `Jp` holds `v_i`
+            // in the columns of cable i.
+            for (out, entry) in jx_row.iter_mut().zip(v) {
+                *out = entry;
             }
-        });
-        let j = DMatrix::from_fn(3, PER_CABLE * n, |r, c| self.column(c)[r]);
+            for (out, entry) in jp_row.iter_mut().skip(PER_CABLE * i).zip(v) {
+                *out = entry;
+            }
+        }
+        let mut j = DMatrix::zeros(3, PER_CABLE * n);
+        for (mut out, column) in j.column_iter_mut().zip(self.columns()) {
+            for (out, entry) in out.iter_mut().zip(column.iter()) {
+                *out = *entry;
+            }
+        }
         Jacobians {
             jx,
             jp,
@@ -177,11 +189,9 @@ fn pseudo_inverse_columns(
     let columns = unit_rows
         .iter()
         .map(|r| {
-            (0..3)
-                .map(|k| {
-                    let axis = axes.column(k);
-                    axis * (r.dot(&axis) / (singular_values[k].powi(2) * scale))
-                })
+            axes.column_iter()
+                .zip(&singular_values)
+                .map(|(axis, sigma)| axis * (r.dot(&axis) / (sigma.powi(2) * scale)))
                 .sum()
         })
         .collect();

@@ -43,7 +43,8 @@ impl SensitivityMap {
     }
 }
 
-/// The index of `set` with `norm` at every point of `xs x ys x heights` (m), in parallel.
+/// The index of `set` with `norm` (THEORY.md eq. 10, m per m of parameter error) at every
+/// point of `xs x ys x heights` (m), in parallel: the paper's sensitivity maps.
 ///
 /// Calls `progress(k)` each time `k` more points are done (one call per row of `xs.len()`
 /// points, from whichever thread finished it), so the calls sum to the grid size.
@@ -76,12 +77,8 @@ pub fn sensitivity_map(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<SensitivityMap> {
     for (axis, values) in [("xs", xs), ("ys", ys), ("heights", heights)] {
-        if let Some(index) = values.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteGrid {
-                axis,
-                index,
-                value: values[index],
-            });
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFiniteGrid { axis, index, value });
         }
     }
     let geometry = SensitivityGeometry::new(robot);
@@ -96,10 +93,14 @@ pub fn sensitivity_map(
             return Err(Error::HeightNotBelowAnchors { height });
         }
     }
-    let rows: Vec<Vec<f64>> = (0..heights.len() * ys.len())
+    // One row of the map per (height, y), height by height.
+    let row_coordinates: Vec<(f64, f64)> = heights
+        .iter()
+        .flat_map(|&z| ys.iter().map(move |&y| (z, y)))
+        .collect();
+    let rows: Vec<Vec<f64>> = row_coordinates
         .into_par_iter()
-        .map(|row| {
-            let (z, y) = (heights[row / ys.len()], ys[row % ys.len()]);
+        .map(|(z, y)| {
             let values: Vec<f64> = xs
                 .iter()
                 .map(|&x| {

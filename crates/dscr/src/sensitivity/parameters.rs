@@ -78,6 +78,12 @@ impl ParameterSet {
         }
     }
 
+    /// Whether the set covers parameter `parameter` of the 4n (eq. 9: parameter `4 i + k` is
+    /// component k of cable i + 1).
+    pub(crate) fn covers(self, parameter: usize) -> bool {
+        self.components().contains(&(parameter % PER_CABLE))
+    }
+
     /// Indices into the 4n parameters (eq. 9: parameter `4 i + k` is component k of cable
     /// i + 1) of the parameters in the set, in increasing order, for a robot of `cable_count`
     /// cables.

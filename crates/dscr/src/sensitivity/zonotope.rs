@@ -154,28 +154,29 @@ fn max_over_vertices_sq(generators: &[Vector3<f64>]) -> f64 {
     let ys: Vec<f64> = generators.iter().map(|g| g.y).collect();
     let zs: Vec<f64> = generators.iter().map(|g| g.z).collect();
     let norms: Vec<f64> = generators.iter().map(|g| g.norm()).collect();
-    let mut in_plane: Vec<usize> = Vec::new();
+    let mut in_plane: Vec<Vector3<f64>> = Vec::new();
     let mut best_sq: f64 = 0.0;
-    for (a, g_a) in generators.iter().enumerate() {
-        for (b, g_b) in generators.iter().enumerate().skip(a + 1) {
+    for (a, (g_a, norm_a)) in generators.iter().zip(&norms).enumerate() {
+        for (b, (g_b, norm_b)) in generators.iter().zip(&norms).enumerate().skip(a + 1) {
             let vertex = g_a.cross(g_b);
-            let tolerance = PLANE_TOLERANCE * norms[a] * norms[b];
+            let tolerance = PLANE_TOLERANCE * norm_a * norm_b;
             // base = sum of s_k g_k over k other than a and b, s_k = sign(g_k . vertex), and
             // how many of those lie in the vertex's plane as well.
             let mut base = [0.0; 3];
             let mut coplanar = 0usize;
-            for k in 0..xs.len() {
-                let d = xs[k] * vertex.x + ys[k] * vertex.y + zs[k] * vertex.z;
+            let coordinates = xs.iter().zip(&ys).zip(&zs).zip(&norms);
+            for (k, (((x, y), z), norm)) in coordinates.enumerate() {
+                let d = x * vertex.x + y * vertex.y + z * vertex.z;
                 let other = k != a && k != b;
                 let s = match (other, d > 0.0) {
                     (false, _) => 0.0,
                     (true, true) => 1.0,
                     (true, false) => -1.0,
                 };
-                base[0] += s * xs[k];
-                base[1] += s * ys[k];
-                base[2] += s * zs[k];
-                coplanar += usize::from(other && d.abs() <= tolerance * norms[k]);
+                base[0] += s * x;
+                base[1] += s * y;
+                base[2] += s * z;
+                coplanar += usize::from(other && d.abs() <= tolerance * norm);
             }
             let candidate = if coplanar == 0 {
                 // Only the circles of a and b pass through the vertex: four cells meet there.
@@ -192,14 +193,14 @@ fn max_over_vertices_sq(generators: &[Vector3<f64>]) -> f64 {
                 for (k, (g, norm)) in generators.iter().zip(&norms).enumerate() {
                     let d = g.dot(&vertex);
                     if k == a || k == b || d.abs() <= tolerance * norm {
-                        in_plane.push(k);
+                        in_plane.push(*g);
                     } else if d > 0.0 {
                         base += g;
                     } else {
                         base -= g;
                     }
                 }
-                zonogon_max_sq(generators, &in_plane, base, &vertex, g_a)
+                zonogon_max_sq(&in_plane, base, &vertex, g_a)
             };
             best_sq = best_sq.max(candidate);
         }
@@ -210,10 +211,9 @@ fn max_over_vertices_sq(generators: &[Vector3<f64>]) -> f64 {
 /// The largest `|base + sum_{k in plane} s_k g_k|^2` over the sign patterns of the cells
 /// around the arrangement vertex `vertex`: `s_k = sign(g_k . w)` for one direction `w` in each
 /// arc between consecutive critical angles in the plane perpendicular to `vertex`, in which
-/// `in_plane` lies (to tolerance).
+/// the generators `in_plane` lie (to tolerance).
 fn zonogon_max_sq(
-    generators: &[Vector3<f64>],
-    in_plane: &[usize],
+    in_plane: &[Vector3<f64>],
     base: Vector3<f64>,
     vertex: &Vector3<f64>,
     along: &Vector3<f64>,
@@ -222,8 +222,7 @@ fn zonogon_max_sq(
     let e2 = vertex.cross(&e1).normalize();
     let mut critical: Vec<f64> = in_plane
         .iter()
-        .flat_map(|&k| {
-            let g = &generators[k];
+        .flat_map(|g| {
             let angle = g.dot(&e2).atan2(g.dot(&e1));
             [
                 (angle + FRAC_PI_2).rem_euclid(TAU),
@@ -232,14 +231,18 @@ fn zonogon_max_sq(
         })
         .collect();
     critical.sort_by(f64::total_cmp);
+    let Some(&first) = critical.first() else {
+        return 0.0;
+    };
+    // Each critical angle with the next one, the last with the first a turn later.
+    let next = critical.iter().skip(1).copied().chain([first + TAU]);
     let mut best_sq: f64 = 0.0;
-    for (j, &low) in critical.iter().enumerate() {
-        let high = critical.get(j + 1).copied().unwrap_or(critical[0] + TAU);
+    for (&low, high) in critical.iter().zip(next) {
         let middle = (low + high) / 2.0;
         let w = e1 * middle.cos() + e2 * middle.sin();
-        let sum = in_plane.iter().fold(base, |sum, &k| {
-            let g = &generators[k];
-            if g.dot(&w) >= 0.0 { sum + g } else { sum - g }
+        let sum = in_plane.iter().fold(base, |sum, g| {
+            let along = g.dot(&w) >= 0.0;
+            if along { sum + g } else { sum - g }
         });
         best_sq = best_sq.max(sum.norm_squared());
     }

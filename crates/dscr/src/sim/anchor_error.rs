@@ -66,7 +66,8 @@ impl AnchorError {
     /// `[-b_i, b_i]` (m), cable 1's x first.
     ///
     /// Fails when the fraction or bound is negative or not finite, or when a bound comes out
-    /// infinite.
+    /// infinite or so large (above `f64::MAX / 2`) that the width of its interval overflows
+    /// ([`Error::TooLarge`]).
     pub fn draw(&self, robot: &Robot, rng: &mut ChaCha8Rng) -> Result<Robot> {
         self.validate()?;
         let bounds = self.bounds(robot);
@@ -74,6 +75,14 @@ impl AnchorError {
             return Err(Error::InvalidSetting {
                 key: "anchor error bound",
                 value: b,
+            });
+        }
+        // A uniform draw from [-b, b] needs its width 2 b.
+        if let Some(&b) = bounds.iter().find(|b| !(*b + *b).is_finite()) {
+            return Err(Error::TooLarge {
+                what: "the anchor error bound",
+                value: b,
+                overflows: "the width of the interval [-b, b] the error is drawn from",
             });
         }
         let anchors: Vec<Vector3<f64>> = robot
@@ -91,5 +100,28 @@ impl AnchorError {
             AnchorError::Bound(b) => non_negative("anchor_error.bound", b),
         }
         .map(|_| ())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Regression: a finite bound above `f64::MAX / 2` passed the checks, but the width of
+    /// `[-b, b]` overflowed and the uniform draw panicked.
+    #[test]
+    fn bounds_whose_interval_overflows_are_an_error_not_a_panic() {
+        let robot = crate::robots::aras_cam();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let error = AnchorError::Bound(1e308).draw(&robot, &mut rng);
+        assert_eq!(
+            error.map_err(|e| e.to_string()),
+            Err(
+                "the anchor error bound = 1e308 m is too large: the width of the interval \
+                 [-b, b] the error is drawn from would overflow to infinity"
+                    .to_owned()
+            )
+        );
     }
 }

@@ -158,7 +158,8 @@ pub struct SimRun {
 }
 
 /// Simulates one installation of `nominal` (the robot as surveyed) and estimates every point
-/// of `path` (m) with every method of [`METHODS`].
+/// of `path` (m) with every method of [`METHODS`]: one run of the paper's Section V
+/// experiment (THEORY.md, "Simulation").
 ///
 /// The random numbers come from a [`ChaCha8Rng`] seeded with `config.seed` on stream `trial`,
 /// so a run is reproducible and trial k of [`crate::sim::simulate_trials`] is this run with

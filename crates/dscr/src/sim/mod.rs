@@ -1,6 +1,7 @@
-//! Simulation of the paper's Section V: anchors installed with an error, the end effector driven
-//! along a path, and every forward-kinematics method's estimation error along it, for one
-//! drawn installation or for many.
+//! Simulation of the paper's Section V: anchors installed with an error ([`AnchorError`]), the
+//! end effector driven along a path ([`spiral_path`]), and every forward-kinematics method's
+//! estimation error (m) along it, for one drawn installation ([`simulate`]) or for many
+//! ([`simulate_trials`], the paper's Table I).
 
 mod anchor_error;
 mod experiment;
