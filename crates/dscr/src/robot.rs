@@ -175,14 +175,14 @@ impl Robot {
     /// The same robot with anchor-uncertainty radius `R` (m): each true anchor lies within `R`
     /// of its nominal position.
     pub fn with_anchor_radius(mut self, radius: f64) -> Result<Self> {
-        self.anchor_radius = Some(non_negative("uncertainty.anchor_radius", radius)?);
+        self.anchor_radius = Some(length_setting("uncertainty.anchor_radius", radius)?);
         Ok(self)
     }
 
     /// The same robot with a tolerance on its cable-length readings (m), beyond the anchor
     /// uncertainty, before lengths count as inconsistent.
     pub fn with_length_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        self.length_tolerance = Some(non_negative("uncertainty.length_tolerance", tolerance)?);
+        self.length_tolerance = Some(length_setting("uncertainty.length_tolerance", tolerance)?);
         Ok(self)
     }
 
@@ -338,6 +338,19 @@ pub(crate) fn non_negative(key: &'static str, value: f64) -> Result<f64> {
     } else {
         Err(Error::InvalidSetting { key, value })
     }
+}
+
+/// `value` (m) when it is a length setting dscr can compute with: finite, >= 0 and within
+/// [`MAX_MAGNITUDE`]; `key` names it in the error.
+pub(crate) fn length_setting(key: &'static str, value: f64) -> Result<f64> {
+    let value = non_negative(key, value)?;
+    if value > MAX_MAGNITUDE {
+        return Err(Error::OutOfRange {
+            what: key.to_owned(),
+            value,
+        });
+    }
+    Ok(value)
 }
 
 /// Largest magnitude (m) of any coordinate or length dscr computes with: 1e9 m, a million

@@ -156,6 +156,12 @@ fn in_range() -> impl Strategy<Value = f64> {
     finite().prop_map(|v| v.clamp(-dscr::MAX_MAGNITUDE, dscr::MAX_MAGNITUDE))
 }
 
+/// Any length setting (radius, tolerance): finite, >= 0 (-0.0 included), within
+/// `MAX_MAGNITUDE`.
+fn length_setting() -> impl Strategy<Value = f64> {
+    non_negative().prop_map(|v| v.min(dscr::MAX_MAGNITUDE))
+}
+
 /// Any finite float >= 0, -0.0 included.
 fn non_negative() -> impl Strategy<Value = f64> {
     prop_oneof![finite().prop_map(f64::abs), Just(-0.0)]
@@ -177,8 +183,8 @@ fn random_robot() -> impl Strategy<Value = Robot> {
             Just(layout),
             label(),
             proptest::collection::vec((finite(), proptest::option::of(label())), n),
-            proptest::option::of(non_negative()),
-            proptest::option::of(non_negative()),
+            proptest::option::of(length_setting()),
+            proptest::option::of(length_setting()),
             proptest::option::of((
                 proptest::array::uniform3(in_range()),
                 proptest::collection::vec(non_negative(), n),

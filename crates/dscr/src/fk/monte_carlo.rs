@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::error::{Error, Result};
 use crate::fk::geometry::CableGeometry;
 use crate::fk::options::FkOptions;
-use crate::robot::{Robot, non_negative};
+use crate::robot::{Robot, length_setting};
 
 /// Centroid (m), volume (m^3) and the standard error of the centroid (m) of the region of the
 /// geometric method (the paper's Section IV-B), the intersection of the lower half-shells
@@ -47,7 +47,7 @@ pub fn monte_carlo_centroid(
 ) -> Result<(Vector3<f64>, f64, f64)> {
     let geometry = CableGeometry::new(robot, FkOptions::for_robot(robot));
     geometry.check(readings)?;
-    let r = non_negative("anchor_radius", anchor_radius)?;
+    let r = length_setting("anchor_radius", anchor_radius)?;
     if samples == 0 {
         return Err(Error::NonPositiveSetting {
             key: "samples",
@@ -119,8 +119,8 @@ mod tests {
     use super::*;
 
     /// Regression: lengths near `f64::MAX` were finite and passed the checks, but the sampling
-    /// box's extent overflowed and the uniform draw panicked. Such lengths are now out of
-    /// range; a radius that large still reaches the box's own check.
+    /// box's extent overflowed and the uniform draw panicked. Such lengths and radii are now
+    /// out of range.
     #[test]
     fn lengths_whose_box_overflows_are_an_error_not_a_panic() {
         let robot = crate::robots::aras_cam();
@@ -137,8 +137,8 @@ mod tests {
         assert_eq!(
             error.map_err(|e| e.to_string()),
             Err(
-                "the longest cable length plus the anchor radius = 1e308 m is too large: the \
-                 extent of the box the samples are drawn from would overflow to infinity"
+                "anchor_radius = 1e308 m is too large: dscr computes with coordinates and \
+                 lengths up to 1e9 m"
                     .to_owned()
             )
         );

@@ -1,7 +1,7 @@
 //! Settings shared by the forward-kinematics methods.
 
 use crate::error::{Error, Result};
-use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, non_negative};
+use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, length_setting};
 
 /// Default [`FkOptions::condition_limit`] (no unit).
 pub const DEFAULT_CONDITION_LIMIT: f64 = 100.0;
@@ -46,13 +46,13 @@ impl FkOptions {
 
     /// Anchor-uncertainty radius `R` (m) assumed by the consistency check.
     pub fn with_anchor_radius(mut self, radius: f64) -> Result<Self> {
-        self.anchor_radius = non_negative("anchor_radius", radius)?;
+        self.anchor_radius = length_setting("anchor_radius", radius)?;
         Ok(self)
     }
 
     /// Tolerance on the length readings (m), beyond the anchor radius.
     pub fn with_length_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        self.length_tolerance = non_negative("length_tolerance", tolerance)?;
+        self.length_tolerance = length_setting("length_tolerance", tolerance)?;
         Ok(self)
     }
 

@@ -4,8 +4,8 @@ use nalgebra::Vector3;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{Error, Result};
-use crate::robot::{Robot, non_negative};
+use crate::error::Result;
+use crate::robot::{Robot, length_setting, non_negative};
 
 /// The installation-error model: each coordinate of each true anchor is its nominal coordinate
 /// plus a value drawn uniformly from `[-b_i, b_i]` (m), independently.
@@ -66,24 +66,14 @@ impl AnchorError {
     /// `[-b_i, b_i]` (m), cable 1's x first.
     ///
     /// Fails when the fraction or bound is negative or not finite, or when a bound comes out
-    /// infinite or so large (above `f64::MAX / 2`) that the width of its interval overflows
-    /// ([`Error::TooLarge`]).
+    /// infinite or beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) ([`Error::OutOfRange`]).
     pub fn draw(&self, robot: &Robot, rng: &mut ChaCha8Rng) -> Result<Robot> {
         self.validate()?;
         let bounds = self.bounds(robot);
-        if let Some(&b) = bounds.iter().find(|b| !b.is_finite()) {
-            return Err(Error::InvalidSetting {
-                key: "anchor error bound",
-                value: b,
-            });
-        }
-        // A uniform draw from [-b, b] needs its width 2 b.
-        if let Some(&b) = bounds.iter().find(|b| !(*b + *b).is_finite()) {
-            return Err(Error::TooLarge {
-                what: "the anchor error bound",
-                value: b,
-                overflows: "the width of the interval [-b, b] the error is drawn from",
-            });
+        // A fraction can make a bound infinite or huge; the uniform draw from [-b, b] needs
+        // its width 2 b finite, which the magnitude limit keeps it.
+        for &b in &bounds {
+            length_setting("anchor error bound", b)?;
         }
         let anchors: Vec<Vector3<f64>> = robot
             .anchors()
@@ -97,7 +87,7 @@ impl AnchorError {
     pub(crate) fn validate(&self) -> Result<()> {
         match *self {
             AnchorError::Fraction(f) => non_negative("anchor_error.fraction", f),
-            AnchorError::Bound(b) => non_negative("anchor_error.bound", b),
+            AnchorError::Bound(b) => length_setting("anchor_error.bound", b),
         }
         .map(|_| ())
     }
@@ -106,22 +96,31 @@ impl AnchorError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
     use rand::SeedableRng;
 
     /// Regression: a finite bound above `f64::MAX / 2` passed the checks, but the width of
-    /// `[-b, b]` overflowed and the uniform draw panicked.
+    /// `[-b, b]` overflowed and the uniform draw panicked. Bounds, given or from a fraction,
+    /// are now limited to `MAX_MAGNITUDE`.
     #[test]
     fn bounds_whose_interval_overflows_are_an_error_not_a_panic() {
         let robot = crate::robots::aras_cam();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let error = AnchorError::Bound(1e308).draw(&robot, &mut rng);
-        assert_eq!(
-            error.map_err(|e| e.to_string()),
-            Err(
-                "the anchor error bound = 1e308 m is too large: the width of the interval \
-                 [-b, b] the error is drawn from would overflow to infinity"
-                    .to_owned()
-            )
+        assert!(
+            matches!(&error, Err(Error::OutOfRange { what, value }) if what == "anchor_error.bound" && *value == 1e308),
+            "{error:?}"
+        );
+        // 1e308 of the 5 m horizontal distance: infinite.
+        let error = AnchorError::Fraction(1e308).draw(&robot, &mut rng);
+        assert!(
+            matches!(&error, Err(Error::InvalidSetting { key: "anchor error bound", value }) if value.is_infinite()),
+            "{error:?}"
+        );
+        let error = AnchorError::Fraction(1e300).draw(&robot, &mut rng);
+        assert!(
+            matches!(&error, Err(Error::OutOfRange { what, .. }) if what == "anchor error bound"),
+            "{error:?}"
         );
     }
 }

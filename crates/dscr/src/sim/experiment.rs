@@ -11,7 +11,7 @@ use rand_distr::Normal;
 
 use crate::error::{Error, Result};
 use crate::fk::{FkOptions, ForwardKinematics, Geometric, Method};
-use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, non_negative};
+use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, length_setting};
 use crate::sim::anchor_error::AnchorError;
 
 /// Accuracy of the geometric centroid in the simulation (m): the errors it measures are
@@ -226,7 +226,7 @@ impl<'a> Estimators<'a> {
     ) -> Result<Self> {
         check_path(path)?;
         config.anchor_error.validate()?;
-        let sigma = non_negative("length_noise", config.length_noise)?;
+        let sigma = length_setting("length_noise", config.length_noise)?;
         let noise = Normal::new(0.0, sigma).map_err(|_| Error::InvalidSetting {
             key: "length_noise",
             value: sigma,
