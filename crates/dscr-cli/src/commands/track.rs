@@ -47,6 +47,8 @@ pub struct Tracker<'a> {
     method: Method,
     cables: usize,
     previous: Option<Vector3<f64>>,
+    /// The solution before `previous`, when both were solved in a row.
+    before: Option<Vector3<f64>>,
     failed: usize,
     /// Reused per line: the fields' byte ranges and the readings.
     spans: Vec<(usize, usize)>,
@@ -82,6 +84,7 @@ impl<'a> Tracker<'a> {
             method,
             cables,
             previous: None,
+            before: None,
             failed: 0,
             spans: Vec::new(),
             readings: Vec::new(),
@@ -154,17 +157,22 @@ impl<'a> Tracker<'a> {
         })
     }
 
-    /// The solution for `readings`: warm-started from the previous one where there is one
-    /// (the solver falls back to a cold start when that fails), and the new previous.
+    /// The solution for `readings`: warm-started where there is a previous solution (the
+    /// solver falls back to a cold start when that fails), from the pose the last two
+    /// solutions extrapolate to at constant velocity, which on a smooth feed is much nearer
+    /// than the last pose.
     fn solve(&mut self, readings: &[f64]) -> Result<FkSolution, String> {
-        let result = match &self.previous {
-            Some(p) => self.solver.solve_near(readings, p),
-            None => self.solver.solve(readings),
+        let result = match (&self.previous, &self.before) {
+            (Some(p), Some(q)) => self.solver.solve_near(readings, &(2.0 * p - q)),
+            (Some(p), None) => self.solver.solve_near(readings, p),
+            _ => self.solver.solve(readings),
         };
         let solution = result
             .map_err(|e| e.to_string())
             .and_then(|s| fk::converged(self.method, &s).map(|()| s));
-        self.previous = solution.as_ref().ok().map(|s| s.position);
+        let position = solution.as_ref().ok().map(|s| s.position);
+        self.before = position.and(self.previous);
+        self.previous = position;
         solution
     }
 
