@@ -66,7 +66,7 @@ impl AnchorError {
     /// `[-b_i, b_i]` (m), cable 1's x first.
     ///
     /// Fails when the fraction or bound is negative or not finite, or when a bound comes out
-    /// infinite or beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) ([`Error::OutOfRange`]).
+    /// infinite or beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) ([`Error::OutOfRange`](crate::Error::OutOfRange)).
     pub fn draw(&self, robot: &Robot, rng: &mut ChaCha8Rng) -> Result<Robot> {
         self.validate()?;
         let bounds = self.bounds(robot);
