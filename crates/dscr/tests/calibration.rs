@@ -465,3 +465,45 @@ fn measure_calibration_over_200_trials() {
         );
     }
 }
+
+/// Regression (fuzzing, `fuzz/regressions/calibration/huber-tiny-noise-ok-with-inf-rms`): a
+/// stated noise of 1e-300 m made the whitened residuals overflow, and a Huber calibration
+/// came back `Ok` with an infinite residual RMS. The noise must now lie in [1e-12, 1e9] m, and
+/// readings and known positions within 1e9 m.
+#[test]
+fn settings_and_readings_out_of_range_are_errors() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 7);
+    let poses = marks_and_random(&nominal, 30, 7);
+    let measurements = measure(&truth, &poses, 3, 0.0, 7);
+    for noise in [1e-300, 1e-13, 1e10] {
+        let options = CalibrationOptions {
+            length_noise: noise,
+            loss: Loss::Huber(1.5),
+            ..CalibrationOptions::default()
+        };
+        let result = calibrate(&nominal, &measurements, &options);
+        assert!(
+            matches!(
+                result,
+                Err(Error::InvalidSetting { .. } | Error::OutOfRange { .. })
+            ),
+            "noise {noise}: {:?}",
+            result.map(|c| c.residual_rms)
+        );
+    }
+    let mut huge = measurements.clone();
+    huge[5].readings[2] = 1e300;
+    let result = calibrate(&nominal, &huge, &CalibrationOptions::default());
+    assert!(
+        matches!(&result, Err(Error::OutOfRange { what, .. }) if what == "measurement 5, cable 3 reading"),
+        "{:?}",
+        result.map(|c| c.residual_rms)
+    );
+    let mut far = measurements;
+    far[0].known_position = Some(Vector3::new(1e300, 0.0, -1.0));
+    assert!(matches!(
+        calibrate(&nominal, &far, &CalibrationOptions::default()),
+        Err(Error::OutOfRange { .. })
+    ));
+}

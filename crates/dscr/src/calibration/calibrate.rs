@@ -14,10 +14,13 @@ use crate::calibration::problem::{Problem, State};
 use crate::calibration::report::Calibration;
 use crate::calibration::schur::{Normal, Solved, levenberg_marquardt};
 use crate::error::{Error, Result};
-use crate::robot::{Cable, Robot};
+use crate::robot::{Cable, MAX_MAGNITUDE, Robot, check_position, length_setting};
 
 /// Prior radius of the anchors (m) when the nominal robot has none.
 const DEFAULT_PRIOR_RADIUS: f64 = 0.25;
+
+/// Smallest length noise (m) a calibration accepts: the residuals are divided by it.
+const MIN_LENGTH_NOISE: f64 = 1e-12;
 
 /// Rounds of alternation before the joint solve.
 const ALTERNATION_ROUNDS: u32 = 8;
@@ -178,6 +181,14 @@ pub(super) fn problem(
             value: options.length_noise,
         });
     }
+    // Residuals are divided by the noise: below a picometre they overflow.
+    if options.length_noise < MIN_LENGTH_NOISE {
+        return Err(Error::InvalidSetting {
+            key: "length_noise (at least 1e-12 m)",
+            value: options.length_noise,
+        });
+    }
+    length_setting("length_noise", options.length_noise)?;
     let huber = match options.loss {
         Loss::Squared => f64::INFINITY,
         Loss::Huber(c) if c > 0.0 && c.is_finite() => c,
@@ -211,13 +222,25 @@ pub(super) fn problem(
                 value,
             });
         }
-        if let Some(p) = m.known_position
-            && p.iter().any(|c| !c.is_finite())
+        if let Some((i, &value)) = m
+            .readings
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.abs() > MAX_MAGNITUDE)
         {
-            return Err(Error::NonFiniteKnownPosition {
-                pose,
-                position: p.into(),
+            return Err(Error::OutOfRange {
+                what: format!("measurement {pose}, cable {} reading", i + 1),
+                value,
             });
+        }
+        if let Some(p) = m.known_position {
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(Error::NonFiniteKnownPosition {
+                    pose,
+                    position: p.into(),
+                });
+            }
+            check_position("known position", &p)?;
         }
         readings.extend_from_slice(&m.readings);
     }

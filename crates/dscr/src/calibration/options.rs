@@ -45,7 +45,7 @@ pub enum Loss {
 /// Settings of [`crate::calibration::calibrate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationOptions {
-    /// Standard deviation of the length readings (m); default 0.5e-3. It weighs the readings
+    /// Standard deviation of the length readings (m, from 1e-12 to 1e9); default 0.5e-3. It weighs the readings
     /// against the prior on the anchors and scales every reported standard deviation and the
     /// chi-square.
     pub length_noise: f64,
