@@ -507,3 +507,38 @@ fn settings_and_readings_out_of_range_are_errors() {
         Err(Error::OutOfRange { .. })
     ));
 }
+
+/// Regression (fuzzing, `fuzz/regressions/calibration/huber-every-pose-outlier-ok`): with a
+/// Huber loss every pose came out an outlier, the chi-square test then looked at the prior
+/// alone, and the calibration returned `Ok` with a 36 m residual RMS. A robust fit that calls
+/// half the poses or more outliers now fails.
+#[test]
+fn a_huber_fit_that_rejects_every_pose_fails() {
+    let nominal = dscr::robots::aras_cam();
+    let measurements = vec![
+        Measurement::at(
+            Vector3::new(29.298, 29.298, 29.298),
+            vec![7.211, 6.064, 2.903, 4.882],
+        ),
+        Measurement::at(
+            Vector3::new(29.298, 29.298, 0.114),
+            vec![10.000000114, 8.002, 0.2498, 6.005],
+        ),
+        Measurement::at(
+            Vector3::new(29.298, 0.0, 0.0),
+            vec![10.0, 8.002, 0.2498, 6.005],
+        ),
+    ];
+    let options = CalibrationOptions {
+        length_noise: 6.717,
+        loss: Loss::Huber(1.345),
+        max_iterations: 8,
+        ..CalibrationOptions::default()
+    };
+    let result = calibrate(&nominal, &measurements, &options);
+    assert!(
+        matches!(result, Err(Error::CalibrationFailed { .. })),
+        "{:?}",
+        result.map(|c| (c.residual_rms, c.outliers))
+    );
+}

@@ -330,7 +330,9 @@ fn observability(
 
 /// Chi-square per degree of freedom of the fit. A robust loss has already bounded the pull of
 /// the outlier poses, which are reported, so their readings are left out of this test of the
-/// noise model; least squares has not, so with it they count.
+/// noise model; least squares has not, so with it they count. A robust fit that calls half
+/// the poses or more outliers, or leaves no degree of freedom among the rest, explains
+/// nothing: infinite.
 fn inlier_chi_square_per_dof(
     problem: &Problem,
     state: &State,
@@ -350,7 +352,10 @@ fn inlier_chi_square_per_dof(
             removed_dof += if known { problem.n } else { problem.n - 3 };
         }
     }
-    (cost - removed_cost) / dof.saturating_sub(removed_dof).max(1) as f64
+    if removed_dof >= dof || 2 * outliers.len() >= problem.pose_count() {
+        return f64::INFINITY;
+    }
+    (cost - removed_cost) / (dof - removed_dof) as f64
 }
 
 /// The report of the best solve, or the error that it is not good enough.

@@ -1,0 +1,129 @@
+//! `dscr::calibration::calibrate` on arbitrary logs: 0 to 12 measurements of a built-in robot
+//! (mostly ARAS-CAM) whose readings are the inverse kinematics of a perturbed robot (or
+//! arbitrary numbers, NaN, wrong counts), some with known positions, and fuzzed options with a
+//! small iteration limit (0, rejected, to 8) so one execution stays fast. It must return Ok or Err, never
+//! panic; an Ok calibration must have finite anchors, poses and residual RMS, and not every
+//! pose an outlier.
+
+#![no_main]
+
+use arbitrary::Unstructured;
+use dscr::Robot;
+use dscr::calibration::{CalibrationOptions, Loss, Measurement, calibrate};
+use dscr_fuzz::{fraction, num, perturbation, position};
+use libfuzzer_sys::fuzz_target;
+use nalgebra::Vector3;
+
+fn options(u: &mut Unstructured) -> CalibrationOptions {
+    let defaults = CalibrationOptions::default();
+    let flags: u8 = u.arbitrary().unwrap_or(0);
+    CalibrationOptions {
+        length_noise: match flags % 8 {
+            0 => num(u),
+            1 => fraction(u, 1e-6, 0.05),
+            _ => defaults.length_noise,
+        },
+        estimate_offsets: flags & 8 != 0,
+        loss: match (flags >> 4) % 4 {
+            0 => Loss::Huber(1.345),
+            1 => Loss::Huber(num(u)),
+            _ => Loss::Squared,
+        },
+        max_iterations: match (flags >> 6) % 4 {
+            0 => u32::from(u.arbitrary::<u8>().unwrap_or(0) % 9),
+            _ => 1 + u32::from(u.arbitrary::<u8>().unwrap_or(0) % 8),
+        },
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    let mut u = Unstructured::new(data);
+    let nominal = match u.arbitrary::<u8>().unwrap_or(0) % 8 {
+        0 => dscr::robots::tripod(),
+        1 => dscr::robots::stadium(),
+        _ => dscr::robots::aras_cam(),
+    };
+    let options = options(&mut u);
+    // The installed robot: the nominal anchors moved by up to about the anchor radius.
+    let radius = nominal.anchor_radius().unwrap_or(0.25);
+    let anchors: Vec<[f64; 3]> = nominal
+        .anchors()
+        .map(|a| {
+            let mut d = || match u.arbitrary::<u8>().unwrap_or(0) % 8 {
+                0 => perturbation(&mut u),
+                _ => fraction(&mut u, -radius, radius),
+            };
+            [a.x + d(), a.y + d(), a.z + d()]
+        })
+        .collect();
+    let truth = Robot::from_anchors("truth", &anchors).unwrap_or_else(|_| nominal.clone());
+    let count = usize::from(u.arbitrary::<u8>().unwrap_or(0) % 13);
+    let measurements: Vec<Measurement> = (0..count)
+        .map(|_| {
+            let p = position(&mut u, &nominal);
+            let mut readings = dscr_fuzz::lengths(&mut u, &truth, &p);
+            if u.arbitrary::<u8>().unwrap_or(0) % 4 == 0 {
+                for r in &mut readings {
+                    *r += fraction(&mut u, -2e-3, 2e-3);
+                }
+            }
+            let known = match u.arbitrary::<u8>().unwrap_or(0) % 8 {
+                0 => Some(p),
+                1 => Some(
+                    p + Vector3::new(
+                        perturbation(&mut u),
+                        perturbation(&mut u),
+                        perturbation(&mut u),
+                    ),
+                ),
+                2 => Some(dscr_fuzz::vector(&mut u)),
+                _ => None,
+            };
+            Measurement {
+                readings,
+                known_position: known,
+            }
+        })
+        .collect();
+    if dscr_fuzz::debug() {
+        eprintln!(
+            "nominal: {}\noptions: {options:?}\nmeasurements: {measurements:#?}",
+            nominal.name()
+        );
+    }
+    // Known finding F5 (fuzz/README.md): the pose RMS is computed from whitened residuals
+    // squared, which overflow when a residual exceeds 1e154 noise standard deviations, and a
+    // Huber fit with every pose an outlier passed; both exempted in that input class only.
+    let magnitude = measurements
+        .iter()
+        .flat_map(|m| m.readings.iter().chain(m.known_position.iter().flatten()))
+        .fold(nominal.span(), |a, b| a.max(b.abs()));
+    let whitened_overflow = !dscr_fuzz::strict() && !(magnitude / options.length_noise < 1e150);
+    if let Ok(c) = calibrate(&nominal, &measurements, &options) {
+        assert_eq!(c.anchors.len(), nominal.cable_count());
+        assert_eq!(c.poses.len(), measurements.len());
+        assert!(
+            c.anchors
+                .iter()
+                .chain(&c.poses)
+                .all(|v| v.iter().all(|x| x.is_finite())),
+            "calibration returned Ok with non-finite anchors or poses: {c:?}"
+        );
+        assert!(
+            whitened_overflow || c.residual_rms.is_finite(),
+            "calibration returned Ok with residual RMS {}",
+            c.residual_rms
+        );
+        // An Ok fit must explain some pose: with every pose an outlier the noise model
+        // explains none of the readings. Known finding F6 (fuzz/README.md): a Huber fit
+        // leaves the outlier poses out of its chi-square test, so with all of them out only
+        // the prior is tested; exempted for Huber losses.
+        let huber_all_outliers = !dscr_fuzz::strict() && matches!(options.loss, Loss::Huber(_));
+        assert!(
+            whitened_overflow || huber_all_outliers || c.outliers.len() < measurements.len(),
+            "calibration returned Ok with every pose an outlier: {:?} of {}",
+            c.outliers,
+            measurements.len()
+        );
+    }
+});

@@ -1,0 +1,165 @@
+//! Every forward-kinematics method on a fuzzed robot (3 to 8 anchors, any layout the library
+//! accepts), anchor radius and readings: `solve`, `solve_position` and `solve_near` never
+//! panic, an `Ok` position is finite, and `solve_position` agrees with `solve` (same position,
+//! same success), as `ForwardKinematics::solve_position` documents.
+//!
+//! The geometric solver gets a coarse centroid tolerance (1 mm to 10 cm) so one execution
+//! stays fast.
+
+#![no_main]
+
+use arbitrary::Unstructured;
+use dscr::fk::{FkOptions, ForwardKinematics, Geometric, Method};
+use dscr_fuzz::{fraction, lengths, num, position};
+use libfuzzer_sys::fuzz_target;
+use nalgebra::Vector3;
+
+fn finite(p: &Vector3<f64>) -> bool {
+    p.iter().all(|c| c.is_finite())
+}
+
+/// Magnitude (m) from which the known overflow findings are exempted: far beyond any robot,
+/// and far enough below sqrt(f64::MAX) = 1.34e154 that every product of two such values and
+/// a handful of sums stay finite.
+const HUGE: f64 = 1e100;
+
+/// The largest magnitude (m) in the robot (anchor coordinates, offsets, radius, home pose),
+/// the readings and `extra` (the previous position of `solve_near`).
+fn scale(robot: &dscr::Robot, readings: &[f64], radius: f64, extra: &[f64]) -> f64 {
+    let anchors = robot.anchors().flat_map(|a| [a.x, a.y, a.z]);
+    let offsets = robot.cables().iter().map(|c| c.length_offset);
+    let home: Vec<f64> = robot
+        .home()
+        .map(|h| {
+            h.cable_lengths
+                .iter()
+                .chain(h.position.iter())
+                .copied()
+                .collect()
+        })
+        .unwrap_or_default();
+    anchors
+        .chain(offsets)
+        .chain(home)
+        .chain(readings.iter().copied())
+        .chain(extra.iter().copied())
+        .chain([radius])
+        .fold(0.0, |m: f64, v| if v.is_nan() { m } else { m.max(v.abs()) })
+}
+
+/// Known findings (fuzz/README.md, F1, F2 and F3), exempted so that fuzzing goes on: with
+/// coordinates, readings, a home length or an anchor radius far beyond any robot (1e149 m
+/// and more were seen), whose squares overflow, `nonlinear`, `geometric` and
+/// `least-squares` return `Ok` with a NaN or infinite position (and `geometric` builds with
+/// an infinite home offset). Exempted from `HUGE` on, for every method.
+fn known_overflow(_method: Method, scale: f64) -> bool {
+    !dscr_fuzz::strict() && !(scale < HUGE)
+}
+
+fn options(u: &mut Unstructured, robot: &dscr::Robot) -> FkOptions {
+    let mut options = FkOptions::for_robot(robot);
+    let flags: u8 = u.arbitrary().unwrap_or(0);
+    if flags & 1 != 0 {
+        options = options.with_length_tolerance(num(u)).unwrap_or(options);
+    }
+    if flags & 2 != 0 {
+        options = options.with_condition_limit(num(u)).unwrap_or(options);
+    }
+    if flags & 4 != 0 {
+        let iterations = 1 + u32::from(u.arbitrary::<u8>().unwrap_or(0));
+        options = options.with_max_iterations(iterations).unwrap_or(options);
+    }
+    options
+}
+
+fuzz_target!(|data: &[u8]| {
+    let mut u = Unstructured::new(data);
+    let Some(robot) = dscr_fuzz::robot(&mut u) else {
+        return;
+    };
+    // The anchor radius the geometric method needs: set only when positive and finite.
+    let radius = match u.arbitrary::<u8>().unwrap_or(0) % 4 {
+        0 => num(&mut u),
+        _ => fraction(&mut u, 0.0, 0.5),
+    };
+    let robot = if radius > 0.0 && radius.is_finite() {
+        robot.clone().with_anchor_radius(radius).unwrap_or(robot)
+    } else {
+        robot
+    };
+    let options = options(&mut u, &robot);
+    let tolerance = fraction(&mut u, 1e-3, 0.1);
+    let truth = position(&mut u, &robot);
+    let readings = lengths(&mut u, &robot, &truth);
+    let previous = position(&mut u, &robot);
+    if dscr_fuzz::debug() {
+        eprintln!(
+            "robot:\n{}\noptions: {options:?}\ngeometric tolerance: {tolerance:?}\nreadings: {readings:?}\nprevious: {previous:?}",
+            robot.to_toml_string()
+        );
+    }
+
+    let scale_solve = scale(&robot, &readings, options.anchor_radius(), &[]);
+    let scale_near = scale_solve.max(scale(&robot, &[], 0.0, previous.as_slice()));
+    for method in Method::ALL {
+        let solver: Box<dyn ForwardKinematics> = if method == Method::Geometric {
+            match Geometric::with_options(&robot, options).and_then(|g| g.with_tolerance(tolerance))
+            {
+                Ok(g) => {
+                    assert!(
+                        finite(&g.home_offset()) || known_overflow(method, scale_solve),
+                        "geometric: built with a non-finite home offset {:?}",
+                        g.home_offset()
+                    );
+                    Box::new(g)
+                }
+                Err(_) => continue,
+            }
+        } else {
+            match method.solver(&robot, options) {
+                Ok(s) => s,
+                Err(_) => continue,
+            }
+        };
+        assert_eq!(solver.method(), method);
+        if known_overflow(method, scale_solve) {
+            let _ = solver.solve(&readings);
+            let _ = solver.solve_position(&readings);
+            let _ = solver.solve_near(&readings, &previous);
+            continue;
+        }
+        let solved = solver.solve(&readings);
+        if let Ok(s) = &solved {
+            assert!(
+                finite(&s.position),
+                "{method}: solve returned Ok with a non-finite position {:?} for readings {readings:?}",
+                s.position
+            );
+        }
+        let position = solver.solve_position(&readings);
+        if let Ok(p) = &position {
+            assert!(
+                finite(p),
+                "{method}: solve_position returned Ok with a non-finite position {p:?} for readings {readings:?}"
+            );
+        }
+        match (&solved, &position) {
+            (Ok(s), Ok(p)) => assert_eq!(
+                s.position, *p,
+                "{method}: solve and solve_position disagree for readings {readings:?}"
+            ),
+            (Err(_), Err(_)) => {}
+            _ => panic!(
+                "{method}: solve gives {:?} but solve_position gives {position:?} for readings {readings:?}",
+                solved.map(|s| s.position)
+            ),
+        }
+        if let Ok(s) = solver.solve_near(&readings, &previous) {
+            assert!(
+                finite(&s.position) || known_overflow(method, scale_near),
+                "{method}: solve_near returned Ok with a non-finite position {:?} for readings {readings:?}, previous {previous:?}",
+                s.position
+            );
+        }
+    }
+});
