@@ -210,7 +210,8 @@ impl Nonlinear {
             Default::default(),
         )?;
         let limit = self.start.geometry.options.consistency_limit();
-        if solution.residual_rms > limit {
+        // Written so that a NaN residual fails too.
+        if !(solution.residual_rms <= limit) {
             return Err(Error::InconsistentLengths {
                 residual_rms: solution.residual_rms,
                 limit,
