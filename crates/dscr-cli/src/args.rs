@@ -218,10 +218,17 @@ pub enum Command {
         /// Robust loss: Huber with this threshold in standard deviations (default: squared).
         #[arg(long, value_name = "K")]
         huber: Option<f64>,
-        /// Suggest K poses in the workspace that determine the anchors best, instead.
+        /// Plan a calibration run instead: K poses in the workspace that make FK with the
+        /// calibrated robot most accurate, --marks of them reference marks (column
+        /// `reference` = 1: measure their position and fill x,y,z in the log). With
+        /// --estimate-offsets the plan also serves the offsets.
         #[arg(long, value_name = "K", conflicts_with = "input")]
         plan: Option<usize>,
-        /// Output: the calibrated robot file (TOML), or with --plan the poses (CSV x,y,z).
+        /// With --plan: how many of the poses are reference marks (the frame needs 3).
+        #[arg(long, value_name = "M", default_value_t = 3, requires = "plan")]
+        marks: usize,
+        /// Output: the calibrated robot file (TOML), or with --plan the poses (CSV
+        /// x,y,z,reference).
         #[arg(long, short, value_name = "FILE")]
         output: Option<PathBuf>,
         /// Print the result as JSON: anchors, length_offsets, anchor_std, residual_rms,

@@ -19,6 +19,11 @@ fn plan_log_calibrate_and_use_the_calibrated_robot() {
         .iter()
         .map(|r| Vector3::new(value(&h, r, "x"), value(&h, r, "y"), value(&h, r, "z")))
         .collect();
+    let marks: Vec<usize> = (0..rows.len())
+        .filter(|&k| value(&h, &rows[k], "reference") == 1.0)
+        .collect();
+    assert_eq!(marks.len(), 3, "the default plan has 3 reference marks");
+    assert!(stderr(&plan).contains("3 of them reference marks"));
 
     let nominal = dscr::robots::aras_cam();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -33,7 +38,7 @@ fn plan_log_calibrate_and_use_the_calibrated_robot() {
             .iter()
             .map(|v| (v + noise.sample(&mut rng)).to_string())
             .collect();
-        let known = if [0, 10, 20].contains(&k) {
+        let known = if marks.contains(&k) {
             format!("{},{},{}", p.x, p.y, p.z)
         } else {
             ",,".to_owned()
@@ -99,4 +104,54 @@ fn a_log_with_too_little_in_it_is_an_error_that_says_what_is_missing() {
     let out = run(&["calibrate", "--input", log.to_str().expect("utf-8")], "");
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("no column `l4`"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_plan_has_the_marks_asked_for_and_refuses_more_marks_than_poses() {
+    for marks in ["0", "1", "5"] {
+        let plan = run(
+            &[
+                "calibrate",
+                "--plan",
+                "12",
+                "--marks",
+                marks,
+                "--estimate-offsets",
+            ],
+            "",
+        );
+        assert!(plan.status.success(), "{}", stderr(&plan));
+        let (h, rows) = table(&stdout(&plan));
+        assert_eq!(rows.len(), 12);
+        let count = rows
+            .iter()
+            .filter(|r| value(&h, r, "reference") == 1.0)
+            .count();
+        assert_eq!(count.to_string(), marks);
+        // Every reference mark is a different pose: marks at one point fix no frame.
+        let mut places: Vec<String> = rows
+            .iter()
+            .filter(|r| value(&h, r, "reference") == 1.0)
+            .map(|r| {
+                format!(
+                    "{},{},{}",
+                    value(&h, r, "x"),
+                    value(&h, r, "y"),
+                    value(&h, r, "z")
+                )
+            })
+            .collect();
+        places.sort();
+        places.dedup();
+        assert_eq!(places.len(), count);
+    }
+    let out = run(&["calibrate", "--plan", "2", "--marks", "3"], "");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("cannot make 3 of 2 poses reference marks"),
+        "{}",
+        stderr(&out)
+    );
+    let out = run(&["calibrate", "--marks", "3", "--input", "log.csv"], "");
+    assert_eq!(out.status.code(), Some(2), "--marks needs --plan");
 }

@@ -11,8 +11,8 @@
 //! standard deviation of the readings (m, default 0.0005).
 //!
 //! Without arguments it simulates the log: ARAS-CAM installed with every anchor coordinate up
-//! to 5 cm off, driven to the 30 poses `plan_poses` chooses, the 1st, 11th and 21st of them at
-//! reference marks, every reading with 0.5 mm of Gaussian noise. The table then also shows
+//! to 5 cm off, driven to the 30 poses `plan_calibration` chooses, the 3 it makes reference
+//! marks at their known positions, every reading with 0.5 mm of Gaussian noise. The table then also shows
 //! the true anchors and how far the calibrated ones are from them.
 
 mod common;
@@ -21,7 +21,9 @@ use std::error::Error;
 use std::process::ExitCode;
 
 use dscr::Robot;
-use dscr::calibration::{Calibration, CalibrationOptions, Measurement, calibrate, plan_poses};
+use dscr::calibration::{
+    Calibration, CalibrationOptions, Measurement, calibrate, plan_calibration,
+};
 use dscr::sim::AnchorError;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
@@ -36,9 +38,9 @@ const DEFAULT_NOISE: f64 = 0.5e-3;
 /// Bound on each anchor coordinate's installation error in the simulated log (m).
 const ANCHOR_ERROR: f64 = 0.05;
 
-/// Poses of the simulated log, and those of them at reference marks.
+/// Poses of the simulated log, and how many of them are at reference marks.
 const POSES: usize = 30;
-const KNOWN: [usize; 3] = [0, 10, 20];
+const MARKS: usize = 3;
 
 /// Seed of the simulated log.
 const SEED: u64 = 7;
@@ -100,19 +102,20 @@ fn run() -> Result<(), Box<dyn Error>> {
     Ok(())
 }
 
-/// A log of the poses [`plan_poses`] chooses on `nominal` installed with anchor errors, and
+/// A log of the poses [`plan_calibration`] chooses on `nominal` installed with anchor errors, and
 /// the robot as installed.
 fn simulated_log(nominal: &Robot) -> Result<(Vec<Measurement>, Robot), Box<dyn Error>> {
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     let truth = AnchorError::Bound(ANCHOR_ERROR).draw(nominal, &mut rng)?;
     let noise = Normal::new(0.0, DEFAULT_NOISE).map_err(|e| e.to_string())?;
     let mut measurements = Vec::with_capacity(POSES);
-    for (k, pose) in plan_poses(nominal, POSES)?.iter().enumerate() {
+    let plan = plan_calibration(nominal, POSES, MARKS, false)?;
+    for (k, pose) in plan.poses.iter().enumerate() {
         let mut readings = truth.inverse_kinematics(pose)?;
         for reading in &mut readings {
             *reading += rng.sample(noise);
         }
-        measurements.push(if KNOWN.contains(&k) {
+        measurements.push(if plan.marks.contains(&k) {
             Measurement::at(*pose, readings)
         } else {
             Measurement::new(readings)

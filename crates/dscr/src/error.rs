@@ -372,6 +372,16 @@ pub enum Error {
         /// The position as given (m).
         position: [f64; 3],
     },
+    /// A number of reference marks that the poses cannot provide.
+    #[error(
+        "cannot make {marks} of {poses} poses reference marks; give at most {poses} marks, or more poses"
+    )]
+    MarkCount {
+        /// Marks asked for.
+        marks: usize,
+        /// Poses to choose from.
+        poses: usize,
+    },
     /// The measurements carry fewer independent equations than the robot has parameters.
     #[error(
         "{poses} poses give {equations} equations for {parameters} robot parameters: at least {more_poses} more poses{} are needed",

@@ -4,7 +4,7 @@
 mod common;
 
 use dscr::calibration::{
-    Calibration, CalibrationOptions, Loss, Measurement, calibrate, plan_poses,
+    Calibration, CalibrationOptions, Loss, Measurement, calibrate, plan_calibration, plan_poses,
 };
 use dscr::fk::{ForwardKinematics, LeastSquares, Nonlinear};
 use dscr::sim::{AnchorError, spiral_path};
@@ -45,6 +45,13 @@ fn random_poses(robot: &Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
     (0..count)
         .map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k])))
         .collect()
+}
+
+/// The poses of `plan_calibration` (m): `count` of them, the first three the reference marks.
+fn planned(robot: &Robot, count: usize, offsets: bool) -> Vec<Vector3<f64>> {
+    let plan = plan_calibration(robot, count, 3, offsets).expect("a plan");
+    assert_eq!(plan.marks, [0, 1, 2]);
+    plan.poses
 }
 
 /// The reference marks, then `count - 3` random poses (m).
@@ -124,12 +131,14 @@ fn largest_std(calibration: &Calibration) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The targets on the planned run: 30 poses, 3 of them the plan's reference marks,
+/// 5 % anchor error, 0.5 mm noise.
 #[test]
 fn recovers_anchors_within_10_mm_and_fk_near_the_noise_floor() {
     let nominal = dscr::robots::aras_cam();
+    let poses = planned(&nominal, 30, false);
     for trial in 0..4 {
         let truth = true_robot(&nominal, trial);
-        let poses = marks_and_random(&nominal, 30, trial);
         let measurements = measure(&truth, &poses, 3, NOISE, trial);
         let calibration = calibrate(&nominal, &measurements, &CalibrationOptions::default())
             .expect("calibration succeeds");
@@ -178,6 +187,8 @@ fn noiseless_readings_recover_the_anchors_to_a_micrometre() {
     }
 }
 
+/// The targets with unknown offsets: 40 planned poses (the plan made for offsets),
+/// offsets up to 20 mm.
 #[test]
 fn estimates_length_offsets_with_40_poses() {
     let nominal = dscr::robots::aras_cam();
@@ -185,6 +196,7 @@ fn estimates_length_offsets_with_40_poses() {
         estimate_offsets: true,
         ..CalibrationOptions::default()
     };
+    let poses = planned(&nominal, 40, true);
     for trial in 0..3 {
         let mut rng = ChaCha8Rng::seed_from_u64(200 + trial);
         let drawn = true_robot(&nominal, 200 + trial);
@@ -193,8 +205,9 @@ fn estimates_length_offsets_with_40_poses() {
             .iter()
             .map(|c| c.clone().with_length_offset(rng.random_range(-0.02..0.02)))
             .collect();
-        let truth = Robot::new("true", cables).expect("valid");
-        let poses = marks_and_random(&nominal, 40, trial);
+        let truth = Robot::new("true", cables)
+            .expect("valid")
+            .with_workspace(nominal.workspace_or_default());
         let measurements = measure(&truth, &poses, 3, NOISE, trial);
         let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
         let error = anchor_error(&calibration.anchors, &truth);
@@ -206,6 +219,16 @@ fn estimates_length_offsets_with_40_poses() {
             );
         }
         assert!(calibration.offset_std.iter().all(|s| *s > 0.0));
+        let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, trial);
+        let calibrated = spiral_error(
+            &Nonlinear::new(&calibration.robot).expect("valid"),
+            &truth,
+            trial,
+        );
+        assert!(
+            calibrated < 5.0 * floor,
+            "trial {trial}: {calibrated} m vs floor {floor} m"
+        );
     }
 }
 
@@ -319,35 +342,82 @@ fn bad_measurements_are_errors_naming_the_pose() {
     );
 }
 
+/// The plan against 30 random poses of which 3 are known (the data model) and
+/// against 3 spread marks plus 27 random poses: smaller anchor standard deviations and a
+/// smaller FK error along the spiral, on the same installations and noise.
 #[test]
 fn planned_poses_observe_the_anchors_better_than_random_ones() {
     let nominal = dscr::robots::aras_cam();
-    let truth = true_robot(&nominal, 5);
-    let planned = plan_poses(&nominal, 27).expect("plan");
-    assert_eq!(planned.len(), 27);
+    let poses = planned(&nominal, 30, false);
     let workspace = nominal.workspace_or_default();
-    assert!(planned.iter().all(|p| workspace.contains(p)));
-    let run = |extra: Vec<Vector3<f64>>| {
-        let mut poses = reference_marks(&nominal);
-        poses.extend(extra);
-        let measurements = measure(&truth, &poses, 3, NOISE, 5);
-        calibrate(&nominal, &measurements, &CalibrationOptions::default()).expect("calibration")
-    };
-    let planned = run(planned);
-    for seed in 0..3 {
-        let random = run(random_poses(&nominal, 27, seed));
-        assert!(
-            largest_std(&planned) < largest_std(&random),
-            "seed {seed}: planned std {} m vs random {} m",
-            largest_std(&planned),
-            largest_std(&random)
+    assert!(poses.iter().all(|p| workspace.contains(p)));
+    let run = |truth: &Robot, poses: &[Vector3<f64>], seed: u64| {
+        let measurements = measure(truth, poses, 3, NOISE, seed);
+        let calibration = calibrate(&nominal, &measurements, &CalibrationOptions::default())
+            .expect("calibration");
+        let fk = spiral_error(
+            &Nonlinear::new(&calibration.robot).expect("valid"),
+            truth,
+            seed,
         );
-        assert!(planned.smallest_singular_value > random.smallest_singular_value);
+        (largest_std(&calibration), fk)
+    };
+    for seed in 0..3 {
+        let truth = true_robot(&nominal, 300 + seed);
+        let (plan_std, plan_fk) = run(&truth, &poses, seed);
+        for other in [
+            random_poses(&nominal, 30, seed),
+            marks_and_random(&nominal, 30, seed),
+        ] {
+            let (std, fk) = run(&truth, &other, seed);
+            assert!(plan_std < std, "seed {seed}: std {plan_std} m vs {std} m");
+            assert!(plan_fk < fk, "seed {seed}: FK {plan_fk} m vs {fk} m");
+        }
     }
     assert_eq!(
         plan_poses(&nominal, 0).unwrap_err().to_string(),
         "count = 0 must be a finite number > 0"
     );
+    assert_eq!(
+        plan_calibration(&nominal, 2, 3, false)
+            .unwrap_err()
+            .to_string(),
+        "cannot make 3 of 2 poses reference marks; give at most 2 marks, or more poses"
+    );
+}
+
+/// The plan's first-order prediction against simulated calibrations of it: FK errors of
+/// noise and of the calibrated parameters add in quadrature, so the FK error over the noise
+/// floor should be about `sqrt(1 + predicted^2)`.
+#[test]
+fn the_plans_predicted_accuracy_matches_simulated_calibrations() {
+    let nominal = dscr::robots::aras_cam();
+    for (count, offsets) in [(30, false), (40, true)] {
+        let plan = plan_calibration(&nominal, count, 3, offsets).expect("a plan");
+        let mut ratios = Vec::new();
+        for trial in 0..8 {
+            let truth = true_robot(&nominal, 400 + trial);
+            let measurements = measure(&truth, &plan.poses, 3, NOISE, trial);
+            let options = CalibrationOptions {
+                estimate_offsets: offsets,
+                ..CalibrationOptions::default()
+            };
+            let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
+            let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, trial);
+            let calibrated = spiral_error(
+                &Nonlinear::new(&calibration.robot).expect("valid"),
+                &truth,
+                trial,
+            );
+            ratios.push((calibrated / floor).powi(2));
+        }
+        let measured = (ratios.iter().sum::<f64>() / ratios.len() as f64).sqrt();
+        let predicted = (1.0 + plan.predicted_fk_ratio.powi(2)).sqrt();
+        assert!(
+            (measured / predicted - 1.0).abs() < 0.3,
+            "{count} poses: measured {measured} vs predicted {predicted}"
+        );
+    }
 }
 
 proptest! {
@@ -396,25 +466,50 @@ proptest! {
 /// --ignored --nocapture`. Per data model, over 200 trials: the largest anchor error (m) and
 /// FK along the spiral over the noise floor, as median and maximum, and how many trials miss
 /// the targets.
+/// Where the poses of a measured calibration run come from.
+#[derive(Clone, Copy)]
+enum Design {
+    /// `plan_calibration` with three marks (first).
+    Plan,
+    /// Three spread reference marks, the rest random.
+    Spread,
+    /// Random poses, the first three known.
+    Random,
+}
+
 #[test]
 #[ignore = "a measurement that takes a few seconds in release; run it by name"]
 fn measure_calibration_over_200_trials() {
     let nominal = dscr::robots::aras_cam();
     let floor_solver = |truth: &Robot| Nonlinear::new(truth).expect("valid");
-    for (label, known_spread, offsets, count) in [
-        ("spread marks, 30 poses", true, false, 30),
-        ("random marks, 30 poses", false, false, 30),
-        ("spread marks, offsets, 40 poses", true, true, 40),
+    for (label, design, offsets, count) in [
+        (
+            "planned run (30 poses, the plan's 3 marks)",
+            Design::Plan,
+            false,
+            30,
+        ),
+        ("spread marks, 30 poses", Design::Spread, false, 30),
+        ("random marks, 30 poses", Design::Random, false, 30),
+        (
+            "planned run for offsets (40 poses, the plan's 3 marks)",
+            Design::Plan,
+            true,
+            40,
+        ),
+        ("spread marks, offsets, 40 poses", Design::Spread, true, 40),
     ] {
+        let plan = plan_calibration(&nominal, count, 3, offsets).expect("plannable");
         let mut anchors = Vec::new();
         let mut ratios = Vec::new();
+        let mut paper_factor = f64::INFINITY;
         let mut failed = 0;
         for trial in 0..200 {
             let truth = true_robot(&nominal, trial);
-            let poses = if known_spread {
-                marks_and_random(&nominal, count, trial)
-            } else {
-                random_poses(&nominal, count, trial)
+            let poses = match design {
+                Design::Plan => plan.poses.clone(),
+                Design::Spread => marks_and_random(&nominal, count, trial),
+                Design::Random => random_poses(&nominal, count, trial),
             };
             let mut measurements = measure(&truth, &poses, 3, NOISE, trial);
             let true_offsets: Vec<f64> = (0..4).map(|i| 0.05 * (i as f64 - 1.5)).collect();
@@ -449,19 +544,28 @@ fn measure_calibration_over_200_trials() {
             let floor = spiral_error(&floor_solver(&installed), &installed, trial);
             let calibrated = spiral_error(&floor_solver(&calibration.robot), &installed, trial);
             ratios.push(calibrated / floor);
+            let paper = spiral_error(
+                &LeastSquares::new(&nominal).expect("valid"),
+                &installed,
+                trial,
+            );
+            paper_factor = paper_factor.min(paper / calibrated);
         }
         let summary = |v: &mut Vec<f64>| {
             v.sort_by(f64::total_cmp);
             (v[v.len() / 2], v[v.len() - 1])
         };
         let over_2_5 = ratios.iter().filter(|r| **r > 2.5).count();
+        let over_5 = ratios.iter().filter(|r| **r > 5.0).count();
+        let over_25mm = anchors.iter().filter(|a| **a > 0.025).count();
         let over_10mm = anchors.iter().filter(|a| **a > 0.010).count();
         let (a_med, a_max) = summary(&mut anchors);
         let (r_med, r_max) = summary(&mut ratios);
         println!(
-            "{label}: failed {failed}; anchors median {:.1} mm max {:.1} mm ({over_10mm} over 10 mm); FK/floor median {r_med:.2} max {r_max:.2} ({over_2_5} over 2.5)",
+            "{label}: failed {failed}; anchors median {:.1} mm max {:.1} mm ({over_10mm} over 10 mm, {over_25mm} over 25 mm); FK/floor median {r_med:.2} max {r_max:.2} ({over_2_5} over 2.5, {over_5} over 5; the plan predicts {:.2}); paper's least-squares at least {paper_factor:.1}x worse",
             a_med * 1e3,
-            a_max * 1e3
+            a_max * 1e3,
+            (1.0 + plan.predicted_fk_ratio.powi(2)).sqrt()
         );
     }
 }

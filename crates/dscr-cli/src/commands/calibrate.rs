@@ -221,18 +221,40 @@ fn read_log(robot: &dscr::Robot, log: &Path) -> Result<Vec<Measurement>> {
     Ok(measurements)
 }
 
-/// `--plan K`: the poses to drive to, as CSV x,y,z.
-pub fn plan(robot: &dscr::Robot, count: usize, output: Option<&Path>) -> Result<Outcome> {
-    let poses = calibration::plan_poses(robot, count)?;
-    let mut text = String::from("x,y,z\n");
-    for p in &poses {
+/// `--plan K`: the poses to drive to, as CSV x,y,z,reference (1 for the reference marks);
+/// the plan's predicted accuracy on stderr.
+pub fn plan(
+    robot: &dscr::Robot,
+    count: usize,
+    marks: usize,
+    estimate_offsets: bool,
+    output: Option<&Path>,
+) -> Result<Outcome> {
+    let plan = calibration::plan_calibration(robot, count, marks, estimate_offsets)?;
+    let mut text = String::from("x,y,z,reference\n");
+    for (k, p) in plan.poses.iter().enumerate() {
         text += &format!(
-            "{},{},{}\n",
+            "{},{},{},{}\n",
             number::format(p.x),
             number::format(p.y),
-            number::format(p.z)
+            number::format(p.z),
+            u8::from(plan.marks.contains(&k))
         );
     }
+    eprintln!(
+        "planned {} poses, {} of them reference marks (reference = 1: measure their position and fill x,y,z in the log)",
+        plan.poses.len(),
+        plan.marks.len()
+    );
+    eprintln!(
+        "predicted FK error from the calibration's uncertainty: {:.2} times the error the length noise alone causes (RMS over the workspace, first order{})",
+        plan.predicted_fk_ratio,
+        if plan.marks.len() < 3 {
+            "; with fewer than 3 marks the frame comes from the nominal anchors"
+        } else {
+            ""
+        }
+    );
     match output {
         Some(path) => std::fs::write(path, text)
             .with_context(|| format!("cannot write {}", path.display()))?,

@@ -63,10 +63,13 @@ pub fn run(args: Args) -> Result<Outcome> {
             length_noise,
             huber,
             plan,
+            marks,
             output,
             json,
         } => match (plan, input) {
-            (Some(count), _) => calibrate::plan(&robot, count, output.as_deref()),
+            (Some(count), _) => {
+                calibrate::plan(&robot, count, marks, estimate_offsets, output.as_deref())
+            }
             (None, Some(log)) => calibrate::run(
                 &robot,
                 &log,

@@ -215,11 +215,12 @@ fn xyz(p: &Vector3<f64>) -> String {
     format!("({:.4}, {:.4}, {:.4})", p.x, p.y, p.z)
 }
 
-/// How many times smaller than `conventional` the error `m` is (both in m); an error at
-/// round-off (below a nanometre) is said so rather than given as a ratio of round-off.
+/// How many times smaller than `conventional` the error `m` is (both in m); an error below
+/// what the tables print (half a micrometre, shown as 0.000 mm: round-off and solver
+/// tolerances) is said so rather than given as a ratio of them.
 fn ratio(conventional: f64, m: f64) -> String {
-    if m < 1e-9 {
-        "exact to round-off".to_owned()
+    if m < 0.5e-6 {
+        "exact: below 1 µm".to_owned()
     } else {
         format!("{:.2}x", conventional / m)
     }

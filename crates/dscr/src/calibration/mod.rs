@@ -1,7 +1,7 @@
 //! Self-calibration: the true anchors (m, and optionally the encoders' length offsets, m) of a
 //! robot from the cable-length readings (m) of many poses (THEORY.md, "What the paper leaves
-//! open"): [`plan_poses`] chooses the poses, [`calibrate`] fits the anchors to their readings
-//! and reports how far to trust them ([`Calibration`]).
+//! open"): [`plan_calibration`] chooses the poses and reference marks, [`calibrate`] fits the
+//! anchors to their readings and reports how far to trust them ([`Calibration`]).
 
 mod alternation;
 mod calibrate;
@@ -14,7 +14,7 @@ mod schur;
 
 pub use calibrate::calibrate;
 pub use options::{CalibrationOptions, Loss, Measurement};
-pub use plan::plan_poses;
+pub use plan::{CalibrationPlan, plan_calibration, plan_poses};
 pub use report::Calibration;
 
 #[cfg(test)]

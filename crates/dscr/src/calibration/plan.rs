@@ -2,20 +2,39 @@
 
 use nalgebra::{DMatrix, Vector3};
 
+use crate::calibration::problem::OFFSET_PRIOR;
 use crate::error::{Error, Result};
-use crate::robot::Robot;
+use crate::robot::{Robot, Workspace};
 
 /// Grid points per axis of the candidate poses.
 const GRID: usize = 7;
 
-/// `count` poses (m) in `robot.workspace_or_default()` chosen to calibrate the anchors well:
-/// greedy D-optimal design over a 7 x 7 x 7 grid of candidates.
-///
-/// Each step adds the candidate that most increases the determinant of the anchors'
-/// information matrix: the prior `1 / R^2` per coordinate (R the robot's anchor radius, 0.25 m
-/// without one) plus, for every pose chosen, what its readings say about the anchors once its
-/// own unknown position is eliminated, weighed against the prior as for readings with 0.5 mm
-/// noise. A candidate may be chosen more than once.
+/// Grid points per axis of the positions over which the planner averages the FK error.
+const EVALUATION_GRID: usize = 5;
+
+/// Length noise (m) the planner weighs the readings with against the prior. Only the ratio of
+/// prior to noise matters for the choice, so 0.5 mm (the calibration's default) serves any
+/// encoder within a factor of a few.
+const PLANNING_NOISE: f64 = 0.5e-3;
+
+/// A planned calibration run: where to drive the robot, and at which of those poses to
+/// measure the position too.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrationPlan {
+    /// The poses (m), in the order to drive to them.
+    pub poses: Vec<Vector3<f64>>,
+    /// Indices into `poses` of the reference marks (increasing): the poses whose position the
+    /// operator measures (a total station, a tape from known points).
+    pub marks: Vec<usize>,
+    /// The predicted RMS FK error over the workspace that the calibration's parameter
+    /// uncertainty causes, over the RMS error that the length noise alone causes there with
+    /// exact anchors (no unit; first-order, for 0.5 mm noise). Near 0 means a calibration
+    /// as good as knowing the anchors; compare plans by it.
+    pub predicted_fk_ratio: f64,
+}
+
+/// `count` poses (m) in `robot.workspace_or_default()` chosen to calibrate the anchors well,
+/// none of them a reference mark: [`plan_calibration`] without marks or offsets.
 ///
 /// Fails when `count` is 0.
 ///
@@ -29,80 +48,330 @@ const GRID: usize = 7;
 /// # Ok::<(), dscr::Error>(())
 /// ```
 pub fn plan_poses(robot: &Robot, count: usize) -> Result<Vec<Vector3<f64>>> {
+    plan_calibration(robot, count, 0, false).map(|plan| plan.poses)
+}
+
+/// A calibration run of `count` poses in `robot.workspace_or_default()`, the first `marks` of
+/// them reference marks, chosen over a 7 x 7 x 7 grid of candidate poses to make FK with the
+/// calibrated robot accurate over the workspace (I-optimal design).
+///
+/// The planner keeps the information matrix of the robot's parameters (3n anchor coordinates,
+/// and n length offsets when `estimate_offsets`), per unit noise variance, with readings of
+/// 0.5 mm noise: the prior (`1 / R^2` per anchor coordinate, R the robot's anchor radius or
+/// 0.25 m, as [`calibrate`](super::calibrate) uses it) plus, for every pose chosen, what its
+/// readings say about the parameters: all of it for a reference mark, and for any other pose
+/// what is left once its own unknown position is eliminated (the readings' Jacobian projected
+/// off the cable directions). The criterion is the mean, over a 5 x 5 x 5 grid of the
+/// workspace, of the squared first-order FK error that the parameters' covariance causes.
+/// The marks are chosen first, then the other poses, each greedily; then exchange passes
+/// (Fedorov) replace any pose by the candidate that improves the criterion. A candidate may
+/// be chosen more than once, except as a mark.
+///
+/// The marks end up spread over the workspace: they fix the frame (its rotation above all),
+/// which no unknown pose sees, and they are what limits the FK accuracy once there are a few
+/// dozen poses.
+///
+/// Fails when `count` is 0 or `marks > count`.
+///
+/// # Example
+///
+/// ```
+/// use dscr::calibration::plan_calibration;
+///
+/// let robot = dscr::robots::aras_cam();
+/// let plan = plan_calibration(&robot, 30, 3, false)?;
+/// assert_eq!((plan.poses.len(), plan.marks.len()), (30, 3));
+/// assert!(plan.predicted_fk_ratio > 0.0 && plan.predicted_fk_ratio < 2.0);
+/// # Ok::<(), dscr::Error>(())
+/// ```
+pub fn plan_calibration(
+    robot: &Robot,
+    count: usize,
+    marks: usize,
+    estimate_offsets: bool,
+) -> Result<CalibrationPlan> {
     if count == 0 {
         return Err(Error::NonPositiveSetting {
             key: "count",
             value: 0.0,
         });
     }
-    let workspace = robot.workspace_or_default();
-    let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
-    let n = anchors.len();
-    let m = 3 * n;
-    let step = (workspace.max - workspace.min) / (GRID - 1) as f64;
-    let candidates: Vec<(Vector3<f64>, DMatrix<f64>)> = (0..GRID * GRID * GRID)
-        .map(|g| {
-            let index = Vector3::new(g % GRID, (g / GRID) % GRID, g / (GRID * GRID));
-            // Clamped against round-off at the far faces.
-            (workspace.min + step.component_mul(&index.map(|v| v as f64)))
-                .sup(&workspace.min)
-                .inf(&workspace.max)
-        })
-        .filter_map(|p| reduced_jacobian(&anchors, &p).map(|g| (p, g)))
-        .collect();
-    // The readings' information is per unit noise variance: the prior relative to 0.5 mm noise.
-    let prior = 0.25e-6
-        / robot
-            .anchor_radius()
-            .filter(|r| *r > 0.0)
-            .unwrap_or(0.25)
-            .powi(2);
-    let mut information = DMatrix::<f64>::identity(m, m) * prior;
-    let mut chosen = Vec::with_capacity(count);
-    for _ in 0..count {
-        let Some(inverse) = information.clone().cholesky().map(|c| c.inverse()) else {
-            break;
-        };
-        let best = candidates
-            .iter()
-            .map(|(p, g)| {
-                let gain = DMatrix::<f64>::identity(n, n) + g * &inverse * g.transpose();
-                let score = gain
-                    .cholesky()
-                    .map_or(f64::NEG_INFINITY, |c| c.ln_determinant());
-                (p, g, score)
-            })
-            .max_by(|a, b| a.2.total_cmp(&b.2));
-        let Some((p, g, _)) = best else {
-            break;
-        };
-        information += g.transpose() * g;
-        chosen.push(*p);
+    if marks > count {
+        return Err(Error::MarkCount {
+            marks,
+            poses: count,
+        });
     }
-    Ok(chosen)
+    let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
+    let workspace = robot.workspace_or_default();
+    let candidates: Vec<(Vector3<f64>, PoseJacobians)> = grid(&workspace, GRID)
+        .filter_map(|p| PoseJacobians::new(&anchors, &p, estimate_offsets).map(|j| (p, j)))
+        .collect();
+    let mut design = Design::new(robot, &anchors, &workspace, estimate_offsets);
+    let mut poses: Vec<Vector3<f64>> = Vec::with_capacity(count);
+    for step in 0..count {
+        let as_mark = step < marks;
+        let Some((p, j)) = design.best(&candidates, as_mark, poses.get(..marks).unwrap_or(&poses))
+        else {
+            break;
+        };
+        design.add(j, as_mark);
+        poses.push(*p);
+    }
+    exchange(&mut design, &mut poses, marks, &candidates);
+    Ok(CalibrationPlan {
+        marks: (0..marks.min(poses.len())).collect(),
+        poses,
+        predicted_fk_ratio: design.predicted_fk_ratio(),
+    })
 }
 
-/// The Jacobian of the n readings at `p` (m) in the 3n anchor coordinates, projected onto
-/// the complement of the directions a change of `p` explains: `(I - U (U^T U)^-1 U^T) J_a`
-/// with `U` the unit cable directions. `None` at a singular pose.
-fn reduced_jacobian(anchors: &[Vector3<f64>], p: &Vector3<f64>) -> Option<DMatrix<f64>> {
-    let n = anchors.len();
-    let mut u = DMatrix::<f64>::zeros(n, 3);
-    let mut ja = DMatrix::<f64>::zeros(n, 3 * n);
-    let rows = u.row_iter_mut().zip(ja.row_iter_mut());
-    for (i, (a, (mut u_row, mut ja_row))) in anchors.iter().zip(rows).enumerate() {
-        let d = (p - a).try_normalize(1e-12)?;
-        // Row i of `J_a` is `-u_i^T` in the columns of anchor i.
-        for ((u, ja), d) in u_row
-            .iter_mut()
-            .zip(ja_row.iter_mut().skip(3 * i))
-            .zip(d.iter())
-        {
-            *u = *d;
-            *ja = -d;
+/// Exchange passes after the greedy choice.
+const EXCHANGE_PASSES: usize = 3;
+
+/// Improves a greedy design by exchange (Fedorov): each chosen pose in turn is replaced by
+/// the candidate that lowers the criterion most, if that is not the pose itself; up to
+/// [`EXCHANGE_PASSES`] passes, fewer when a pass changes nothing.
+fn exchange(
+    design: &mut Design,
+    poses: &mut [Vector3<f64>],
+    marks: usize,
+    candidates: &[(Vector3<f64>, PoseJacobians)],
+) {
+    let jacobians_at = |p: &Vector3<f64>| candidates.iter().find(|(c, _)| c == p).map(|(_, j)| j);
+    for _ in 0..EXCHANGE_PASSES {
+        let mut changed = false;
+        for k in 0..poses.len() {
+            let as_mark = k < marks;
+            let Some((current, j)) = poses.get(k).and_then(|p| jacobians_at(p).map(|j| (*p, j)))
+            else {
+                continue;
+            };
+            design.remove(j, as_mark);
+            let other_marks: Vec<Vector3<f64>> = poses
+                .iter()
+                .take(marks)
+                .enumerate()
+                .filter(|(m, _)| *m != k)
+                .map(|(_, p)| *p)
+                .collect();
+            let kept = design.gain(j, as_mark);
+            match design.best(candidates, as_mark, &other_marks) {
+                Some((p, j_new))
+                    if *p != current && design.gain(j_new, as_mark) > kept * (1.0 + 1e-9) =>
+                {
+                    design.add(j_new, as_mark);
+                    if let Some(slot) = poses.get_mut(k) {
+                        *slot = *p;
+                    }
+                    changed = true;
+                }
+                _ => design.add(j, as_mark),
+            }
+        }
+        if !changed {
+            break;
         }
     }
-    let gram_inverse = (u.transpose() * &u).try_inverse()?;
-    let projection = DMatrix::<f64>::identity(n, n) - &u * gram_inverse * u.transpose();
-    Some(projection * ja)
+}
+
+/// The points of a `per_axis`^3 grid spanning `workspace` (m), clamped against round-off.
+fn grid(workspace: &Workspace, per_axis: usize) -> impl Iterator<Item = Vector3<f64>> + '_ {
+    let step = (workspace.max - workspace.min) / (per_axis.max(2) - 1) as f64;
+    (0..per_axis * per_axis * per_axis).map(move |g| {
+        let index = Vector3::new(
+            g % per_axis,
+            (g / per_axis) % per_axis,
+            g / (per_axis * per_axis),
+        );
+        (workspace.min + step.component_mul(&index.map(|v| v as f64)))
+            .sup(&workspace.min)
+            .inf(&workspace.max)
+    })
+}
+
+/// What the n readings at one pose say about the robot's m parameters (3n anchor
+/// coordinates, then n offsets if estimated), per unit noise: the pose's information is
+/// `F^T W F` for a factor `F` (r x m) and a weight `W` (r x r), stored as `W^-1`.
+struct PoseJacobians {
+    /// An unknown pose: `F = (I - U (U^T U)^-1 U^T) J` (n x m), the readings' Jacobian `J` in
+    /// the parameters projected off what a change of the pose explains (`U` the unit cable
+    /// directions), and `W = I`.
+    unknown: (DMatrix<f64>, DMatrix<f64>),
+    /// A reference mark: the unknown pose's factor with `U^T J` below it ((n + 3) x m), and
+    /// `W^-1 = diag(I, U^T U)`: together `J^T J`.
+    mark: (DMatrix<f64>, DMatrix<f64>),
+}
+
+impl PoseJacobians {
+    /// The factors at `p` (m); `None` at an anchor or where the cable directions do not
+    /// span space.
+    fn new(anchors: &[Vector3<f64>], p: &Vector3<f64>, offsets: bool) -> Option<Self> {
+        let (u, j) = reading_jacobians(anchors, p, offsets)?;
+        let n = anchors.len();
+        let gram = u.transpose() * &u;
+        let gram_inverse = gram.clone().try_inverse()?;
+        let projection = DMatrix::<f64>::identity(n, n) - &u * gram_inverse * u.transpose();
+        let unknown = projection * &j;
+        let known = u.transpose() * &j;
+        let mut mark = DMatrix::<f64>::zeros(n + 3, j.ncols());
+        mark.rows_mut(0, n).copy_from(&unknown);
+        mark.rows_mut(n, 3).copy_from(&known);
+        let mut mark_weight_inverse = DMatrix::<f64>::identity(n + 3, n + 3);
+        mark_weight_inverse
+            .view_mut((n, n), (3, 3))
+            .copy_from(&gram);
+        Some(Self {
+            unknown: (unknown, DMatrix::identity(n, n)),
+            mark: (mark, mark_weight_inverse),
+        })
+    }
+
+    /// The factor and inverse weight of the pose as a mark or not.
+    fn factor(&self, as_mark: bool) -> &(DMatrix<f64>, DMatrix<f64>) {
+        if as_mark { &self.mark } else { &self.unknown }
+    }
+}
+
+/// The unit cable directions `U` (n x 3, rows `(p - A_i) / |p - A_i|`) at `p` (m) and the
+/// readings' Jacobian `J` (n x m) in the parameters: `-u_i^T` in anchor i's columns, and 1 in
+/// offset i's column when `offsets`. `None` at an anchor.
+fn reading_jacobians(
+    anchors: &[Vector3<f64>],
+    p: &Vector3<f64>,
+    offsets: bool,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let n = anchors.len();
+    let m = if offsets { 4 * n } else { 3 * n };
+    let mut u = DMatrix::<f64>::zeros(n, 3);
+    let mut j = DMatrix::<f64>::zeros(n, m);
+    for (i, a) in anchors.iter().enumerate() {
+        let d = (p - a).try_normalize(1e-12)?;
+        for (k, d) in d.iter().enumerate() {
+            *u.get_mut((i, k))? = *d;
+            *j.get_mut((i, 3 * i + k))? = -d;
+        }
+        if offsets {
+            *j.get_mut((i, 3 * n + i))? = 1.0;
+        }
+    }
+    Some((u, j))
+}
+
+/// The state of a greedy design: the parameters' information and covariance, and what the
+/// FK error over the workspace weighs.
+struct Design {
+    /// Information matrix of the parameters per unit noise variance (m x m).
+    information: DMatrix<f64>,
+    /// Its inverse, the covariance per unit noise variance (m x m).
+    covariance: DMatrix<f64>,
+    /// `M = mean_q E_q^T E_q` (m x m) over the evaluation grid, with `E_q = (U^T U)^-1 U^T J`
+    /// the first-order FK error at q per unit parameter error.
+    fk_weight: DMatrix<f64>,
+    /// `covariance * M * covariance`, for the gains.
+    weighted: DMatrix<f64>,
+    /// Mean of `trace((U^T U)^-1)` over the evaluation grid: the FK error variance per unit
+    /// length noise with exact parameters.
+    floor: f64,
+}
+
+impl Design {
+    /// The prior alone, and the FK weights over a grid of `workspace`.
+    fn new(robot: &Robot, anchors: &[Vector3<f64>], workspace: &Workspace, offsets: bool) -> Self {
+        let n = anchors.len();
+        let m = if offsets { 4 * n } else { 3 * n };
+        let radius = robot.anchor_radius().filter(|r| *r > 0.0).unwrap_or(0.25);
+        let prior = DMatrix::<f64>::from_fn(m, m, |r, c| match (r == c, r < 3 * n) {
+            (false, _) => 0.0,
+            (true, true) => (PLANNING_NOISE / radius).powi(2),
+            (true, false) => (PLANNING_NOISE / OFFSET_PRIOR).powi(2),
+        });
+        let mut fk_weight = DMatrix::<f64>::zeros(m, m);
+        let mut floor = 0.0;
+        let mut points = 0usize;
+        for q in grid(workspace, EVALUATION_GRID) {
+            let Some((u, j)) = reading_jacobians(anchors, &q, offsets) else {
+                continue;
+            };
+            let Some(gram_inverse) = (u.transpose() * &u).try_inverse() else {
+                continue;
+            };
+            let e = &gram_inverse * u.transpose() * j;
+            fk_weight += e.transpose() * e;
+            floor += gram_inverse.trace();
+            points += 1;
+        }
+        let scale = 1.0 / points.max(1) as f64;
+        let mut design = Self {
+            information: prior,
+            covariance: DMatrix::zeros(m, m),
+            fk_weight: fk_weight * scale,
+            weighted: DMatrix::zeros(m, m),
+            floor: floor * scale,
+        };
+        design.refresh();
+        design
+    }
+
+    /// Recomputes the covariance from the information (positive definite: the prior is).
+    fn refresh(&mut self) {
+        if let Some(c) = self.information.clone().cholesky() {
+            self.covariance = c.inverse();
+            self.weighted = &self.covariance * &self.fk_weight * &self.covariance;
+        }
+    }
+
+    /// How much adding pose `j` (as a mark when `as_mark`) lowers the criterion
+    /// `trace(M covariance)`: with the pose's factor `F` and weight `W`, by Woodbury,
+    /// `trace((W^-1 + F C F^T)^-1 F C M C F^T)`. `-inf` if that fails.
+    fn gain(&self, j: &PoseJacobians, as_mark: bool) -> f64 {
+        let (factor, weight_inverse) = j.factor(as_mark);
+        let s = weight_inverse + factor * &self.covariance * factor.transpose();
+        let b = factor * &self.weighted * factor.transpose();
+        s.cholesky()
+            .map_or(f64::NEG_INFINITY, |c| c.solve(&b).trace())
+    }
+
+    /// The candidate with the largest gain, a mark only where no mark in `marks` is.
+    fn best<'a>(
+        &self,
+        candidates: &'a [(Vector3<f64>, PoseJacobians)],
+        as_mark: bool,
+        marks: &[Vector3<f64>],
+    ) -> Option<(&'a Vector3<f64>, &'a PoseJacobians)> {
+        candidates
+            .iter()
+            .filter(|(p, _)| !as_mark || !marks.contains(p))
+            .map(|(p, j)| (p, j, self.gain(j, as_mark)))
+            .filter(|(_, _, gain)| gain.is_finite())
+            .max_by(|a, b| a.2.total_cmp(&b.2))
+            .map(|(p, j, _)| (p, j))
+    }
+
+    /// Adds pose `j` (a mark when `as_mark`).
+    fn add(&mut self, j: &PoseJacobians, as_mark: bool) {
+        self.information += information(j.factor(as_mark));
+        self.refresh();
+    }
+
+    /// Takes pose `j` (a mark when `as_mark`) out again.
+    fn remove(&mut self, j: &PoseJacobians, as_mark: bool) {
+        self.information -= information(j.factor(as_mark));
+        self.refresh();
+    }
+
+    /// `sqrt(trace(M covariance) / floor)`: RMS FK error from the parameters over RMS FK
+    /// error from the noise, over the evaluation grid.
+    fn predicted_fk_ratio(&self) -> f64 {
+        ((&self.fk_weight * &self.covariance).trace() / self.floor).sqrt()
+    }
+}
+
+/// `F^T W F` of a factor and inverse weight; zero if the weight is singular (it is not: `I`
+/// or a Gram matrix of unit vectors that span space).
+fn information((factor, weight_inverse): &(DMatrix<f64>, DMatrix<f64>)) -> DMatrix<f64> {
+    weight_inverse.clone().cholesky().map_or_else(
+        || DMatrix::zeros(factor.ncols(), factor.ncols()),
+        |c| factor.transpose() * c.solve(factor),
+    )
 }

@@ -136,10 +136,11 @@ fn random_marks_reach_the_optimum_the_truth_leads_to() {
     }
 }
 
-/// Regression: trial 985 of `dscr simulate --trials 1000` (exact lengths, planned poses, the
-/// 1st, 11th and 21st known) ended every start and restart in a wrong minimum (chi-square per
-/// degree of freedom 7e6). Its three marks fix every anchor exactly by multilateration; the
-/// poses then solved afresh with those anchors start the joint solve at the optimum.
+/// Trial 985 of `dscr simulate --trials 1000` (exact lengths) once ended every start and
+/// restart in a wrong minimum (chi-square per degree of freedom 7e6), with the poses of an
+/// earlier planner and its 1st, 11th and 21st pose known; the restart from anchors
+/// multilaterated from the marks rescued it. With today's plan the trial's true anchors are
+/// the same: its calibration must still be exact.
 #[test]
 fn anchors_from_the_marks_rescue_a_trial_every_other_start_lost() {
     let nominal = crate::robots::aras_cam();

@@ -2,7 +2,8 @@
 //! gives along a path, and every method's estimates from the nominal robot.
 
 use crate::calibration::{
-    CalibrationOptions, Measurement as CalibrationMeasurement, calibrate, plan_poses,
+    CalibrationOptions, CalibrationPlan, Measurement as CalibrationMeasurement, calibrate,
+    plan_calibration,
 };
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
@@ -32,12 +33,15 @@ pub const METHODS: [&str; 6] = [
 ];
 
 /// Poses of the simulated calibration run behind `calibrated`, planned by
-/// [`plan_poses`](crate::calibration::plan_poses); the first, eleventh and twenty-first are at
-/// known positions (reference marks).
+/// [`plan_calibration`] with [`CALIBRATION_MARKS`] reference marks; with simulated length
+/// offsets (which the run then estimates) [`CALIBRATION_POSES_WITH_OFFSETS`].
 pub const CALIBRATION_POSES: usize = 30;
 
-/// Which planned poses of the calibration run have known positions.
-const KNOWN_POSES: [usize; 3] = [0, 10, 20];
+/// Poses of the simulated calibration run when it estimates length offsets too.
+pub const CALIBRATION_POSES_WITH_OFFSETS: usize = 40;
+
+/// Reference marks (poses at known positions) of the simulated calibration run.
+pub const CALIBRATION_MARKS: usize = 3;
 
 /// Smallest anchor radius `R` (m) given to the geometric method: its shells need a thickness,
 /// so an error model with no error (`Bound(0.0)`) is simulated with shells 2 mm thick.
@@ -214,7 +218,7 @@ pub(crate) struct Estimators<'a> {
     /// The consistency settings of the point solvers, for the calibrated robot's solver.
     options: FkOptions,
     /// The poses of the calibration run, or why there are none.
-    calibration_poses: Result<Vec<Vector3<f64>>, String>,
+    calibration_plan: Result<CalibrationPlan, String>,
 }
 
 impl<'a> Estimators<'a> {
@@ -254,8 +258,14 @@ impl<'a> Estimators<'a> {
         )?
         .with_home_correction(false)
         .with_tolerance(SIMULATION_CENTROID_TOLERANCE)?;
-        let calibration_poses =
-            plan_poses(nominal, CALIBRATION_POSES).map_err(|e| format!("no calibration run: {e}"));
+        let offsets = !config.length_offsets.is_empty();
+        let poses = if offsets {
+            CALIBRATION_POSES_WITH_OFFSETS
+        } else {
+            CALIBRATION_POSES
+        };
+        let calibration_plan = plan_calibration(nominal, poses, CALIBRATION_MARKS, offsets)
+            .map_err(|e| format!("no calibration run: {e}"));
         Ok(Self {
             nominal,
             path,
@@ -265,7 +275,7 @@ impl<'a> Estimators<'a> {
             point_solvers,
             geometric,
             options,
-            calibration_poses,
+            calibration_plan,
         })
     }
 
@@ -341,7 +351,8 @@ impl Estimators<'_> {
         true_robot: &Robot,
         rng: &mut ChaCha8Rng,
     ) -> Result<Box<dyn ForwardKinematics>, String> {
-        let poses = self.calibration_poses.as_ref().map_err(Clone::clone)?;
+        let plan = self.calibration_plan.as_ref().map_err(Clone::clone)?;
+        let poses = &plan.poses;
         let mut measurements = Vec::with_capacity(poses.len());
         for (k, p) in poses.iter().enumerate() {
             let mut readings = true_robot
@@ -353,7 +364,7 @@ impl Estimators<'_> {
             }
             measurements.push(CalibrationMeasurement {
                 readings,
-                known_position: KNOWN_POSES.contains(&k).then_some(*p),
+                known_position: plan.marks.contains(&k).then_some(*p),
             });
         }
         let options = CalibrationOptions {

@@ -10,7 +10,8 @@ mod trials;
 
 pub use anchor_error::AnchorError;
 pub use experiment::{
-    ErrorStats, METHODS, MethodRun, SIMULATION_CENTROID_TOLERANCE, SimConfig, SimRun, simulate,
+    CALIBRATION_MARKS, CALIBRATION_POSES, CALIBRATION_POSES_WITH_OFFSETS, ErrorStats, METHODS,
+    MethodRun, SIMULATION_CENTROID_TOLERANCE, SimConfig, SimRun, simulate,
 };
 pub use path::spiral_path;
 pub use trials::{TrialStats, TrialsSummary, simulate_trials};
