@@ -382,6 +382,26 @@ pub enum Error {
         /// Poses to choose from.
         poses: usize,
     },
+    /// A calibration pose coincides with an anchor, where its cable has no direction.
+    #[error(
+        "pose {pose} {position:?} is at the anchor of cable {cable}; a pose must hang below the anchors"
+    )]
+    PoseAtAnchor {
+        /// Pose number, from 0.
+        pose: usize,
+        /// Cable number, from 1.
+        cable: usize,
+        /// The pose (m).
+        position: [f64; 3],
+    },
+    /// A reference mark's index that names no pose.
+    #[error("reference mark {index} names no pose: there are {poses} poses, numbered from 0")]
+    MarkIndex {
+        /// The index given.
+        index: usize,
+        /// Number of poses.
+        poses: usize,
+    },
     /// The measurements carry fewer independent equations than the robot has parameters.
     #[error(
         "{poses} poses give {equations} equations for {parameters} robot parameters: at least {more_poses} more poses{} are needed",

@@ -5,6 +5,7 @@ mod common;
 
 use dscr::calibration::{
     Calibration, CalibrationOptions, Loss, Measurement, calibrate, plan_calibration, plan_poses,
+    predicted_fk_ratio,
 };
 use dscr::fk::{ForwardKinematics, LeastSquares, Nonlinear};
 use dscr::sim::{AnchorError, spiral_path};
@@ -422,6 +423,34 @@ fn the_plans_predicted_accuracy_matches_simulated_calibrations() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// On random robots (3 to 8 cables, flat or not, 2 m to 100 m), a plan of 12 poses with 3
+    /// marks stays in the workspace, marks three different poses, and promises a better FK
+    /// accuracy than three random runs of 12 poses in the same workspace (first three known),
+    /// judged by the same model; re-evaluating the plan gives its own prediction.
+    #[test]
+    fn plans_beat_random_runs_on_random_robots(
+        (layout, offsets, seed) in (common::layout_with(3..=8, common::Heights::Any), any::<bool>(), any::<u64>())
+    ) {
+        let robot = layout.robot();
+        let plan = plan_calibration(&robot, 12, 3, offsets)?;
+        let workspace = robot.workspace_or_default();
+        prop_assert_eq!(plan.poses.len(), 12);
+        prop_assert_eq!(&plan.marks, &[0, 1, 2]);
+        prop_assert!(plan.poses.iter().all(|p| workspace.contains(p)));
+        prop_assert!(plan.poses[0] != plan.poses[1] && plan.poses[1] != plan.poses[2] && plan.poses[0] != plan.poses[2]);
+        prop_assert!(plan.predicted_fk_ratio.is_finite() && plan.predicted_fk_ratio > 0.0);
+        let again = predicted_fk_ratio(&robot, &plan.poses, &plan.marks, offsets)?;
+        prop_assert!((again / plan.predicted_fk_ratio - 1.0).abs() < 1e-6);
+        for k in 0..3 {
+            let random = random_poses(&robot, 12, seed.wrapping_add(k));
+            let ratio = predicted_fk_ratio(&robot, &random, &[0, 1, 2], offsets)?;
+            prop_assert!(
+                plan.predicted_fk_ratio <= ratio,
+                "plan {} vs random {}", plan.predicted_fk_ratio, ratio
+            );
+        }
+    }
 
     /// On random robots (4 to 6 cables, flat or not, 2 m to 100 m, off the origin), anchors
     /// installed up to 3 % of the span off, 30 poses hanging below them of which 3 are known:

@@ -14,7 +14,7 @@ mod schur;
 
 pub use calibrate::calibrate;
 pub use options::{CalibrationOptions, Loss, Measurement};
-pub use plan::{CalibrationPlan, plan_calibration, plan_poses};
+pub use plan::{CalibrationPlan, plan_calibration, plan_poses, predicted_fk_ratio};
 pub use report::Calibration;
 
 #[cfg(test)]

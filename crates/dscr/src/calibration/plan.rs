@@ -126,6 +126,70 @@ pub fn plan_calibration(
     })
 }
 
+/// The FK accuracy a calibration run of `poses` (m) promises, `marks` (indices into `poses`)
+/// of them reference marks, with length offsets estimated when `estimate_offsets`: the RMS
+/// FK error over the workspace that the calibrated parameters' uncertainty causes, over the
+/// RMS error that 0.5 mm length noise alone causes there with exact anchors (first order, no
+/// unit), as [`CalibrationPlan::predicted_fk_ratio`] reports it for a plan. Use it to compare
+/// a run of one's own choosing with [`plan_calibration`]'s.
+///
+/// Fails when a mark names no pose or a pose is at an anchor.
+///
+/// # Example
+///
+/// ```
+/// use dscr::calibration::{plan_calibration, predicted_fk_ratio};
+/// use nalgebra::Vector3;
+///
+/// let robot = dscr::robots::aras_cam();
+/// let plan = plan_calibration(&robot, 30, 3, false)?;
+/// let again = predicted_fk_ratio(&robot, &plan.poses, &plan.marks, false)?;
+/// assert!((again - plan.predicted_fk_ratio).abs() < 1e-9);
+/// // Three marks close together fix the frame far worse.
+/// let huddled: Vec<Vector3<f64>> = (0..30)
+///     .map(|k| Vector3::new(0.1 * (k % 3) as f64, 0.1 * (k / 3 % 3) as f64, -2.0 - 0.05 * k as f64))
+///     .collect();
+/// assert!(predicted_fk_ratio(&robot, &huddled, &[0, 1, 2], false)? > 10.0 * again);
+/// # Ok::<(), dscr::Error>(())
+/// ```
+pub fn predicted_fk_ratio(
+    robot: &Robot,
+    poses: &[Vector3<f64>],
+    marks: &[usize],
+    estimate_offsets: bool,
+) -> Result<f64> {
+    if let Some(&index) = marks.iter().find(|&&k| k >= poses.len()) {
+        return Err(Error::MarkIndex {
+            index,
+            poses: poses.len(),
+        });
+    }
+    let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
+    let mut design = Design::new(
+        robot,
+        &anchors,
+        &robot.workspace_or_default(),
+        estimate_offsets,
+    );
+    for (k, p) in poses.iter().enumerate() {
+        let Some(j) = PoseJacobians::new(&anchors, p, estimate_offsets) else {
+            let cable = anchors
+                .iter()
+                .map(|a| (a - p).norm())
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or(1, |(i, _)| i + 1);
+            return Err(Error::PoseAtAnchor {
+                pose: k,
+                cable,
+                position: (*p).into(),
+            });
+        };
+        design.add(&j, marks.contains(&k));
+    }
+    Ok(design.predicted_fk_ratio())
+}
+
 /// Exchange passes after the greedy choice.
 const EXCHANGE_PASSES: usize = 3;
 
