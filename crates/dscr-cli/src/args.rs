@@ -269,12 +269,15 @@ pub enum Command {
     /// parameter error. With --anchor-bound and --length-bound, also `error_bound` (or
     /// `error_bound_<set>`): the worst-case position error (m) when every anchor coordinate is
     /// within +-anchor-bound and every length within +-length-bound. An infinite index (`inf`)
-    /// marks a singular position.
+    /// marks a singular position. Every other column is kept; a row that has no index (not
+    /// below the anchors, at an anchor, not a number) keeps its place with empty index
+    /// columns and its message in an `error` column, and the exit status is then 1.
     ///
-    /// With --map: the index on an (x, y) grid over the workspace at several heights, written
-    /// to DIR as map.csv, one PNG per parameter set (sensitivity-<set>.png, one panel per
-    /// height) and height-profile.png (the index along the vertical through the workspace
-    /// centre).
+    /// With --map: the index on an (x, y) grid over the workspace at several heights (at most
+    /// 64), written to DIR as map.csv (columns set,norm,x,y,z,sigma; one row per set and grid
+    /// point, `inf` where singular), one PNG per parameter set (sensitivity-<set>.png, one
+    /// panel per height, rows of four beyond 16) and height-profile.png (the index along the
+    /// vertical through the workspace centre).
     Sensitivity {
         /// Parameter sets, comma separated: lengths, anchor-x, anchor-y, anchor-z, anchors
         /// (all anchor coordinates), all (default: all; with --map: lengths, anchor-x,
@@ -285,11 +288,23 @@ pub enum Command {
         /// bound at once) or `2`.
         #[arg(long, default_value = "inf", value_parser = ["inf", "2"])]
         norm: String,
-        /// Bound on each anchor coordinate's error (m), for the error_bound column.
-        #[arg(long, value_name = "M", requires = "length_bound")]
+        /// Bound on each anchor coordinate's error (m), for the error_bound column; needs
+        /// --length-bound.
+        #[arg(
+            long,
+            value_name = "M",
+            requires = "length_bound",
+            allow_negative_numbers = true
+        )]
         anchor_bound: Option<f64>,
-        /// Bound on each cable length's error (m), for the error_bound column.
-        #[arg(long, value_name = "M", requires = "anchor_bound")]
+        /// Bound on each cable length's error (m), for the error_bound column; needs
+        /// --anchor-bound.
+        #[arg(
+            long,
+            value_name = "M",
+            requires = "anchor_bound",
+            allow_negative_numbers = true
+        )]
         length_bound: Option<f64>,
         /// Write workspace maps instead of reading positions.
         #[arg(long, requires = "out")]
@@ -306,7 +321,12 @@ pub enum Command {
         heights: Vec<f64>,
         /// Grid step of the map (m) (default: 1/140 of the workspace's x extent; 0.05 m for
         /// the built-in robot, a 141 x 101 grid).
-        #[arg(long, value_name = "M", requires = "map")]
+        #[arg(
+            long,
+            value_name = "M",
+            requires = "map",
+            allow_negative_numbers = true
+        )]
         step: Option<f64>,
         /// Output folder of --map (created if missing).
         #[arg(long, value_name = "DIR")]

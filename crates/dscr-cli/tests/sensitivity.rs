@@ -142,3 +142,109 @@ fn a_map_writes_its_grid_and_pictures() {
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name} is a PNG");
     }
 }
+
+/// 1e-13 m below ARAS-CAM's anchor plane the Jacobian is singular: every index, and every
+/// error bound, is printed as `inf`, and the row is no error.
+#[test]
+fn a_singular_position_prints_inf() {
+    let out = run(
+        &[
+            "sensitivity",
+            "--params",
+            "lengths,anchor-z,all",
+            "--norm",
+            "2",
+            "--anchor-bound",
+            "0.2",
+            "--length-bound",
+            "0.001",
+        ],
+        "x,y,z\n0,0,-1e-13\n0,0,-2\n",
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (h, table) = rows(&String::from_utf8_lossy(&out.stdout));
+    for set in ["lengths", "anchor-z", "all"] {
+        for prefix in ["sigma", "error_bound"] {
+            let column = col(&h, &format!("{prefix}_{set}"));
+            assert_eq!(table[0][column], "inf", "{prefix}_{set}");
+            let regular: f64 = table[1][column].parse().expect("f64");
+            assert!(regular.is_finite() && regular > 0.0, "{prefix}_{set}");
+        }
+    }
+    assert_eq!(table[0][col(&h, "error")], "");
+}
+
+fn map_run(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    let mut all = vec!["sensitivity", "--map"];
+    all.extend_from_slice(args);
+    all.extend(["--out", dir.to_str().expect("utf-8")]);
+    run(&all, "")
+}
+
+/// A map where every point is singular is still written and drawn (grey, with a note).
+#[test]
+fn a_map_without_a_finite_value_is_written_and_drawn() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = map_run(
+        &["--params", "lengths", "--heights", "-1e-13", "--step", "1"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("map.csv")).expect("map.csv");
+    let (h, table) = rows(&csv);
+    // [-3.5, 3.5] x [-2.5, 2.5] at 1 m: 8 x 6 points.
+    assert_eq!(table.len(), 48);
+    assert!(table.iter().all(|row| row[col(&h, "sigma")] == "inf"));
+    let png = std::fs::read(dir.path().join("sensitivity-lengths.png")).expect("png");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+/// Many heights give a taller figure, rows of four panels; more than a figure holds are
+/// refused before any work, as is a step that is not a positive length.
+#[test]
+fn many_heights_are_drawn_in_rows_and_too_many_are_refused() {
+    let heights = |n: usize| {
+        (1..=n)
+            .map(|k| format!("{}", -0.05 * k as f64))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let fifty = heights(50);
+    let out = map_run(
+        &["--params", "anchor-x", "--heights", &fifty, "--step", "1"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let png = std::fs::read(dir.path().join("sensitivity-anchor-x.png")).expect("png");
+    // The PNG header's height (bytes 20-23): 13 rows of panels, taller than wide.
+    let height = u32::from_be_bytes([png[20], png[21], png[22], png[23]]);
+    assert!(height > 3000, "{height}");
+
+    let refused = |args: &[&str], message: &str| {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let out = map_run(args, dir.path());
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{err}");
+        assert!(!dir.path().join("map.csv").exists());
+    };
+    let many = heights(65);
+    refused(
+        &["--heights", &many],
+        "--heights: 65 heights; a map draws at most 64 (one panel each)",
+    );
+    refused(&["--step=-1"], "--step -1 must be a finite length > 0 (m)");
+}

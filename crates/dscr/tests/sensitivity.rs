@@ -456,8 +456,7 @@ proptest! {
 #[test]
 fn centre_vertical_matches_the_closed_forms() {
     let robot = robots::aras_cam();
-    let mut z: f64 = -3.5;
-    while z < -1e-3 {
+    for z in depths().into_iter().chain([-1e-3]) {
         let d = -z;
         let l = (25.0 + z * z).sqrt();
         let weights: [(ParameterSet, &[f64]); 6] = [
@@ -484,88 +483,343 @@ fn centre_vertical_matches_the_closed_forms() {
                 "{set} 2 at z = {z}: {two} vs {expected_two}"
             );
         }
-        z += 0.01;
     }
 }
 
-/// Points of the workspace (x, y) where the verticals are checked: the centre, inner points,
-/// and points by the walls and in a corner.
-const VERTICALS: [[f64; 2]; 8] = [
-    [0.0, 0.0],
-    [2.0, 1.0],
-    [-2.0, 0.5],
-    [1.5, -2.0],
-    [-3.0, 2.0],
-    [0.0, 2.5],
-    [3.5, 0.0],
-    [3.5, -2.5],
-];
-
-/// Heights from -3.5 m to -0.01 m in 1 cm steps.
+/// Heights from -0.01 m to -3.5 m in 1 cm steps, top down.
 fn depths() -> Vec<f64> {
-    (0..=349).map(|k| -3.5 + 0.01 * f64::from(k)).collect()
+    (1..=350).map(|k| -0.01 * f64::from(k)).collect()
 }
 
-/// The paper: sensitivity is high near the anchor plane and falls as the end effector goes
-/// lower. Precisely, on ARAS-CAM:
-///
-/// - lengths, anchors and all grow without bound as z -> 0- (more than 100 times their
-///   z = -3 value at z = -1e-3) and fall strictly with depth down to a minimum between
-///   z = -3.5 and z = -2.58 (at the centre exactly z = -3, see the closed forms), below which
-///   they rise again slowly (at the centre `sqrt(25 + z^2) / 3` for lengths);
-/// - anchor-x and anchor-y also grow without bound, never rise with depth, and fall strictly
-///   from z = -0.9 up; lower they can stay constant (at the centre 4/3 and 1 below z = -3; by
-///   the end wall, (3.5, 0), anchor-x is 4/3 from z = -3.5 up to about z = -1);
-/// - anchor-z does not grow: moving every anchor up by 1 moves the end effector up by 1, and
-///   near the plane that is nearly the worst pattern; it stays between 1 and 1.5 at z = -1e-3.
-#[test]
-fn sensitivity_grows_towards_the_anchor_plane() {
-    let robot = robots::aras_cam();
-    let zs = depths();
-    for [x, y] in VERTICALS {
-        for set in ParameterSet::ALL {
-            let values: Vec<f64> = zs
-                .iter()
-                .map(|&z| index(&robot, [x, y, z], set, Norm::Infinity))
-                .collect();
-            let at = |z: f64| index(&robot, [x, y, z], set, Norm::Infinity);
-            let near_plane = at(-1e-3);
-            let strictly_from = match set {
-                ParameterSet::Lengths | ParameterSet::Anchors | ParameterSet::All => -2.5,
-                ParameterSet::AnchorX | ParameterSet::AnchorY => -0.9,
-                ParameterSet::AnchorZ => {
-                    assert!(
-                        (1.0 - 1e-12..1.5).contains(&near_plane),
-                        "({x}, {y}) anchor-z: {near_plane}"
-                    );
-                    continue;
-                }
+/// A 0.1 m grid over ARAS-CAM's workspace, [-3.5, 3.5] x [-2.5, 2.5] (m).
+fn workspace_grid() -> (Vec<f64>, Vec<f64>) {
+    (
+        (-35..=35).map(|k| f64::from(k) / 10.0).collect(),
+        (-25..=25).map(|k| f64::from(k) / 10.0).collect(),
+    )
+}
+
+/// The quarter x, y >= 0 of [`workspace_grid`]. ARAS-CAM's anchors (+-4, +-3, 0) and its
+/// workspace are symmetric about the planes x = 0 and y = 0, and so is every index
+/// ([`every_index_is_symmetric_about_the_centre_lines`]): the quarter stands for the grid.
+fn quarter_grid() -> (Vec<f64>, Vec<f64>) {
+    (
+        (0..=35).map(|k| f64::from(k) / 10.0).collect(),
+        (0..=25).map(|k| f64::from(k) / 10.0).collect(),
+    )
+}
+
+/// A relative change of the index this small is round-off: the index is level.
+const ROUND_OFF: f64 = 1e-12;
+
+/// How the index changes from one depth to the next, 1 cm lower.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Change {
+    Falls,
+    Level,
+    Rises,
+}
+
+use Change::{Falls, Level, Rises};
+
+/// The index of one set down one vertical of the grid, at each of [`depths`].
+struct Vertical {
+    x: f64,
+    y: f64,
+    values: Vec<f64>,
+}
+
+impl Vertical {
+    /// The changes down the vertical with repeats merged: `[Falls, Rises]` falls, then rises.
+    fn shape(&self) -> Vec<Change> {
+        let mut shape: Vec<Change> = Vec::new();
+        for pair in self.values.windows(2) {
+            let change = if pair[1] < pair[0] * (1.0 - ROUND_OFF) {
+                Falls
+            } else if pair[1] > pair[0] * (1.0 + ROUND_OFF) {
+                Rises
+            } else {
+                Level
             };
-            assert!(
-                near_plane > 100.0 * at(-3.0),
-                "({x}, {y}) {set}: {near_plane} vs {}",
-                at(-3.0)
-            );
-            assert!(near_plane > values[values.len() - 1], "({x}, {y}) {set}");
-            for (k, pair) in values.windows(2).enumerate() {
-                let z = zs[k];
-                if z >= strictly_from - 1e-9 {
-                    assert!(
-                        pair[1] > pair[0],
-                        "({x}, {y}) {set}: not increasing at z = {z}: {pair:?}"
-                    );
-                } else if matches!(set, ParameterSet::AnchorX | ParameterSet::AnchorY) {
-                    assert!(
-                        pair[1] >= pair[0] * (1.0 - 1e-12),
-                        "({x}, {y}) {set}: rises with depth at z = {z}"
-                    );
+            if shape.last() != Some(&change) {
+                shape.push(change);
+            }
+        }
+        shape
+    }
+
+    /// The depth (m) where the index stops falling: the lowest point of a fall, or where it
+    /// levels off; the floor, -3.5 m, when it falls all the way.
+    fn end_of_fall(&self) -> f64 {
+        let zs = depths();
+        let falling = self
+            .values
+            .windows(2)
+            .take_while(|pair| pair[1] < pair[0] * (1.0 - ROUND_OFF))
+            .count();
+        zs[falling]
+    }
+
+    /// The index at the floor, -3.5 m.
+    fn at_floor(&self) -> f64 {
+        self.values[self.values.len() - 1]
+    }
+}
+
+/// The verticals of `set` (inf-norm) through every point of `xs x ys`, sampled at [`depths`].
+fn verticals(set: ParameterSet, (xs, ys): (Vec<f64>, Vec<f64>)) -> Vec<Vertical> {
+    let zs = depths();
+    let map = sensitivity_map(
+        &robots::aras_cam(),
+        set,
+        Norm::Infinity,
+        &xs,
+        &ys,
+        &zs,
+        &|_| {},
+    )
+    .expect("the depths are below the anchors");
+    let mut verticals = Vec::with_capacity(xs.len() * ys.len());
+    for (iy, &y) in ys.iter().enumerate() {
+        for (ix, &x) in xs.iter().enumerate() {
+            let values = (0..zs.len())
+                .map(|h| map.get(h, iy, ix).expect("in the grid"))
+                .collect();
+            verticals.push(Vertical { x, y, values });
+        }
+    }
+    verticals
+}
+
+/// The smallest and largest of `values`.
+fn extremes(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), v| {
+            (low.min(v), high.max(v))
+        })
+}
+
+/// Asserts that the depths `found` (m) span exactly `expected` (m), to the 1 cm sampling.
+fn assert_depths(set: ParameterSet, found: (f64, f64), expected: (f64, f64)) {
+    assert!(
+        (found.0 - expected.0).abs() < 5e-3 && (found.1 - expected.1).abs() < 5e-3,
+        "{set}: stops falling between {found:?}, not {expected:?}"
+    );
+}
+
+#[test]
+fn every_index_is_symmetric_about_the_centre_lines() {
+    let robot = robots::aras_cam();
+    let (xs, ys) = workspace_grid();
+    let (nx, ny) = (xs.len(), ys.len());
+    let heights = [-0.01, -1.37, -3.5];
+    for set in ParameterSet::ALL {
+        let map = sensitivity_map(&robot, set, Norm::Infinity, &xs, &ys, &heights, &|_| {})
+            .expect("below the anchors");
+        for (h, z) in heights.iter().enumerate() {
+            for (iy, y) in ys.iter().enumerate() {
+                for (ix, x) in xs.iter().enumerate() {
+                    let value = map.get(h, iy, ix).expect("in the grid");
+                    for mirror in [map.get(h, iy, nx - 1 - ix), map.get(h, ny - 1 - iy, ix)] {
+                        let mirror = mirror.expect("in the grid");
+                        assert!(
+                            relative_error(mirror, value) <= 1e-12,
+                            "{set} at ({x}, {y}, {z}): {value} vs {mirror}"
+                        );
+                    }
                 }
             }
         }
     }
-    // Below the minimum it rises again: at the centre the minimum is at z = -3.
-    let centre = |z| index(&robot, [0.0, 0.0, z], ParameterSet::Lengths, Norm::Infinity);
-    assert!(centre(-3.5) > centre(-3.0) && centre(-2.9) > centre(-3.0));
+}
+
+/// The paper: sensitivity is high near the anchor plane. On every vertical of the grid, at
+/// z = -1 mm every set but anchor-z is at least 699 times its value at z = -3 m (the least:
+/// anchor-x at (+-3.5, +-0.3)); anchor-z is at most its value at -3 m there.
+#[test]
+fn sensitivity_grows_without_bound_towards_the_anchor_plane() {
+    let robot = robots::aras_cam();
+    let (xs, ys) = quarter_grid();
+    let cells = xs.len() * ys.len();
+    let mut least = f64::INFINITY;
+    for set in ParameterSet::ALL {
+        let map = sensitivity_map(
+            &robot,
+            set,
+            Norm::Infinity,
+            &xs,
+            &ys,
+            &[-1e-3, -3.0],
+            &|_| {},
+        )
+        .expect("below the anchors");
+        let (near, low) = map.values.split_at(cells);
+        for (near, low) in near.iter().zip(low) {
+            if set == ParameterSet::AnchorZ {
+                assert!(
+                    *near >= 1.0 - 1e-12 && *near <= *low * (1.0 + 1e-12),
+                    "anchor-z: {near} vs {low}"
+                );
+            } else {
+                least = least.min(near / low);
+            }
+        }
+    }
+    assert!((699.0..700.0).contains(&least), "{least}");
+}
+
+/// The paper: sensitivity falls as the end effector goes lower. For lengths, anchors and all
+/// that holds down to a lowest point, and below it the index rises again: on every vertical
+/// of the grid (1 cm steps), it falls strictly from z = -0.01 m to a lowest point and rises
+/// strictly below it. The lowest point lies (m) between
+///
+/// - lengths: -2.41 and -3.49, or it still falls at the floor (-3.5), which it does on the
+///   end walls by the corners (x = +-3.5, |y| >= 2.1);
+/// - anchors: -2.21 and -3.48;
+/// - all: -2.30 and -3.49;
+///
+/// and at the centre it is -3 for all three (see the closed forms).
+#[test]
+fn lengths_anchors_and_all_fall_to_a_lowest_point_then_rise() {
+    let expected = [
+        (ParameterSet::Lengths, (-3.5, -2.41)),
+        (ParameterSet::Anchors, (-3.48, -2.21)),
+        (ParameterSet::All, (-3.49, -2.30)),
+    ];
+    for (set, depths) in expected {
+        let verticals = verticals(set, quarter_grid());
+        for v in &verticals {
+            let shape = v.shape();
+            let to_the_floor = set == ParameterSet::Lengths && v.x == 3.5 && v.y >= 2.1 - 1e-9;
+            let expected: &[Change] = if to_the_floor {
+                &[Falls]
+            } else {
+                &[Falls, Rises]
+            };
+            assert_eq!(shape, expected, "{set} at ({}, {})", v.x, v.y);
+            if v.x == 0.0 && v.y == 0.0 {
+                assert!((v.end_of_fall() + 3.0).abs() < 1e-9, "{set} at the centre");
+            }
+        }
+        assert_depths(
+            set,
+            extremes(verticals.iter().map(Vertical::end_of_fall)),
+            depths,
+        );
+        if set == ParameterSet::Lengths {
+            let lowest_points = verticals.iter().filter(|v| v.end_of_fall() > -3.495);
+            assert_depths(
+                set,
+                extremes(lowest_points.map(Vertical::end_of_fall)),
+                (-3.49, -2.41),
+            );
+        }
+    }
+}
+
+/// For anchor-x and anchor-y the fall ends in a plateau instead (on every vertical of the
+/// grid, 1 cm steps; level = to 1e-12 relative):
+///
+/// - anchor-x falls strictly all the way to the floor (-3.5 m), except on the centre line
+///   y = 0, where it reaches 4/3 at a depth between -1.02 m (by the end walls, x = +-3.5)
+///   and -3 m (the centre) and stays 4/3 below; at (3.5, 0, -1) it is still 1.3365.
+/// - anchor-y falls strictly until it reaches 1, at a depth between -1.66 m (by the long
+///   walls) and -3.49 m, and stays 1 below, wherever |x| <= 2.8 m; wherever |x| >= 3.1 m
+///   (nearer the end walls) it still falls at the floor, to between 1 and 1.08.
+#[test]
+fn anchor_x_and_anchor_y_fall_until_they_level_off() {
+    let anchor_x = verticals(ParameterSet::AnchorX, quarter_grid());
+    let mut levels = Vec::new();
+    for v in &anchor_x {
+        if v.y == 0.0 {
+            assert_eq!(v.shape(), [Falls, Level], "anchor-x at ({}, 0)", v.x);
+            let level = v.at_floor();
+            assert!(relative_error(level, 4.0 / 3.0) <= 1e-12, "{level}");
+            levels.push(v.end_of_fall());
+        } else {
+            assert_eq!(v.shape(), [Falls], "anchor-x at ({}, {})", v.x, v.y);
+        }
+    }
+    assert_depths(ParameterSet::AnchorX, extremes(levels), (-3.0, -1.02));
+    let end_wall = |z| {
+        index(
+            &robots::aras_cam(),
+            [3.5, 0.0, z],
+            ParameterSet::AnchorX,
+            Norm::Infinity,
+        )
+    };
+    assert!((end_wall(-1.0) - 1.3365).abs() < 5e-5, "{}", end_wall(-1.0));
+
+    let anchor_y = verticals(ParameterSet::AnchorY, quarter_grid());
+    let mut levels = Vec::new();
+    let mut floor = Vec::new();
+    for v in &anchor_y {
+        let shape = v.shape();
+        let at = format!("anchor-y at ({}, {})", v.x, v.y);
+        if v.x <= 2.8 + 1e-9 {
+            assert_eq!(shape, [Falls, Level], "{at}");
+        } else if v.x >= 3.1 - 1e-9 {
+            assert_eq!(shape, [Falls], "{at}");
+        }
+        if shape == [Falls, Level] {
+            assert!(
+                relative_error(v.at_floor(), 1.0) <= 1e-12,
+                "{at}: {}",
+                v.at_floor()
+            );
+            levels.push(v.end_of_fall());
+        } else {
+            assert_eq!(shape, [Falls], "{at}");
+            floor.push(v.at_floor());
+        }
+    }
+    assert_depths(ParameterSet::AnchorY, extremes(levels), (-3.49, -1.66));
+    let (low, high) = extremes(floor);
+    assert!(
+        low >= 1.0 - 1e-12 && (1.075..1.08).contains(&high),
+        "{low} {high}"
+    );
+}
+
+/// anchor-z does not grow near the anchor plane: raising every anchor by 1 m raises the end
+/// effector by 1 m, and lower down other patterns do a little more. On every vertical of
+/// the grid (1 cm steps from -0.01 m) it never falls with depth (to 1e-12 relative), and it
+/// lies between 1 and 1.5381; at every depth it is largest in the corners
+/// (x = +-3.5, y = +-2.5), where it grows from 1.354 at z = -0.01 m to 1.538 at -3.5 m.
+#[test]
+fn anchor_z_never_falls_with_depth_and_stays_between_1_and_1_54() {
+    let (xs, ys) = quarter_grid();
+    let anchor_z = verticals(ParameterSet::AnchorZ, (xs.clone(), ys.clone()));
+    for v in &anchor_z {
+        assert!(
+            !v.shape().contains(&Falls),
+            "anchor-z falls with depth at ({}, {})",
+            v.x,
+            v.y
+        );
+    }
+    let (low, high) = extremes(anchor_z.iter().flat_map(|v| v.values.iter().copied()));
+    assert!(low >= 1.0 - 1e-12 && high <= 1.5381, "{low} {high}");
+    let corner = anchor_z
+        .iter()
+        .find(|v| v.x == 3.5 && v.y == 2.5)
+        .expect("the corner is in the grid");
+    for h in 0..depths().len() {
+        let highest = anchor_z.iter().map(|v| v.values[h]).fold(0.0, f64::max);
+        assert_eq!(corner.values[h], highest, "at z = {}", depths()[h]);
+    }
+    assert!(
+        (1.354..1.355).contains(&corner.values[0]),
+        "{}",
+        corner.values[0]
+    );
+    assert!(
+        (1.538..1.5381).contains(&corner.at_floor()),
+        "{}",
+        corner.at_floor()
+    );
 }
 
 /// The workspace grid at the paper's heights, 0.1 m steps; the three anchor-component maps.
@@ -598,30 +852,28 @@ const PAPER_HEIGHTS: [f64; 4] = [-0.5, -1.0, -2.0, -3.0];
 
 /// The paper: the anchors' x and y components matter more than their z components. On
 /// ARAS-CAM's workspace grid (0.1 m steps over [-3.5, 3.5] x [-2.5, 2.5]) that holds for x at
-/// every point of every height (anchor-x / anchor-z >= 1.1), but for y, the short side of the
+/// every point of every height (anchor-x / anchor-z >= 1.106), but for y, the short side of the
 /// 8 m x 6 m room, only higher up:
 ///
 /// - z = -0.5 and z = -1: anchor-y > anchor-z everywhere (by a factor of at least 1.19);
 /// - z = -2: anchor-y <= anchor-z in two bands along the long walls, at |y| >= 1.95 and
-///   |x| <= 2.55 (about 11 % of the grid); above it everywhere else;
+///   |x| <= 2.55 (11 % of the grid); above it everywhere else;
 /// - z = -3: anchor-y <= anchor-z everywhere, equal (to round-off) on the centre line y = 0
 ///   (at the centre both are 1: the anchors' y offset, 3 m, equals the depth).
 #[test]
 fn anchor_x_and_y_against_anchor_z() {
     let (xs, ys, [x_map, y_map, z_map]) = anchor_component_maps();
     let per_height = xs.len() * ys.len();
+    let (mut x_over_z, mut y_over_z) = (f64::INFINITY, f64::INFINITY);
     for (h, &z) in PAPER_HEIGHTS.iter().enumerate() {
         let mut exceptions = 0;
         for (iy, &y) in ys.iter().enumerate() {
             for (ix, &x) in xs.iter().enumerate() {
                 let k = h * per_height + iy * xs.len() + ix;
                 let (ax, ay, az) = (x_map[k], y_map[k], z_map[k]);
-                assert!(
-                    ax >= 1.1 * az,
-                    "anchor-x {ax} vs anchor-z {az} at ({x}, {y}, {z})"
-                );
+                x_over_z = x_over_z.min(ax / az);
                 if z > -1.5 {
-                    assert!(ay >= 1.19 * az, "anchor-y {ay} vs {az} at ({x}, {y}, {z})");
+                    y_over_z = y_over_z.min(ay / az);
                 } else if z > -2.5 {
                     if ay <= az {
                         exceptions += 1;
@@ -645,12 +897,23 @@ fn anchor_x_and_y_against_anchor_z() {
             }
         }
         if z == -2.0 {
+            // 11 % of the grid, to the per cent.
+            let share = f64::from(exceptions) / per_height as f64;
             assert!(
-                (300..500).contains(&exceptions),
+                (0.105..0.115).contains(&share),
                 "{exceptions} exceptions at z = -2"
             );
         }
     }
+    // The least factors, to the digits the README gives.
+    assert!(
+        (1.106..1.107).contains(&x_over_z),
+        "anchor-x / anchor-z >= {x_over_z}"
+    );
+    assert!(
+        (1.19..1.20).contains(&y_over_z),
+        "anchor-y / anchor-z >= {y_over_z}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------

@@ -128,7 +128,8 @@ pub fn run_points(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<O
     })
 }
 
-/// Workspace maps: map.csv, one PNG per set, and the height profile.
+/// Workspace maps: map.csv, one PNG per set, and the height profile. A progress bar on
+/// stderr (when it is a terminal) follows each stage: the points, the CSV rows, the pictures.
 pub fn run_map(
     robot: &dscr::Robot,
     settings: &Settings,
@@ -156,25 +157,35 @@ pub fn run_map(
     bar.finish_and_clear();
 
     let csv_path = dir.join("map.csv");
-    write_map_csv(&csv_path, &maps)?;
+    let bar = super::progress_bar(total as u64, "rows");
+    bar.set_message("map.csv");
+    write_map_csv(&csv_path, &maps, &|rows| bar.inc(rows as u64))?;
+    bar.finish_and_clear();
     let mut written = vec![csv_path];
+
+    let bar = super::progress_bar(maps.len() as u64 + 1, "pictures");
     let anchors: Vec<(f64, f64)> = robot.anchors().map(|a| (a.x, a.y)).collect();
     for map in &maps {
+        bar.set_message(map.set.name());
         let path = dir.join(format!("sensitivity-{}.png", map.set));
         plot::heatmap(&path, &heatmap_figure(robot, map, &anchors))
             .with_context(|| format!("cannot draw {}", path.display()))?;
         written.push(path);
+        bar.inc(1);
     }
+    bar.set_message("profile");
     let profile = dir.join("height-profile.png");
     plot::line_plot(&profile, &height_profile(robot, settings, &workspace)?)
         .with_context(|| format!("cannot draw {}", profile.display()))?;
     written.push(profile);
+    bar.finish_and_clear();
     print_summary(&maps, &written)?;
     Ok(Outcome::Success)
 }
 
 /// The grid of a map: x and y over the workspace with `step` (default 1/140 of its x extent),
-/// and `heights` (default four, evenly spread over its z range).
+/// and `heights` (default four, evenly spread over its z range; at most [`plot::MAX_PANELS`],
+/// one panel each).
 pub fn map_grid(
     robot: &dscr::Robot,
     heights: &[f64],
@@ -195,6 +206,13 @@ pub fn map_grid(
     };
     if let Some(z) = heights.iter().find(|z| !z.is_finite()) {
         bail!("--heights: {z} is not a finite height (m)");
+    }
+    if heights.len() > plot::MAX_PANELS {
+        bail!(
+            "--heights: {} heights; a map draws at most {} (one panel each)",
+            heights.len(),
+            plot::MAX_PANELS
+        );
     }
     let step = step.unwrap_or((workspace.max.x - workspace.min.x) / 140.0);
     if !(step.is_finite() && step > 0.0) {
@@ -219,7 +237,8 @@ fn grid(min: f64, max: f64, step: f64) -> Result<Vec<f64>> {
         .collect())
 }
 
-fn write_map_csv(path: &Path, maps: &[SensitivityMap]) -> Result<()> {
+/// Writes every map to `path` as CSV, calling `progress(k)` after each `k` more rows.
+fn write_map_csv(path: &Path, maps: &[SensitivityMap], progress: &dyn Fn(usize)) -> Result<()> {
     let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
     let mut out = BufWriter::new(file);
     writeln!(out, "set,norm,x,y,z,sigma")?;
@@ -239,6 +258,7 @@ fn write_map_csv(path: &Path, maps: &[SensitivityMap]) -> Result<()> {
                         number::format(sigma)
                     )?;
                 }
+                progress(map.xs.len());
             }
         }
     }
@@ -276,7 +296,7 @@ fn heatmap_figure<'a>(
         .iter()
         .enumerate()
         .map(|(h, z)| plot::HeatmapPanel {
-            title: format!("z = {z:.2} m"),
+            title: format!("z = {} m", height_title(*z)),
             xs: &map.xs,
             ys: &map.ys,
             values: &map.values[h * cells..(h + 1) * cells],
@@ -296,6 +316,17 @@ fn heatmap_figure<'a>(
         markers: anchors.to_vec(),
         scale: plot::ColourScale::Log,
         shared_scale: true,
+    }
+}
+
+/// A height (m) for a panel title: to the centimetre, as the default heights are, unless
+/// that would hide digits (-1e-13 m would read -0.00 m).
+fn height_title(z: f64) -> String {
+    let centimetres = format!("{z:.2}");
+    if centimetres.parse::<f64>() == Ok(z) {
+        centimetres
+    } else {
+        number::format(z)
     }
 }
 

@@ -17,6 +17,9 @@ pub(super) struct Axis {
     log: bool,
     /// Digits after the point of every label, or `None` for three significant digits.
     decimals: Option<usize>,
+    /// Labelled ticks that are not round numbers (the ends of the range): labelled with
+    /// three significant digits whatever `decimals` says.
+    exact: Vec<f64>,
 }
 
 /// Labels from this magnitude up are written as 1e6, 2.5e7.
@@ -68,6 +71,7 @@ impl Axis {
             light: Vec::new(),
             log: false,
             decimals,
+            exact: Vec::new(),
         }
     }
 
@@ -131,6 +135,7 @@ impl Axis {
             light,
             log: true,
             decimals: None,
+            exact: Vec::new(),
         };
         if decade_ticks.len() >= 3 {
             let light = if every == 1 {
@@ -156,12 +161,30 @@ impl Axis {
             light: Vec::new(),
             log: true,
             decimals: linear.decimals,
+            exact: Vec::new(),
         }
+    }
+
+    /// This axis with a labelled tick at each end of its range that has no labelled tick
+    /// within `gap` of the range's length: a colour bar then says how far it reaches.
+    pub(super) fn with_end_ticks(mut self, gap: f64) -> Axis {
+        let span = self.range.end - self.range.start;
+        for end in [self.range.start, self.range.end] {
+            if self.bold.iter().all(|b| (b - end).abs() > gap * span) {
+                self.bold.push(end);
+                self.exact.push(end);
+            }
+        }
+        self.bold.sort_by(f64::total_cmp);
+        self
     }
 
     /// The label of the tick at coordinate `at`.
     pub(super) fn label(&self, at: &f64) -> String {
         let value = if self.log { 10f64.powf(*at) } else { *at };
+        if self.exact.contains(at) {
+            return plain(value);
+        }
         match self.decimals {
             Some(decimals) => without_negative_zero(format!("{value:.decimals$}")),
             None => plain(value),
@@ -352,6 +375,19 @@ mod tests {
             Axis::log10(1.2f64.log10()..1.6f64.log10(), 4).labels(),
             ["1.2", "1.3", "1.4", "1.5", "1.6"]
         );
+    }
+
+    #[test]
+    fn end_ticks_label_the_ends_far_from_every_tick() {
+        // 2 to 18.07: ticks at 2, 5 and 10; the top is far from 10, the bottom is a tick.
+        let axis = Axis::log10(2f64.log10()..18.07f64.log10(), 8).with_end_ticks(0.05);
+        assert_eq!(axis.labels(), ["2", "5", "10", "18.1"]);
+        // A tick within the gap of an end leaves it alone; an end tick has the digits it
+        // needs, not those of the round ticks.
+        let axis = Axis::linear(0.0..10.2, 5).with_end_ticks(0.05);
+        assert_eq!(axis.labels(), ["0", "5", "10"]);
+        let axis = Axis::linear(0.0..11.5, 5).with_end_ticks(0.05);
+        assert_eq!(axis.labels(), ["0", "5", "10", "11.5"]);
     }
 
     #[test]

@@ -42,8 +42,9 @@ pub struct HeatmapFigure<'a> {
     pub x_label: String,
     /// The vertical axis, e.g. "y (m)".
     pub y_label: String,
-    /// The panels, laid out in rows: 1 as 1 x 1, 2 as 1 x 2, 3-4 as 2 x 2, 5-6 as 2 x 3, ...
-    /// All share one pair of axes, spanning every panel and every marker.
+    /// The panels, laid out in rows: 1 as 1 x 1, 2 as 1 x 2, 3-4 as 2 x 2, 5-6 as 2 x 3, ...,
+    /// 13-16 as 4 x 4, and more in further rows of 4 (the figure grows taller, up to
+    /// [`MAX_PANELS`]). All share one pair of axes, spanning every panel and every marker.
     pub panels: Vec<HeatmapPanel<'a>>,
     /// Points (x, y) in metres, e.g. the anchors, drawn as black triangles on every panel
     /// and named "anchor" in the legend.
@@ -56,20 +57,27 @@ pub struct HeatmapFigure<'a> {
 }
 
 /// Draws `figure` to `path` as a PNG 1600 pixels wide, about 1200 high for four panels:
-/// the height follows from drawing x and y to the same scale.
+/// the height follows from drawing x and y to the same scale. A figure without a finite
+/// value (every point singular) is drawn grey, with a note in place of its colour bar.
 ///
-/// Fails, before writing anything, when there is no panel, a panel's grid and values do
-/// not agree, a coordinate is not finite, or no value can be coloured (every value
-/// infinite or NaN, or not positive on a log scale); and when `path` cannot be written.
+/// Fails, before writing anything, when there is no panel or more than [`MAX_PANELS`], a
+/// panel's grid and values do not agree, a coordinate is not finite, or finite values
+/// exist but none can be coloured (none positive on a log scale); and when `path` cannot
+/// be written.
 pub fn heatmap(path: &Path, figure: &HeatmapFigure) -> Result<()> {
     let layout = Layout::of(figure)?;
     canvas::write_png(path, layout.size, |canvas| layout.draw(canvas, figure))
 }
 
+/// The most panels a figure holds.
+pub const MAX_PANELS: usize = 64;
 /// The canvas width (pixels).
 const WIDTH: i32 = 1600;
-/// The tallest canvas (pixels); taller data is drawn narrower.
+/// The tallest canvas (pixels) of up to [`MAX_COLUMNS`] rows; taller data is drawn
+/// narrower. Each further row adds its share.
 const MAX_HEIGHT: i32 = 1800;
+/// The most panels side by side.
+const MAX_COLUMNS: i32 = 4;
 /// The smallest plotting area, in either direction, worth drawing (pixels).
 const MIN_PLOT: i32 = 60;
 /// Empty border around the figure.
@@ -93,6 +101,8 @@ const BAR_LABELS: i32 = 120;
 const LEGEND_BAND: i32 = 48;
 /// Colour bar ticks are about this far apart (pixels), at least.
 const TICK_SPACING: i32 = 60;
+/// A colour bar's end gets a tick of its own when no tick is this close (pixels).
+const END_TICK_GAP: i32 = 40;
 
 const TITLE_SIZE: f64 = 34.0;
 const PANEL_TITLE_SIZE: f64 = 26.0;
@@ -131,8 +141,9 @@ impl Layout {
         check(figure)?;
         let (x, y) = extent(figure);
         let n = figure.panels.len() as i32;
-        let cols = (f64::from(n).sqrt().ceil() as i32).max(1);
+        let cols = (f64::from(n).sqrt().ceil() as i32).clamp(1, MAX_COLUMNS);
         let rows = (n + cols - 1) / cols;
+        let max_height = MAX_HEIGHT * rows.max(MAX_COLUMNS) / MAX_COLUMNS;
 
         let bar_column = BAR_GAP + BAR_WIDTH + BAR_LABELS;
         let (grid_w, panel_bar) = if figure.shared_scale {
@@ -152,8 +163,8 @@ impl Layout {
         let fixed_h = TITLE_BAND + legend_band + MARGIN + rows * (CAPTION + BOTTOM_LABELS);
         let mut plot_w = room_w;
         let mut plot_h = (f64::from(plot_w) * aspect).round() as i32;
-        if fixed_h + rows * plot_h > MAX_HEIGHT {
-            plot_h = (MAX_HEIGHT - fixed_h) / rows;
+        if fixed_h + rows * plot_h > max_height {
+            plot_h = (max_height - fixed_h) / rows;
             plot_w = (f64::from(plot_h) / aspect).round() as i32;
         }
         if plot_w < MIN_PLOT || plot_h < MIN_PLOT {
@@ -200,14 +211,14 @@ impl Layout {
                 })
                 .collect()
         };
-        if bars.iter().all(|(_, range)| range.is_none()) {
-            bail!(
-                "no value can be coloured: every value is infinite or NaN{}",
-                match figure.scale {
-                    ColourScale::Log => ", or not positive on a log scale",
-                    ColourScale::Linear => "",
-                }
-            );
+        let any_finite = || {
+            figure
+                .panels
+                .iter()
+                .any(|p| p.values.iter().any(|v| v.is_finite()))
+        };
+        if bars.iter().all(|(_, range)| range.is_none()) && any_finite() {
+            bail!("no value can be coloured: none is positive, as a log scale needs");
         }
         let mut step = (
             Axis::fitting_step(&x, plot_w, TICK_SIZE),
@@ -260,8 +271,9 @@ impl Layout {
             )?;
         }
         for (bar, range) in &self.bars {
-            if let Some(range) = range {
-                draw_colour_bar(canvas, *bar, range, &figure.colour_bar_label)?;
+            match range {
+                Some(range) => draw_colour_bar(canvas, *bar, range, &figure.colour_bar_label)?,
+                None => draw_no_colour_bar(canvas, *bar)?,
             }
         }
         if let Some((entries, y)) = &self.legend {
@@ -350,6 +362,12 @@ impl Layout {
 fn check(figure: &HeatmapFigure) -> Result<()> {
     if figure.panels.is_empty() {
         bail!("a heat map needs at least one panel");
+    }
+    if figure.panels.len() > MAX_PANELS {
+        bail!(
+            "{} panels do not fit in one figure; at most {MAX_PANELS}",
+            figure.panels.len()
+        );
     }
     for (k, panel) in figure.panels.iter().enumerate() {
         let name = format!("panel {} ({:?})", k + 1, panel.title);
@@ -467,7 +485,12 @@ fn legend_entries(figure: &HeatmapFigure) -> Vec<LegendEntry> {
 
 /// A vertical colour bar in `bar` with ticks and `label` on its right.
 fn draw_colour_bar(canvas: &Canvas, bar: Rect, colours: &ColourRange, label: &str) -> Result<()> {
-    let axis = colours.axis((bar.h / TICK_SPACING).max(2) as usize);
+    // The ends are labelled too when no tick is near them, so that the bar says how far
+    // its colours reach.
+    let end_gap = f64::from(END_TICK_GAP) / f64::from(bar.h.max(1));
+    let axis = colours
+        .axis((bar.h / TICK_SPACING).max(2) as usize)
+        .with_end_ticks(end_gap);
     let area = bar.area(canvas, [0, BAR_LABELS, 0, 0]);
     let range = colours.range();
     let mut chart = ChartBuilder::on(&area)
@@ -524,6 +547,26 @@ fn draw_colour_bar(canvas: &Canvas, bar: Rect, colours: &ColourRange, label: &st
         ))?;
     }
     Ok(())
+}
+
+/// In place of a colour bar when no value has a colour: a grey bar that says so.
+fn draw_no_colour_bar(canvas: &Canvas, bar: Rect) -> Result<()> {
+    let corners = [(bar.x, bar.y), (bar.x + bar.w, bar.y + bar.h)];
+    canvas.draw(&Rectangle::new(corners, NOT_FINITE.filled()))?;
+    canvas.draw(&Rectangle::new(corners, BLACK.stroke_width(1)))?;
+    let note = "no finite value: every point singular or undefined";
+    let style = fitted(font::text(LABEL_SIZE, &BLACK), note, bar.h, canvas);
+    canvas::text(
+        canvas,
+        note,
+        &style,
+        (HPos::Center, VPos::Center),
+        (
+            bar.x + bar.w + 12 + (LABEL_SIZE / 2.0) as i32,
+            bar.y + bar.h / 2,
+        ),
+        false,
+    )
 }
 
 /// The legend entries side by side, centred on the canvas at height `y`.
@@ -779,21 +822,79 @@ mod tests {
         );
         assert_eq!(
             error(&|f| f.panels[0].values = &[f64::INFINITY, 0.0, -1.0, f64::NAN]),
-            "no value can be coloured: every value is infinite or NaN, or not positive on a log scale"
+            "no value can be coloured: none is positive, as a log scale needs"
         );
 
-        let many = vec![values[0].clone(); 17];
+        let many = vec![values[0].clone(); MAX_PANELS + 1];
         let too_many = figure(&xs, &ys, &many, ColourScale::Log, false);
         let message = heatmap(&path, &too_many).unwrap_err().to_string();
-        assert_eq!(
-            message,
-            "17 panels do not fit in one figure (4 rows of 5); draw fewer at a time"
-        );
+        assert_eq!(message, "65 panels do not fit in one figure; at most 64");
 
         let figure = figure(&xs, &ys, &values, ColourScale::Linear, true);
         let missing = dir.path().join("no such folder").join("map.png");
         let message = format!("{:#}", heatmap(&missing, &figure).unwrap_err());
         assert!(message.starts_with("cannot create "), "{message}");
+    }
+
+    /// Up to 16 panels in a square, then rows of 4 in a taller figure, each panel as big as
+    /// in a 4 x 4 figure, with the colour bar from the first row to the last.
+    #[test]
+    fn many_panels_go_in_rows_of_four() {
+        let xs = samples(-3.5, 3.5, 8);
+        let ys = samples(-2.5, 2.5, 6);
+        let layout = |n: usize, shared| {
+            let values = vec![peak(&xs, &ys, 1.0); n];
+            Layout::of(&figure(&xs, &ys, &values, ColourScale::Log, shared)).unwrap()
+        };
+        let sixteen = layout(16, true);
+        for (n, rows) in [(17, 5), (50, 13), (MAX_PANELS, 16)] {
+            let many = layout(n, true);
+            assert_eq!(many.plots.len(), n);
+            let columns: std::collections::BTreeSet<i32> = many.plots.iter().map(|p| p.x).collect();
+            assert_eq!(columns.len(), 4, "{n} panels");
+            assert_eq!(
+                many.plots[n - 1].y,
+                many.plots[4 * (rows - 1)].y,
+                "{n} panels"
+            );
+            assert_eq!(
+                (many.plots[0].w, many.plots[0].h),
+                (sixteen.plots[0].w, sixteen.plots[0].h)
+            );
+            let (bar, _) = many.bars[0];
+            let last = many.plots[n - 1];
+            assert_eq!(bar.y + bar.h, last.y + last.h, "{n} panels");
+            assert!(many.size.1 > sixteen.size.1);
+        }
+        // Per-panel colour bars still leave each panel room.
+        assert!(layout(50, false).plots[0].w >= MIN_PLOT);
+    }
+
+    /// Every point singular: grey panels, and a grey bar that says so instead of colours.
+    #[test]
+    fn a_map_without_a_finite_value_is_drawn_grey_with_a_note() {
+        let xs = samples(-3.5, 3.5, 8);
+        let ys = samples(-2.5, 2.5, 6);
+        let values = vec![vec![f64::INFINITY; 48]; 4];
+        let figure = figure(&xs, &ys, &values, ColourScale::Log, true);
+        let layout = Layout::of(&figure).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.png");
+        heatmap(&path, &figure).unwrap();
+        let image = read_png(&path);
+        for k in 0..4 {
+            let (x, y) = pixel(&layout, k, (0.0, 0.0));
+            assert_eq!(image.pixel(x, y), rgb(NOT_FINITE), "panel {k}");
+        }
+        let (bar, range) = &layout.bars[0];
+        assert_eq!(*range, None);
+        assert_eq!(image.pixel(bar.x + bar.w / 2, bar.y + 5), rgb(NOT_FINITE));
+        // The note beside the bar: dark text pixels.
+        let x = bar.x + bar.w + 12 + (LABEL_SIZE / 2.0) as i32;
+        let dark = (bar.y..bar.y + bar.h)
+            .filter(|&y| image.pixel(x, y).iter().all(|&c| c < 100))
+            .count();
+        assert!(dark > 20, "{dark} dark pixels");
     }
 
     #[test]

@@ -19,7 +19,7 @@ mod sections;
 mod tests;
 
 pub use colour::ColourScale;
-pub use heatmap::{HeatmapFigure, HeatmapPanel, heatmap};
+pub use heatmap::{HeatmapFigure, HeatmapPanel, MAX_PANELS, heatmap};
 pub use histogram::{HistogramFigure, HistogramSeries, histogram};
 pub use line::{LineFigure, Series, line_plot};
 pub use path3d::{Path3dFigure, Path3dSeries, path3d};
