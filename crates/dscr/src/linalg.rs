@@ -1,6 +1,30 @@
-//! Small dense linear algebra on fixed-size 3x3 matrices, without allocation.
+//! Small dense linear algebra on fixed-size 3x3 matrices, without allocation, and
+//! eigen-decompositions that cannot hang.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, U3, Vector3};
+
+/// Iterations after which a symmetric eigen-decomposition counts as failed; a finite matrix
+/// needs a handful per dimension.
+const EIGEN_ITERATIONS: usize = 1000;
+
+/// The eigen-decomposition of a symmetric 3 x 3 matrix, `None` when it does not converge
+/// (only for a matrix that is not finite): nalgebra's `SymmetricEigen::new` would loop for
+/// ever or panic on one.
+pub(crate) fn symmetric_eigen(matrix: Matrix3<f64>) -> Option<SymmetricEigen<f64, U3>> {
+    if !matrix.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    SymmetricEigen::try_new(matrix, f64::EPSILON, EIGEN_ITERATIONS)
+}
+
+/// The eigenvalues of a symmetric matrix of any size, `None` when the decomposition does not
+/// converge (only for a matrix that is not finite), as [`symmetric_eigen`].
+pub(crate) fn symmetric_eigenvalues(matrix: DMatrix<f64>) -> Option<DVector<f64>> {
+    if !matrix.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    SymmetricEigen::try_new(matrix, f64::EPSILON, EIGEN_ITERATIONS).map(|e| e.eigenvalues)
+}
 
 /// Condition number of a matrix `J` (n x 3) from its Gram matrix `H = J^T J`:
 /// `sqrt(|H|_F |H^-1|_F)` with the Frobenius norm, infinite when `H` is singular to round-off.

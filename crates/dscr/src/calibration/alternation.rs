@@ -5,12 +5,12 @@
 //! A joint solve from the nominal anchors can end in a wrong local minimum; alternation moves
 //! the anchors most of the way first.
 
-use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use rayon::prelude::*;
 
 use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
 use crate::fk::{FkOptions, ForwardKinematics, Nonlinear};
-use crate::linalg::cholesky_solve;
+use crate::linalg::{cholesky_solve, symmetric_eigen};
 use crate::robot::{Cable, Robot, Workspace};
 
 /// Iteration limit of each small Gauss-Newton problem.
@@ -173,11 +173,13 @@ fn best_fit_plane(anchors: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
         .iter()
         .map(|a| (a - centre) * (a - centre).transpose())
         .sum();
-    let eigen = SymmetricEigen::new(scatter);
-    let mut normal = eigen
-        .eigenvectors
-        .column(eigen.eigenvalues.imin())
-        .into_owned();
+    // Non-finite anchors (a diverged state) have no plane; vertical is as good as any.
+    let mut normal = symmetric_eigen(scatter).map_or(Vector3::z(), |eigen| {
+        eigen
+            .eigenvectors
+            .column(eigen.eigenvalues.imin())
+            .into_owned()
+    });
     if normal.z < 0.0 {
         normal = -normal;
     }

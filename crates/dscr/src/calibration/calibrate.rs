@@ -1,6 +1,6 @@
 //! The calibration driver: checks, starts, restarts, and the report.
 
-use nalgebra::{DMatrix, SymmetricEigen, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -14,6 +14,7 @@ use crate::calibration::problem::{Problem, State};
 use crate::calibration::report::Calibration;
 use crate::calibration::schur::{Normal, Solved, levenberg_marquardt};
 use crate::error::{Error, Result};
+use crate::linalg::symmetric_eigenvalues;
 use crate::robot::{Cable, MAX_MAGNITUDE, Robot, check_position, length_setting};
 
 /// Prior radius of the anchors (m) when the nominal robot has none.
@@ -312,11 +313,10 @@ fn observability(
             *value = *value * scale_r * scale_c;
         }
     }
-    let mut eigenvalues: Vec<f64> = SymmetricEigen::new(scaled)
-        .eigenvalues
-        .iter()
-        .copied()
-        .collect();
+    // A decomposition that does not converge (non-finite data) counts as no information.
+    let mut eigenvalues: Vec<f64> = symmetric_eigenvalues(scaled)
+        .map(|e| e.iter().copied().collect())
+        .unwrap_or_default();
     eigenvalues.sort_by(f64::total_cmp);
     let smallest = eigenvalues
         .get(problem.gauge_dimension())

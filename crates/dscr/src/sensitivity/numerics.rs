@@ -1,11 +1,7 @@
-//! Numerical safeguards shared by the sensitivity module: exact rescaling, and an
-//! eigen-decomposition that cannot hang.
+//! Numerical safeguards shared by the sensitivity module: exact rescaling, and (from
+//! [`crate::linalg`]) an eigen-decomposition that cannot hang.
 
-use nalgebra::{Matrix3, SymmetricEigen, U3};
-
-/// Iterations after which a 3 x 3 symmetric eigen-decomposition counts as failed; a finite
-/// matrix needs a handful.
-const EIGEN_ITERATIONS: usize = 1000;
+pub(crate) use crate::linalg::symmetric_eigen;
 
 /// The power of two at or below `largest` (clamped to 2^-1000 ..= 2^1000): dividing by it is
 /// exact and brings `largest` into [1, 2), so that squares of values up to it neither
@@ -16,16 +12,6 @@ pub(crate) fn binary_scale(largest: f64) -> f64 {
     const SMALLEST: f64 = f64::from_bits((1023 - 1000) << 52);
     const LARGEST: f64 = f64::from_bits((1023 + 1000) << 52);
     f64::from_bits(largest.to_bits() & EXPONENT).clamp(SMALLEST, LARGEST)
-}
-
-/// The eigen-decomposition of a symmetric 3 x 3 matrix, `None` when it does not converge
-/// (only for a matrix that is not finite): nalgebra's `SymmetricEigen::new` would loop for
-/// ever or panic on one.
-pub(crate) fn symmetric_eigen(matrix: Matrix3<f64>) -> Option<SymmetricEigen<f64, U3>> {
-    if !matrix.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    SymmetricEigen::try_new(matrix, f64::EPSILON, EIGEN_ITERATIONS)
 }
 
 #[cfg(test)]
