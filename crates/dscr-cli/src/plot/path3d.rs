@@ -85,6 +85,8 @@ const LEGEND_PAD: i32 = 10;
 const LEGEND_SYMBOL: i32 = 30;
 const LEGEND_SYMBOL_GAP: i32 = 10;
 const LEGEND_SPACING: i32 = 36;
+/// The colour of line series (the true path).
+const TRUE_PATH: RGBColor = BLACK;
 
 const TITLE_SIZE: f64 = 34.0;
 const PANEL_TITLE_SIZE: f64 = 26.0;
@@ -141,8 +143,8 @@ struct Layout {
 
 #[derive(Clone, Debug, PartialEq)]
 enum Entry {
-    /// Series `k`, a line or dots.
-    Series(usize, bool, String),
+    /// A series in its colour, a line or dots.
+    Series(RGBColor, bool, String),
     Anchor,
 }
 
@@ -343,22 +345,20 @@ impl Layout {
                 SHADOW.stroke_width(1),
             ))?;
         }
-        for (k, (series, runs)) in figure.series.iter().zip(&self.runs).enumerate() {
-            let colour = series_colour(k);
-            for run in runs {
-                if series.line && run.len() > 1 {
-                    chart.draw_series(LineSeries::new(
-                        run.iter().map(plotted),
-                        colour.stroke_width(LINE_WIDTH),
-                    ))?;
-                } else {
-                    chart.draw_series(
-                        run.iter()
-                            .map(|p| Circle::new(plotted(p), DOT_RADIUS, colour.filled())),
-                    )?;
-                }
+        for_each_run(figure, &self.runs, |run, line, colour| {
+            if line {
+                chart.draw_series(LineSeries::new(
+                    run.iter().map(plotted),
+                    colour.stroke_width(LINE_WIDTH),
+                ))?;
+            } else {
+                chart.draw_series(
+                    run.iter()
+                        .map(|p| Circle::new(plotted(p), DOT_RADIUS, colour.filled())),
+                )?;
             }
-        }
+            Ok(())
+        })?;
         for anchor in &figure.anchors {
             let at = chart.plotting_area().map_coordinate(&plotted(anchor));
             draw_anchor(canvas, at)?;
@@ -446,22 +446,20 @@ impl Layout {
             .set_all_tick_mark_size(TICK_MARK)
             .draw()?;
         let flat = |p: &[f64; 3]| (p[0], p[1]);
-        for (k, (series, runs)) in figure.series.iter().zip(&self.runs).enumerate() {
-            let colour = series_colour(k);
-            for run in runs {
-                if series.line && run.len() > 1 {
-                    chart.draw_series(LineSeries::new(
-                        run.iter().map(flat),
-                        colour.stroke_width(LINE_WIDTH),
-                    ))?;
-                } else {
-                    chart.draw_series(
-                        run.iter()
-                            .map(|p| Circle::new(flat(p), DOT_RADIUS, colour.filled())),
-                    )?;
-                }
+        for_each_run(figure, &self.runs, |run, line, colour| {
+            if line {
+                chart.draw_series(LineSeries::new(
+                    run.iter().map(flat),
+                    colour.stroke_width(LINE_WIDTH),
+                ))?;
+            } else {
+                chart.draw_series(
+                    run.iter()
+                        .map(|p| Circle::new(flat(p), DOT_RADIUS, colour.filled())),
+                )?;
             }
-        }
+            Ok(())
+        })?;
         for anchor in &figure.anchors {
             draw_anchor(canvas, chart.backend_coord(&flat(anchor)))?;
         }
@@ -597,6 +595,37 @@ fn draw_anchor(canvas: &Canvas, at: (i32, i32)) -> Result<()> {
     Ok(())
 }
 
+/// The colour of series `k` of `figure`: lines (the true path) black, dot series the palette
+/// in their order among the dot series, so that the methods keep the colours of the other
+/// figures, whose series are the methods alone.
+fn colour(figure: &Path3dFigure, k: usize) -> RGBColor {
+    match figure.series.get(k) {
+        Some(series) if series.line => TRUE_PATH,
+        _ => series_colour(figure.series.iter().take(k).filter(|s| !s.line).count()),
+    }
+}
+
+/// Calls `draw(run, as_line, colour)` for every run of points of every series: the dot
+/// series first, the lines on top of them (a thin true path stays visible through the dots
+/// of an exact estimate). A run of one point is drawn as a dot.
+fn for_each_run(
+    figure: &Path3dFigure,
+    runs: &[Vec<Vec<[f64; 3]>>],
+    mut draw: impl FnMut(&[[f64; 3]], bool, RGBColor) -> Result<()>,
+) -> Result<()> {
+    for lines in [false, true] {
+        for (k, (series, runs)) in figure.series.iter().zip(runs).enumerate() {
+            if series.line != lines {
+                continue;
+            }
+            for run in runs {
+                draw(run, series.line && run.len() > 1, colour(figure, k))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// One entry per labelled series that has a point to draw, and one for the anchors.
 fn legend_entries(figure: &Path3dFigure, runs: &[Vec<Vec<[f64; 3]>>]) -> Vec<Entry> {
     let mut entries: Vec<Entry> = figure
@@ -605,7 +634,7 @@ fn legend_entries(figure: &Path3dFigure, runs: &[Vec<Vec<[f64; 3]>>]) -> Vec<Ent
         .zip(runs)
         .enumerate()
         .filter(|(_, (s, runs))| !s.label.is_empty() && !runs.is_empty())
-        .map(|(k, (s, _))| Entry::Series(k, s.line, s.label.clone()))
+        .map(|(k, (s, _))| Entry::Series(colour(figure, k), s.line, s.label.clone()))
         .collect();
     if !figure.anchors.is_empty() {
         entries.push(Entry::Anchor);
@@ -652,15 +681,11 @@ fn draw_legend_line(canvas: &Canvas, line: &[(Entry, i32)], y: i32) -> Result<()
         match entry {
             Entry::Series(k, true, _) => canvas.draw(&PathElement::new(
                 vec![(x + 1, y), (x + LEGEND_SYMBOL - 1, y)],
-                series_colour(*k).stroke_width(LINE_WIDTH + 1),
+                k.stroke_width(LINE_WIDTH + 1),
             ))?,
             Entry::Series(k, false, _) => {
                 for dx in [-9, 0, 9] {
-                    canvas.draw(&Circle::new(
-                        (centre.0 + dx, y),
-                        DOT_RADIUS,
-                        series_colour(*k).filled(),
-                    ))?;
+                    canvas.draw(&Circle::new((centre.0 + dx, y), DOT_RADIUS, k.filled()))?;
                 }
             }
             Entry::Anchor => draw_anchor(canvas, centre)?,
@@ -698,8 +723,13 @@ mod tests {
         assert_eq!(image.width, 1600);
         assert!((600..=1300).contains(&image.height), "{}", image.height);
         for k in 0..figure.series.len() {
-            let pixels = image.count(rgb(series_colour(k)));
+            let pixels = image.count(rgb(colour(&figure, k)));
             assert!(pixels > 400, "series {k}: {pixels} pixels");
+        }
+        // The true path is black; the methods keep the line plots' colours, in order.
+        assert_eq!(colour(&figure, 0), BLACK);
+        for k in 1..figure.series.len() {
+            assert_eq!(colour(&figure, k), series_colour(k - 1));
         }
         assert!(image.count([0, 0, 0]) > 1000);
         assert!(image.colours() > 100, "the figure is smoothed");
@@ -785,7 +815,7 @@ mod tests {
             anchors: Vec::new(),
         };
         path3d(&path, &flat).unwrap();
-        assert!(read_png(&path).count(rgb(series_colour(0))) > 100);
+        assert!(read_png(&path).count(rgb(TRUE_PATH)) > 100);
     }
 
     #[test]
