@@ -146,3 +146,28 @@ fn bad_settings_stop_with_a_message() {
         assert!(err.contains(message), "{all:?}: {err}");
     }
 }
+
+/// A path file with points outside the workspace is simulated, every point, with a warning
+/// that counts them and names the first row.
+#[test]
+fn path_points_outside_the_workspace_are_simulated_with_a_warning() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("path.csv");
+    // The built-in workspace is [-3.5, 3.5] x [-2.5, 2.5] x [-3.5, -0.3] m.
+    std::fs::write(&file, "x,y,z\n0,0,-2\n1,1,-5\n0,3,-1\n0.5,0,-1\n").expect("write");
+    let file = file.to_str().expect("utf-8");
+    let out = dscr(&["simulate", "--path", file, "--json"]);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("2 of the 4 points") && stderr.contains("first on row 2"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["points"], 4);
+    let inside = dir.path().join("inside.csv");
+    std::fs::write(&inside, "x,y,z\n0,0,-2\n").expect("write");
+    let out = dscr(&["simulate", "--path", inside.to_str().expect("utf-8")]);
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+}

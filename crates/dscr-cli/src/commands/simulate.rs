@@ -136,7 +136,9 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
 fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64>>> {
     let workspace = robot.workspace_or_default();
     if let Some(file) = &settings.path {
-        return read_path(file);
+        let points = read_path(file)?;
+        warn_outside(&points, &workspace, file);
+        return Ok(points);
     }
     if let Some(step) = settings.grid {
         if !(step.is_finite() && step > 0.0) {
@@ -163,6 +165,26 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
         bail!("--points {} must be at least 2", settings.points);
     }
     Ok(sim::spiral_path(&workspace, settings.points))
+}
+
+/// A warning on stderr when points of the path file lie outside the robot's workspace: they
+/// are simulated all the same (a path may leave it on purpose), but a wrong unit or sign is
+/// the likelier cause.
+fn warn_outside(points: &[Vector3<f64>], workspace: &dscr::Workspace, file: &Path) {
+    let outside: Vec<usize> = (0..points.len())
+        .filter(|&k| points.get(k).is_some_and(|p| !workspace.contains(p)))
+        .collect();
+    if let Some(first) = outside.first() {
+        eprintln!(
+            "dscr: warning: {} of the {} points of {} lie outside the robot's workspace {:?} .. {:?} (m), the first on row {}; they are simulated all the same",
+            outside.len(),
+            points.len(),
+            file.display(),
+            <[f64; 3]>::from(workspace.min),
+            <[f64; 3]>::from(workspace.max),
+            first + 1
+        );
+    }
 }
 
 fn read_path(file: &Path) -> Result<Vec<Vector3<f64>>> {
