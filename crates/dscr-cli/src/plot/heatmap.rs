@@ -677,16 +677,20 @@ mod tests {
         (xs, ys, values)
     }
 
+    /// `figure`'s layout, and the PNG `heatmap` draws of it.
+    fn drawn(figure: &HeatmapFigure) -> (Layout, crate::plot::tests::Image) {
+        let layout = Layout::of(figure).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.png");
+        heatmap(&path, figure).unwrap();
+        (layout, read_png(&path))
+    }
+
     #[test]
     fn a_shared_log_map_is_a_png_with_the_top_colour_at_the_peak_and_grey_at_infinity() {
         let (xs, ys, values) = four_panels();
         let figure = figure(&xs, &ys, &values, ColourScale::Log, true);
-        let layout = Layout::of(&figure).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("map.png");
-        heatmap(&path, &figure).unwrap();
-
-        let image = read_png(&path);
+        let (layout, image) = drawn(&figure);
         assert_eq!((image.width, image.height), layout.size);
         assert_eq!(image.width, 1600);
         assert!((1000..=1400).contains(&image.height), "{}", image.height);
@@ -733,12 +737,8 @@ mod tests {
     fn per_panel_scales_give_every_panel_the_whole_colour_map() {
         let (xs, ys, values) = four_panels();
         let figure = figure(&xs, &ys, &values, ColourScale::Linear, false);
-        let layout = Layout::of(&figure).unwrap();
+        let (layout, image) = drawn(&figure);
         assert_eq!(layout.bars.len(), 4);
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("map.png");
-        heatmap(&path, &figure).unwrap();
-        let image = read_png(&path);
         for k in 0..4 {
             let (x, y) = pixel(&layout, k, (0.0, 0.0));
             assert_eq!(image.pixel(x, y), rgb(colour_map(1.0)), "panel {k}");
@@ -877,11 +877,7 @@ mod tests {
         let ys = samples(-2.5, 2.5, 6);
         let values = vec![vec![f64::INFINITY; 48]; 4];
         let figure = figure(&xs, &ys, &values, ColourScale::Log, true);
-        let layout = Layout::of(&figure).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("map.png");
-        heatmap(&path, &figure).unwrap();
-        let image = read_png(&path);
+        let (layout, image) = drawn(&figure);
         for k in 0..4 {
             let (x, y) = pixel(&layout, k, (0.0, 0.0));
             assert_eq!(image.pixel(x, y), rgb(NOT_FINITE), "panel {k}");
