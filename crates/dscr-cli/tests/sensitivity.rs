@@ -185,25 +185,31 @@ fn map_run(args: &[&str], dir: &std::path::Path) -> std::process::Output {
     run(&all, "")
 }
 
-/// A map where every point is singular is still written and drawn (grey, with a note).
-#[test]
-fn a_map_without_a_finite_value_is_written_and_drawn() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let out = map_run(
-        &["--params", "lengths", "--heights", "-1e-13", "--step", "1"],
-        dir.path(),
-    );
+/// `map_run` that must succeed; the PNG of `set` it drew, as bytes.
+fn map_png(args: &[&str], dir: &std::path::Path, set: &str) -> Vec<u8> {
+    let out = map_run(args, dir);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::read(dir.join(format!("sensitivity-{set}.png"))).expect("png")
+}
+
+/// A map where every point is singular is still written and drawn (grey, with a note).
+#[test]
+fn a_map_without_a_finite_value_is_written_and_drawn() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let png = map_png(
+        &["--params", "lengths", "--heights", "-1e-13", "--step", "1"],
+        dir.path(),
+        "lengths",
     );
     let csv = std::fs::read_to_string(dir.path().join("map.csv")).expect("map.csv");
     let (h, table) = rows(&csv);
     // [-3.5, 3.5] x [-2.5, 2.5] at 1 m: 8 x 6 points.
     assert_eq!(table.len(), 48);
     assert!(table.iter().all(|row| row[col(&h, "sigma")] == "inf"));
-    let png = std::fs::read(dir.path().join("sensitivity-lengths.png")).expect("png");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 }
 
@@ -219,16 +225,11 @@ fn many_heights_are_drawn_in_rows_and_too_many_are_refused() {
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let fifty = heights(50);
-    let out = map_run(
+    let png = map_png(
         &["--params", "anchor-x", "--heights", &fifty, "--step", "1"],
         dir.path(),
+        "anchor-x",
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let png = std::fs::read(dir.path().join("sensitivity-anchor-x.png")).expect("png");
     // The PNG header's height (bytes 20-23): 13 rows of panels, taller than wide.
     let height = u32::from_be_bytes([png[20], png[21], png[22], png[23]]);
     assert!(height > 3000, "{height}");
