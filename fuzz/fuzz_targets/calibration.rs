@@ -3,13 +3,17 @@
 //! arbitrary numbers, NaN, wrong counts), some with known positions, and fuzzed options with a
 //! small iteration limit (0, rejected, to 8) so one execution stays fast. It must return Ok or Err, never
 //! panic; an Ok calibration must have finite anchors, poses and residual RMS, and not every
-//! pose an outlier.
+//! pose an outlier. Then the planner: the predicted accuracy of the log's known positions as a
+//! run (a number >= 0, never NaN), and in one input of 32 a plan of up to 8 poses (in the
+//! workspace, the marks first).
 
 #![no_main]
 
 use arbitrary::Unstructured;
 use dscr::Robot;
-use dscr::calibration::{CalibrationOptions, Loss, Measurement, calibrate};
+use dscr::calibration::{
+    CalibrationOptions, Loss, Measurement, calibrate, plan_calibration, predicted_fk_ratio,
+};
 use dscr_fuzz::{fraction, num, perturbation, position};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector3;
@@ -91,14 +95,6 @@ fuzz_target!(|data: &[u8]| {
             nominal.name()
         );
     }
-    // Known finding F5 (fuzz/README.md): the pose RMS is computed from whitened residuals
-    // squared, which overflow when a residual exceeds 1e154 noise standard deviations, and a
-    // Huber fit with every pose an outlier passed; both exempted in that input class only.
-    let magnitude = measurements
-        .iter()
-        .flat_map(|m| m.readings.iter().chain(m.known_position.iter().flatten()))
-        .fold(nominal.span(), |a, b| a.max(b.abs()));
-    let whitened_overflow = !dscr_fuzz::strict() && !(magnitude / options.length_noise < 1e150);
     if let Ok(c) = calibrate(&nominal, &measurements, &options) {
         assert_eq!(c.anchors.len(), nominal.cable_count());
         assert_eq!(c.poses.len(), measurements.len());
@@ -110,20 +106,43 @@ fuzz_target!(|data: &[u8]| {
             "calibration returned Ok with non-finite anchors or poses: {c:?}"
         );
         assert!(
-            whitened_overflow || c.residual_rms.is_finite(),
+            c.residual_rms.is_finite(),
             "calibration returned Ok with residual RMS {}",
             c.residual_rms
         );
         // An Ok fit must explain some pose: with every pose an outlier the noise model
-        // explains none of the readings. Known finding F6 (fuzz/README.md): a Huber fit
-        // leaves the outlier poses out of its chi-square test, so with all of them out only
-        // the prior is tested; exempted for Huber losses.
-        let huber_all_outliers = !dscr_fuzz::strict() && matches!(options.loss, Loss::Huber(_));
+        // explains none of the readings (findings F5 and F6, fuzz/README.md, fixed).
         assert!(
-            whitened_overflow || huber_all_outliers || c.outliers.len() < measurements.len(),
+            c.outliers.len() < measurements.len(),
             "calibration returned Ok with every pose an outlier: {:?} of {}",
             c.outliers,
             measurements.len()
         );
+    }
+    let offsets = u.arbitrary::<bool>().unwrap_or(false);
+    let poses: Vec<Vector3<f64>> = measurements
+        .iter()
+        .filter_map(|m| m.known_position)
+        .collect();
+    let marks: Vec<usize> = (0..poses.len() + 1).step_by(2).collect();
+    if let Ok(ratio) = predicted_fk_ratio(&nominal, &poses, &marks, offsets) {
+        assert!(
+            ratio >= 0.0,
+            "predicted_fk_ratio {ratio} for poses {poses:?}, marks {marks:?}"
+        );
+    }
+    if u.arbitrary::<u8>().unwrap_or(0) % 32 == 0 {
+        let count = usize::from(u.arbitrary::<u8>().unwrap_or(0) % 9);
+        let marks = usize::from(u.arbitrary::<u8>().unwrap_or(0) % 5);
+        match plan_calibration(&nominal, count, marks, offsets) {
+            Ok(plan) => {
+                assert_eq!(plan.poses.len(), count);
+                assert_eq!(plan.marks, (0..marks).collect::<Vec<_>>());
+                let workspace = nominal.workspace_or_default();
+                assert!(plan.poses.iter().all(|p| workspace.contains(p)));
+                assert!(plan.predicted_fk_ratio > 0.0, "{}", plan.predicted_fk_ratio);
+            }
+            Err(e) => assert!(count == 0 || marks > count, "plan {count}, {marks}: {e}"),
+        }
     }
 });

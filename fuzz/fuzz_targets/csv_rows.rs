@@ -31,12 +31,10 @@ fuzz_target!(|data: &[u8]| {
         |readings| {
             assert_eq!(readings.len(), 4, "the row closure got {readings:?}");
             let s = solver.solve(readings).map_err(|e| e.to_string())?;
-            // Known finding F1 (fuzz/README.md): a reading whose square overflows gives Ok
-            // with a NaN position; not asserted, so that fuzzing goes on.
-            let known_overflow =
-                !dscr_fuzz::strict() && readings.iter().any(|l| l.abs() >= 1.3e154);
+            // Finding F1 (fuzz/README.md, fixed): a reading whose square overflowed gave Ok
+            // with a NaN position.
             assert!(
-                known_overflow || s.position.iter().all(|c| c.is_finite()),
+                s.position.iter().all(|c| c.is_finite()),
                 "nonlinear returned Ok with a non-finite position {:?} for {readings:?}",
                 s.position
             );

@@ -18,44 +18,6 @@ fn finite(p: &Vector3<f64>) -> bool {
     p.iter().all(|c| c.is_finite())
 }
 
-/// Magnitude (m) from which the known overflow findings are exempted: far beyond any robot,
-/// and far enough below sqrt(f64::MAX) = 1.34e154 that every product of two such values and
-/// a handful of sums stay finite.
-const HUGE: f64 = 1e100;
-
-/// The largest magnitude (m) in the robot (anchor coordinates, offsets, radius, home pose),
-/// the readings and `extra` (the previous position of `solve_near`).
-fn scale(robot: &dscr::Robot, readings: &[f64], radius: f64, extra: &[f64]) -> f64 {
-    let anchors = robot.anchors().flat_map(|a| [a.x, a.y, a.z]);
-    let offsets = robot.cables().iter().map(|c| c.length_offset);
-    let home: Vec<f64> = robot
-        .home()
-        .map(|h| {
-            h.cable_lengths
-                .iter()
-                .chain(h.position.iter())
-                .copied()
-                .collect()
-        })
-        .unwrap_or_default();
-    anchors
-        .chain(offsets)
-        .chain(home)
-        .chain(readings.iter().copied())
-        .chain(extra.iter().copied())
-        .chain([radius])
-        .fold(0.0, |m: f64, v| if v.is_nan() { m } else { m.max(v.abs()) })
-}
-
-/// Known findings (fuzz/README.md, F1, F2 and F3), exempted so that fuzzing goes on: with
-/// coordinates, readings, a home length or an anchor radius far beyond any robot (1e149 m
-/// and more were seen), whose squares overflow, `nonlinear`, `geometric` and
-/// `least-squares` return `Ok` with a NaN or infinite position (and `geometric` builds with
-/// an infinite home offset). Exempted from `HUGE` on, for every method.
-fn known_overflow(_method: Method, scale: f64) -> bool {
-    !dscr_fuzz::strict() && !(scale < HUGE)
-}
-
 fn options(u: &mut Unstructured, robot: &dscr::Robot) -> FkOptions {
     let mut options = FkOptions::for_robot(robot);
     let flags: u8 = u.arbitrary().unwrap_or(0);
@@ -99,15 +61,13 @@ fuzz_target!(|data: &[u8]| {
         );
     }
 
-    let scale_solve = scale(&robot, &readings, options.anchor_radius(), &[]);
-    let scale_near = scale_solve.max(scale(&robot, &[], 0.0, previous.as_slice()));
     for method in Method::ALL {
         let solver: Box<dyn ForwardKinematics> = if method == Method::Geometric {
             match Geometric::with_options(&robot, options).and_then(|g| g.with_tolerance(tolerance))
             {
                 Ok(g) => {
                     assert!(
-                        finite(&g.home_offset()) || known_overflow(method, scale_solve),
+                        finite(&g.home_offset()),
                         "geometric: built with a non-finite home offset {:?}",
                         g.home_offset()
                     );
@@ -122,12 +82,6 @@ fuzz_target!(|data: &[u8]| {
             }
         };
         assert_eq!(solver.method(), method);
-        if known_overflow(method, scale_solve) {
-            let _ = solver.solve(&readings);
-            let _ = solver.solve_position(&readings);
-            let _ = solver.solve_near(&readings, &previous);
-            continue;
-        }
         let solved = solver.solve(&readings);
         if let Ok(s) = &solved {
             assert!(
@@ -156,7 +110,7 @@ fuzz_target!(|data: &[u8]| {
         }
         if let Ok(s) = solver.solve_near(&readings, &previous) {
             assert!(
-                finite(&s.position) || known_overflow(method, scale_near),
+                finite(&s.position),
                 "{method}: solve_near returned Ok with a non-finite position {:?} for readings {readings:?}, previous {previous:?}",
                 s.position
             );

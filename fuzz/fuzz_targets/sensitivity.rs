@@ -72,10 +72,10 @@ fuzz_target!(|data: &[u8]| {
         assert_eq!(j.j.shape(), (3, 4 * n));
         assert_eq!(j.jx.shape(), (n, 3));
         assert_eq!(j.jp.shape(), (n, 4 * n));
-        // Known finding F4 (fuzz/README.md): when `singular` is set because the distances
-        // overflow, J has NaN (0 * inf) where the docs promise zeros; only checked otherwise.
+        // Finding F4 (fuzz/README.md, fixed): when `singular` was set because the distances
+        // overflowed, J had NaN (0 * inf) where the docs promise zeros.
         assert!(
-            (j.singular && !dscr_fuzz::strict()) || j.j.iter().all(|v| !v.is_nan()),
+            j.j.iter().all(|v| !v.is_nan()),
             "jacobians at {p:?}: J has NaN: {}",
             j.j
         );

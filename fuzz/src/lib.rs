@@ -226,11 +226,3 @@ pub fn debug() -> bool {
     static DEBUG: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *DEBUG.get_or_init(|| std::env::var_os("DSCR_FUZZ_DEBUG").is_some())
 }
-
-/// Whether to check the known findings too (set `DSCR_FUZZ_STRICT=1`): without it the targets
-/// exempt the input classes of the findings listed in `fuzz/README.md`, so that fuzzing goes
-/// on past them; with it the saved regressions reproduce until the library is fixed.
-pub fn strict() -> bool {
-    static STRICT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *STRICT.get_or_init(|| std::env::var_os("DSCR_FUZZ_STRICT").is_some())
-}

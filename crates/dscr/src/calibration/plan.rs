@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, Vector3};
 
 use crate::calibration::problem::OFFSET_PRIOR;
 use crate::error::{Error, Result};
-use crate::robot::{Robot, Workspace};
+use crate::robot::{Robot, Workspace, check_position};
 
 /// Grid points per axis of the candidate poses.
 const GRID: usize = 7;
@@ -133,7 +133,7 @@ pub fn plan_calibration(
 /// unit), as [`CalibrationPlan::predicted_fk_ratio`] reports it for a plan. Use it to compare
 /// a run of one's own choosing with [`plan_calibration`]'s.
 ///
-/// Fails when a mark names no pose or a pose is at an anchor.
+/// Fails when a mark names no pose, or a pose is not finite, beyond 1e9 m or at an anchor.
 ///
 /// # Example
 ///
@@ -172,6 +172,7 @@ pub fn predicted_fk_ratio(
         estimate_offsets,
     );
     for (k, p) in poses.iter().enumerate() {
+        check_position("calibration pose", p)?;
         let Some(j) = PoseJacobians::new(&anchors, p, estimate_offsets) else {
             let cable = anchors
                 .iter()
