@@ -47,8 +47,9 @@ pub struct FkArgs {
     /// Forward-kinematics method.
     #[arg(long, short, default_value = "nonlinear", value_parser = method_names())]
     pub method: String,
-    /// Anchor-uncertainty radius R (m) for the consistency check (default: the robot's
-    /// uncertainty.anchor_radius, or 0).
+    /// Anchor-uncertainty radius R (m): the consistency check's allowance on every length
+    /// and, for geometric, the thickness of the shells l_i - R <= |P - A_i| <= l_i + R
+    /// (default: the robot's uncertainty.anchor_radius, or 0; geometric needs R > 0).
     #[arg(long, value_name = "M")]
     pub anchor_radius: Option<f64>,
     /// Tolerance on the readings beyond R (m) (default: the robot's
@@ -78,7 +79,9 @@ pub struct GeometricArgs {
     /// position and the centroid computed there); it is on whenever the robot has a [home].
     #[arg(long)]
     pub no_home_correction: bool,
-    /// geometric: accuracy of the centroid (m).
+    /// geometric: accuracy of the centroid (m), default 0.0001 (0.1 mm); from 1e-6 R (0.25 um
+    /// for the built-in robot) upwards. The time grows about as 1/M: 1e-6 takes some 15 ms a
+    /// row on the built-in robot.
     #[arg(long, value_name = "M")]
     pub tolerance: Option<f64>,
 }

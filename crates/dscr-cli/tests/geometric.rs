@@ -164,3 +164,80 @@ fn geometric_plot_draws_and_reports_the_region() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("expected 4 cable lengths"));
 }
+
+/// A [home] whose lengths no position has stops `fk` with the robot file's key named, unless
+/// `--no-home-correction` turns the mapping off: then the rows are solved as without a home.
+#[test]
+fn a_bad_home_stops_fk_unless_the_correction_is_off() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bad = dir.path().join("bad-home.toml");
+    let home = Vector3::new(0.0, 0.0, -2.0);
+    std::fs::write(&bad, robot_file(Some((&home, &[1.0; 4])))).expect("write");
+    let plain = dir.path().join("plain.toml");
+    std::fs::write(&plain, robot_file(None)).expect("write");
+    let l = true_robot()
+        .inverse_kinematics(&Vector3::new(0.5, -0.5, -2.0))
+        .expect("ik");
+    let input = format!("l1,l2,l3,l4\n{},{},{},{}\n", l[0], l[1], l[2], l[3]);
+    let fk = |file: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "fk",
+            "--robot",
+            file.to_str().expect("utf-8"),
+            "--method",
+            "geometric",
+        ];
+        args.extend(extra);
+        run(&args, &input)
+    };
+    let out = fk(&bad, &[]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("check home.lengths") && err.contains("--no-home-correction"),
+        "{err}"
+    );
+    let off = fk(&bad, &["--no-home-correction"]);
+    assert!(
+        off.status.success(),
+        "{}",
+        String::from_utf8_lossy(&off.stderr)
+    );
+    let without = fk(&plain, &[]);
+    assert!(without.status.success());
+    assert_eq!(off.stdout, without.stdout);
+}
+
+/// The tolerance's floor is 1e-6 R; below it the command stops at once and names it, and a
+/// tolerance near it is met (0.25 um with the built-in robot's R = 0.25 m).
+#[test]
+fn tolerances_down_to_the_floor_work_and_below_it_are_refused() {
+    let l = true_robot()
+        .inverse_kinematics(&Vector3::new(1.0, 0.5, -1.5))
+        .expect("ik");
+    let input = format!("l1,l2,l3,l4\n{},{},{},{}\n", l[0], l[1], l[2], l[3]);
+    let out = run(&["fk", "-m", "geometric", "--tolerance", "1e-7"], &input);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--tolerance")
+            && err.contains("below the smallest the geometric method supports")
+            && err.contains(&format!("{:e} m", 1e-6 * 0.25)),
+        "{err}"
+    );
+    let fine = run(&["fk", "-m", "geometric", "--tolerance", "1e-6"], &input);
+    assert!(
+        fine.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fine.stdout)
+    );
+    let default = run(&["fk", "-m", "geometric"], &input);
+    let (h, rows) = table(&String::from_utf8_lossy(&default.stdout));
+    let (hf, fine_rows) = table(&String::from_utf8_lossy(&fine.stdout));
+    let position = |h: &[String], row: &[String]| {
+        Vector3::new(value(h, row, "x"), value(h, row, "y"), value(h, row, "z"))
+    };
+    let gap = (position(&h, &rows[0]) - position(&hf, &fine_rows[0])).norm();
+    assert!(gap <= 1e-4, "{gap:e} m");
+    assert!(value(&hf, &fine_rows[0], "max_error") > 0.0);
+}

@@ -289,13 +289,28 @@ pub enum Error {
     /// The home pose's cable lengths give an empty intersection of the shells, so the home
     /// correction of the geometric method cannot be computed.
     #[error(
-        "home pose {position:?}: no point lies in all shells of its cable lengths below the anchors (anchor radius {anchor_radius} m); check home.cable_lengths or use a larger anchor radius"
+        "home pose {position:?}: no point lies in all shells of its cable lengths below the anchors (anchor radius {anchor_radius} m); check home.lengths or use a larger anchor radius"
     )]
     EmptyHomeIntersection {
         /// The home position (m).
         position: [f64; 3],
         /// The anchor radius `R` used (m).
         anchor_radius: f64,
+    },
+    /// A geometric centroid tolerance below what the method's finest grid can resolve.
+    #[error(
+        "tolerance = {tolerance:e} m is below the smallest the geometric method supports with anchor radius {anchor_radius} m: {smallest:e} m ({per_radius:e} R; its finest grid has {points} x {points} points)",
+        per_radius = crate::fk::Geometric::MIN_TOLERANCE_PER_RADIUS
+    )]
+    GeometricToleranceTooSmall {
+        /// The tolerance given (m).
+        tolerance: f64,
+        /// The smallest tolerance accepted (m).
+        smallest: f64,
+        /// The anchor radius `R` (m).
+        anchor_radius: f64,
+        /// Points per axis of the finest grid.
+        points: usize,
     },
     /// No Monte Carlo sample fell in the intersection of the shells (it is empty or too small
     /// for this many samples).

@@ -102,6 +102,7 @@ proptest! {
         let solution = solver(&c).solve(&c.lengths)?;
         let region = solution.region.expect("geometric describes its region");
         prop_assert!(solution.converged, "{solution:?}");
+        prop_assert!(region.centroid_error <= region.tolerance, "{region:?}");
         let size = region.max - region.min;
         let (lo, hi) = (region.min - size / 2.0, region.max + size / 2.0);
         // A thin region fills little of its box: draw until enough points fall inside.
@@ -201,24 +202,123 @@ fn symmetric_lengths_put_the_centroid_on_the_axis() {
     }
 }
 
+/// `count` seeded random poses below `robot` with their lengths read with true anchors drawn
+/// within `R` of the nominal ones: (x, y) within 40 % of the anchors' extent around their
+/// centroid, from 10 % to 60 % of the span below the lowest anchor.
+fn random_readings(robot: &Robot, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let radius = robot.anchor_radius().expect("the robot has a radius");
+    let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
+    let centre = robot.anchor_centroid();
+    let extent = anchors.iter().map(|a| (a - centre).xy().abs()).fold(
+        nalgebra::Vector2::zeros(),
+        |m: nalgebra::Vector2<f64>, d| m.sup(&d),
+    );
+    let lowest = anchors.iter().map(|a| a.z).fold(f64::INFINITY, f64::min);
+    let span = robot.span();
+    (0..count)
+        .map(|_| {
+            let p = Vector3::new(
+                centre.x + 0.4 * extent.x * rng.random_range(-1.0..1.0),
+                centre.y + 0.4 * extent.y * rng.random_range(-1.0..1.0),
+                lowest - span * rng.random_range(0.1..0.6),
+            );
+            anchors
+                .iter()
+                .map(|a| {
+                    // A direction uniform on the sphere, a distance up to R.
+                    let d = loop {
+                        let d = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+                        if d.norm() > 1e-3 && d.norm() <= 1.0 {
+                            break d.normalize();
+                        }
+                    };
+                    (p - (a + d * (radius * rng.random_range(0.0..1.0)))).norm()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A seeded random robot of 3 to 8 cables: anchors on a jittered ellipse 4 m to 40 m across,
+/// at one height or spread over 30 % of the span, and `R` from 0.5 % to 3 % of the span.
+fn random_robot(seed: u64) -> Robot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = rng.random_range(3..=8usize);
+    let span: f64 = rng.random_range(4.0..40.0);
+    let aspect = rng.random_range(0.6..1.0);
+    let spread = if rng.random_bool(0.5) {
+        0.3 * span
+    } else {
+        0.0
+    };
+    let anchors: Vec<[f64; 3]> = (0..n)
+        .map(|k| {
+            let angle = (k as f64 + rng.random_range(-0.3..0.3)) * std::f64::consts::TAU / n as f64;
+            [
+                span / 2.0 * angle.cos(),
+                span / 2.0 * aspect * angle.sin(),
+                spread * rng.random_range(-0.5..0.5),
+            ]
+        })
+        .collect();
+    Robot::from_anchors("random", &anchors)
+        .and_then(|r| r.with_anchor_radius(span * rng.random_range(0.005..0.03)))
+        .expect("a valid robot")
+}
+
+/// The accuracy: at the default tolerance (0.1 mm) the centroid is within 0.1 mm of
+/// the converged one, here a solve at a 20 times tighter tolerance, on 60 poses of the
+/// built-in robot and 20 of each of three random robots (a regression test: the earlier rule,
+/// "the centroid moved less than the tolerance between two levels", missed by up to 0.17 mm).
 #[test]
-fn the_default_tolerance_is_met_on_aras_cam() {
-    let robot = robots::aras_cam();
-    let default = Geometric::new(&robot).unwrap();
-    assert_eq!(default.tolerance(), 1e-4);
-    let fine = Geometric::new(&robot)
-        .unwrap()
-        .with_tolerance(1e-6)
-        .unwrap();
-    for p in [[1.0, -0.5, -2.0], [3.0, 2.0, -0.5], [-2.0, 1.0, -3.4]] {
-        let lengths = robot.inverse_kinematics(&Vector3::from(p)).unwrap();
-        let a = default.solve(&lengths).unwrap();
-        let b = fine.solve(&lengths).unwrap();
-        assert!(a.converged && a.warnings.is_empty(), "{a:?}");
-        let gap = (a.position - b.position).norm();
-        assert!(gap <= 1e-4, "{p:?}: {gap:e} m");
-        assert!(a.iterations >= 2, "{a:?}");
+fn the_default_tolerance_is_met_on_many_poses() {
+    let robots = [
+        (robots::aras_cam(), 60),
+        (random_robot(1), 20),
+        (random_robot(2), 20),
+        (random_robot(3), 20),
+    ];
+    for (seed, (robot, count)) in robots.iter().enumerate() {
+        let default = Geometric::new(robot).unwrap();
+        assert_eq!(default.tolerance(), 1e-4);
+        let reference = default.clone().with_tolerance(5e-6).unwrap();
+        for lengths in random_readings(robot, *count, seed as u64) {
+            let a = default.solve(&lengths).unwrap();
+            let b = reference.solve(&lengths).unwrap();
+            let (ra, rb) = (a.region.unwrap(), b.region.unwrap());
+            assert!(a.converged && b.converged, "{a:?} {b:?}");
+            assert!(
+                ra.centroid_error <= 1e-4 && rb.centroid_error <= 5e-6,
+                "{ra:?} {rb:?}"
+            );
+            let gap = (a.position - b.position).norm();
+            assert!(gap <= 1e-4, "{}: {lengths:?}: {gap:e} m", robot.name());
+        }
     }
+}
+
+/// The pose the audit found 0.115 mm off at the default tolerance (true anchors within R of
+/// the built-in robot's).
+#[test]
+fn the_audit_pose_is_within_the_default_tolerance() {
+    let robot = robots::aras_cam();
+    let lengths = [
+        3.467841090641982,
+        5.596715240267288,
+        6.858245363978344,
+        4.892557564293156,
+    ];
+    let default = Geometric::new(&robot).unwrap();
+    let a = default.solve(&lengths).unwrap();
+    let b = default
+        .with_tolerance(2e-6)
+        .unwrap()
+        .solve(&lengths)
+        .unwrap();
+    assert!(a.converged && b.converged);
+    let gap = (a.position - b.position).norm();
+    assert!(gap <= 1e-4, "{gap:e} m");
 }
 
 #[test]
@@ -234,7 +334,7 @@ fn the_home_mapping_recovers_the_home_position() {
     let solution = mapped.solve(&lengths).unwrap();
     assert!((solution.position - home).norm() <= 1e-12, "{solution:?}");
     let region = solution.region.unwrap();
-    assert_eq!(region.home_offset, mapped.home_offset());
+    assert_eq!(region.home_offset, mapped.home_offset().unwrap());
     assert!((region.centroid + region.home_offset - solution.position).norm() <= 1e-15);
     // The centroid is the same with or without a home: the mapping only adds the offset.
     let raw = Geometric::new(&plain).unwrap().solve(&lengths).unwrap();
@@ -249,7 +349,7 @@ fn the_home_mapping_recovers_the_home_position() {
     );
     // Off: the raw centroid, and no offset.
     let off = mapped.with_home_correction(false);
-    assert_eq!(off.home_offset(), Vector3::zeros());
+    assert_eq!(off.home_offset(), Ok(Vector3::zeros()));
     let solution = off.solve(&lengths).unwrap();
     assert_eq!(solution.position, raw.position);
     assert_eq!(solution.region.unwrap().home_offset, Vector3::zeros());
@@ -262,28 +362,45 @@ fn the_home_mapping_recovers_the_home_position() {
     assert!((corrected.position - uncorrected.position - (home - raw.position)).norm() <= 1e-12);
 }
 
+/// A [home] whose lengths no position has cannot be mapped: the correction fails, with the
+/// robot file's key in the message, and turned off it is never computed.
 #[test]
-fn a_home_pose_with_no_intersection_fails_construction() {
-    let robot = robots::aras_cam()
+fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
+    let plain = robots::aras_cam();
+    let robot = plain
+        .clone()
         .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
         .unwrap();
-    let error = Geometric::new(&robot).unwrap_err();
+    let expected = Error::EmptyHomeIntersection {
+        position: [0.0, 0.0, -2.0],
+        anchor_radius: 0.25,
+    };
     assert_eq!(
-        error,
-        Error::EmptyHomeIntersection {
-            position: [0.0, 0.0, -2.0],
-            anchor_radius: 0.25
-        }
+        expected.to_string(),
+        "home pose [0.0, 0.0, -2.0]: no point lies in all shells of its cable lengths below the anchors (anchor radius 0.25 m); check home.lengths or use a larger anchor radius"
     );
+    let on = Geometric::new(&robot).unwrap();
+    assert_eq!(on.home_offset(), Err(expected.clone()));
+    let lengths = robot
+        .inverse_kinematics(&Vector3::new(0.5, 0.5, -2.0))
+        .unwrap();
+    assert_eq!(on.solve(&lengths).unwrap_err(), expected);
     assert_eq!(
-        error.to_string(),
-        "home pose [0.0, 0.0, -2.0]: no point lies in all shells of its cable lengths below the anchors (anchor radius 0.25 m); check home.cable_lengths or use a larger anchor radius"
-    );
-    assert!(
         Method::Geometric
             .solver(&robot, FkOptions::for_robot(&robot))
-            .is_err()
+            .err(),
+        Some(expected)
     );
+    // Off, also after a new tolerance: the raw centroid, as without a home.
+    let off = on.with_home_correction(false).with_tolerance(1e-3).unwrap();
+    assert_eq!(off.home_offset(), Ok(Vector3::zeros()));
+    let raw = Geometric::new(&plain)
+        .unwrap()
+        .with_tolerance(1e-3)
+        .unwrap()
+        .solve(&lengths)
+        .unwrap();
+    assert_eq!(off.solve(&lengths).unwrap(), raw);
 }
 
 #[test]
@@ -343,6 +460,16 @@ fn a_vanishing_region_is_finite_and_honest() {
         solution.converged,
         !solution.warnings.contains(Warning::NotConverged)
     );
+    // The accuracy it reports is finite and never beyond its guaranteed box.
+    assert!(
+        region.centroid_error <= (region.max - region.min).norm(),
+        "{region:?}"
+    );
+    assert_eq!(
+        solution.converged,
+        region.centroid_error <= region.tolerance,
+        "{region:?}"
+    );
     assert!(
         (0..3).all(|k| region.min[k] <= solution.position[k]
             && solution.position[k] <= region.max[k]),
@@ -398,9 +525,30 @@ fn invalid_tolerances_are_rejected() {
         );
     }
     assert_eq!(
-        s.with_tolerance(-1.0).unwrap_err().to_string(),
+        s.clone().with_tolerance(-1.0).unwrap_err().to_string(),
         "tolerance = -1 must be a finite number > 0"
     );
+    // The floor is 1e-6 R: 0.25 um with R = 0.25 m.
+    let smallest = 1e-6 * 0.25;
+    assert_eq!(s.min_tolerance(), smallest);
+    let below = smallest * 0.99;
+    let error = s.clone().with_tolerance(below).unwrap_err();
+    assert_eq!(
+        error,
+        Error::GeometricToleranceTooSmall {
+            tolerance: below,
+            smallest,
+            anchor_radius: 0.25,
+            points: Geometric::FINEST_GRID,
+        }
+    );
+    assert_eq!(
+        error.to_string(),
+        format!(
+            "tolerance = {below:e} m is below the smallest the geometric method supports with anchor radius 0.25 m: {smallest:e} m (1e-6 R; its finest grid has 8192 x 8192 points)"
+        )
+    );
+    assert_eq!(s.with_tolerance(smallest).unwrap().tolerance(), smallest);
 }
 
 #[test]

@@ -84,6 +84,9 @@ pub fn solver(robot: &dscr::Robot, settings: &Settings) -> Result<Box<dyn Forwar
             if let Some(t) = settings.tolerance {
                 g = g.with_tolerance(t).context("--tolerance")?;
             }
+            // A [home] that cannot be mapped stops the command here, not at every row.
+            g.home_offset()
+                .context("the home correction (--no-home-correction turns it off)")?;
             Box::new(g)
         }
         method => method.solver(robot, options)?,
@@ -166,14 +169,52 @@ pub fn write_cell(out: &mut impl std::fmt::Write, s: &FkSolution, j: usize) {
     number::write(out, value);
 }
 
-/// A solution that did not converge is an error for the CLI, with its iterations and residual.
+/// A solution that did not converge is an error for the CLI: for an iterative method with its
+/// iterations and residual, for the geometric centroid with the accuracy it reached.
 pub fn converged(method: Method, s: &FkSolution) -> Result<(), String> {
     if s.converged {
         return Ok(());
+    }
+    if let Some(region) = &s.region {
+        return Err(format!(
+            "{method}: the centroid is accurate to about {} m, not the {} m asked, even on the \
+             finest grid ({points} x {points} points); use a larger --tolerance",
+            format_args!("{:.1e}", region.centroid_error),
+            number::format(region.tolerance),
+            points = Geometric::FINEST_GRID,
+        ));
     }
     Err(format!(
         "{method} did not converge in {} iterations (RMS residual {} m)",
         s.iterations,
         number::format(s.residual_rms)
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A geometric centroid short of its tolerance is reported with the accuracy reached and
+    /// the one asked, not as an iterative method's residual.
+    #[test]
+    fn a_centroid_short_of_its_tolerance_says_how_short() {
+        let robot = dscr::robots::aras_cam();
+        let mut s = Geometric::new(&robot)
+            .and_then(|g| g.solve(&[5.0, 5.1, 5.2, 5.3]))
+            .expect("a solvable pose");
+        assert_eq!(converged(Method::Geometric, &s), Ok(()));
+        s.converged = false;
+        let region = s.region.as_mut().expect("geometric describes its region");
+        region.centroid_error = 3.14e-7;
+        region.tolerance = 2.5e-7;
+        assert_eq!(
+            converged(Method::Geometric, &s),
+            Err(format!(
+                "geometric: the centroid is accurate to about 3.1e-7 m, not the 2.5e-7 m asked, \
+                 even on the finest grid ({0} x {0} points); use a larger --tolerance",
+                Geometric::FINEST_GRID
+            ))
+        );
+    }
 }

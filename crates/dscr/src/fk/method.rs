@@ -134,7 +134,12 @@ impl Method {
             Method::Conventional => Box::new(Conventional::with_options(robot, options)?),
             Method::LeastSquares => Box::new(LeastSquares::with_options(robot, options)?),
             Method::Nonlinear => Box::new(Nonlinear::with_options(robot, options)?),
-            Method::Geometric => Box::new(Geometric::with_options(robot, options)?),
+            Method::Geometric => {
+                let solver = Geometric::with_options(robot, options)?;
+                // A home pose that cannot be mapped fails here rather than at every solve.
+                solver.home_offset()?;
+                Box::new(solver)
+            }
         })
     }
 }

@@ -154,6 +154,13 @@ pub struct FeasibleRegion {
     pub max_distance: f64,
     /// The home correction added to the centroid to give the position (m); zero when off.
     pub home_offset: Vector3<f64>,
+    /// Estimated bound on the distance from `centroid` to the region's exact centroid (m): the
+    /// accuracy the integration reached, from how far the centroid moved as the grid was
+    /// refined (and never more than the guaranteed box's diagonal). At most `tolerance` when
+    /// the solution converged.
+    pub centroid_error: f64,
+    /// The centroid tolerance asked for (m).
+    pub tolerance: f64,
 }
 
 #[cfg(test)]
