@@ -3,8 +3,9 @@
 //! panic, an `Ok` position is finite, and `solve_position` agrees with `solve` (same position,
 //! same success), as `ForwardKinematics::solve_position` documents.
 //!
-//! The geometric solver gets a coarse centroid tolerance (1 mm to 10 cm) so one execution
-//! stays fast.
+//! The geometric solver gets a coarse centroid tolerance (0.4 % to 40 % of the anchor radius,
+//! at least 1 mm, times the readings over the span when they exceed it) so one execution
+//! stays fast: its cost grows with the region's width over the tolerance.
 
 #![no_main]
 
@@ -50,9 +51,16 @@ fuzz_target!(|data: &[u8]| {
         robot
     };
     let options = options(&mut u, &robot);
-    let tolerance = fraction(&mut u, 1e-3, 0.1);
     let truth = position(&mut u, &robot);
     let readings = lengths(&mut u, &robot, &truth);
+    // Readings far beyond the robot make a wide, thin region: its width over the tolerance
+    // sets the grid, so the tolerance grows with them as well.
+    let far = readings
+        .iter()
+        .filter(|l| l.is_finite())
+        .fold(0.0f64, |m, l| m.max(l.abs()))
+        / robot.span().max(1e-9);
+    let tolerance = fraction(&mut u, 4e-3, 0.4) * options.anchor_radius().max(0.25) * far.max(1.0);
     let previous = position(&mut u, &robot);
     if dscr_fuzz::debug() {
         eprintln!(
@@ -66,11 +74,13 @@ fuzz_target!(|data: &[u8]| {
             match Geometric::with_options(&robot, options).and_then(|g| g.with_tolerance(tolerance))
             {
                 Ok(g) => {
-                    assert!(
-                        finite(&g.home_offset()),
-                        "geometric: built with a non-finite home offset {:?}",
-                        g.home_offset()
-                    );
+                    // The home offset, computed at first use: Ok only when finite.
+                    if let Ok(offset) = g.home_offset() {
+                        assert!(
+                            finite(&offset),
+                            "geometric: a non-finite home offset {offset:?}"
+                        );
+                    }
                     Box::new(g)
                 }
                 Err(_) => continue,
