@@ -34,6 +34,9 @@ const MAX_ZOOM_ROUNDS: u32 = 48;
 /// doubles from one to the next, up to [`Geometric::FINEST_GRID`] points per axis.
 const FIRST_SUBDIVISION: usize = 1;
 const LAST_SUBDIVISION: usize = 256;
+/// From this subdivision on (a 1024 x 1024 grid), a level that does not halve the error
+/// estimate of two levels before ends the refinement, not converged.
+const STALL_SUBDIVISION: usize = 32;
 
 /// Midpoints of a line taken at once: buffers of this size stay on the stack at any
 /// resolution.
@@ -336,6 +339,8 @@ impl Geometric {
         // The centroid's moves between the last levels, latest first.
         let mut moves: [Option<f64>; 3] = [None; 3];
         let mut error = f64::INFINITY;
+        // The error estimates of the last two levels, latest first.
+        let mut estimates = [f64::INFINITY; 2];
         let mut subdivision = FIRST_SUBDIVISION;
         while subdivision <= LAST_SUBDIVISION {
             iterations += 1;
@@ -350,6 +355,13 @@ impl Geometric {
                 if error <= self.tolerance {
                     break;
                 }
+                // Beyond the grid of 1024 x 1024 a level costs millions of points: go on only
+                // while the estimate falls (a region thinner than the cells can see makes it
+                // jump about instead, and no finer grid within reach would settle it).
+                if subdivision >= STALL_SUBDIVISION && error >= 0.5 * estimates[1] {
+                    break;
+                }
+                estimates = [error, estimates[0]];
             }
             subdivision *= 2;
         }
