@@ -15,11 +15,12 @@
 //! least-squares solution is linear in the squared lengths, so it is precomputed as
 //! `P = k0 + sum_i h_i l_i^2` and a solve costs a few multiply-adds per cable.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::fk::geometry::CableGeometry;
 use crate::fk::solution::{Warning, Warnings};
+use crate::linalg::symmetric_eigen;
 
 /// Relative size below which a singular value of the difference matrix counts as zero.
 const RANK_TOLERANCE: f64 = 1e-10;
@@ -96,7 +97,14 @@ impl DifferenceSystem {
         // of the differences along the Gram matrix's eigenvectors, which are accurate.
         // nalgebra's SVD is not used: with a singular value near zero, as always for three
         // anchors, it can lose half the digits (dimforge/nalgebra#1172).
-        let axes = SymmetricEigen::new(gram).eigenvectors;
+        // Anchors are finite and within 1e9 m, so the decomposition converges; a robot that
+        // defeats it is refused rather than solved on a wrong basis.
+        let axes = symmetric_eigen(gram)
+            .ok_or(Error::DegenerateGeometry {
+                method,
+                reason: "the anchors' difference matrix has no eigen-decomposition",
+            })?
+            .eigenvectors;
         // Each singular value with its axis, in increasing order.
         let mut singular: [(f64, Vector3<f64>); 3] = std::array::from_fn(|k| {
             let axis = axes.column(k).into_owned();

@@ -1,13 +1,13 @@
 //! `nonlinear`: Levenberg-Marquardt on the length residuals of all cables.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::fk::difference::{ClosedForm, Estimate};
 use crate::fk::method::{ForwardKinematics, Method};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::FkSolution;
-use crate::linalg::cholesky_solve;
+use crate::linalg::{cholesky_solve, symmetric_eigen};
 use crate::robot::Robot;
 
 /// Step size, relative to the robot's span, below which the iteration has converged.
@@ -70,11 +70,14 @@ impl Nonlinear {
         let start = ClosedForm::new(robot, options, None, Method::Nonlinear.name())?;
         let anchors = &start.geometry.anchors;
         let scatter: Matrix3<f64> = anchors.iter().map(|a| a * a.transpose()).sum();
-        let eigen = SymmetricEigen::new(scatter);
-        let mut fit_normal = eigen
-            .eigenvectors
-            .column(eigen.eigenvalues.imin())
-            .into_owned();
+        // Anchors are finite and within 1e9 m, so the decomposition converges; vertical
+        // otherwise, as for a flat robot.
+        let mut fit_normal = symmetric_eigen(scatter).map_or(Vector3::z(), |eigen| {
+            eigen
+                .eigenvectors
+                .column(eigen.eigenvalues.imin())
+                .into_owned()
+        });
         if fit_normal.z < 0.0 {
             fit_normal = -fit_normal;
         }
