@@ -46,18 +46,11 @@ const MARKS: usize = 3;
 const SEED: u64 = 7;
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main_with(run)
 }
 
-fn run() -> Result<(), Box<dyn Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (nominal, measurements, truth, noise) = match args.as_slice() {
+fn run(args: &[String]) -> Result<(), Box<dyn Error>> {
+    let (nominal, measurements, truth, noise) = match args {
         [] => {
             let nominal = dscr::robots::aras_cam();
             let (measurements, truth) = simulated_log(&nominal)?;

@@ -29,18 +29,11 @@ const SPIRAL_POINTS: usize = 12;
 type Row = (String, Result<Vec<f64>, String>);
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main_with(run)
 }
 
-fn run() -> Result<(), Box<dyn Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (robot, rows, method) = match args.as_slice() {
+fn run(args: &[String]) -> Result<(), Box<dyn Error>> {
+    let (robot, rows, method) = match args {
         [] => {
             let robot = dscr::robots::aras_cam();
             let rows = generated_rows(&robot)?;

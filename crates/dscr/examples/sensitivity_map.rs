@@ -12,6 +12,10 @@
 //! falls as the end effector goes lower, and (run it with `anchor-x`, then `anchor-z`) anchor
 //! errors in x and y matter much more than in z.
 
+// Only its `main_with`: this example reads no files.
+#[allow(dead_code)]
+mod common;
+
 use std::error::Error;
 use std::process::ExitCode;
 
@@ -25,18 +29,11 @@ const HEIGHTS: [f64; 4] = [-0.5, -1.0, -2.0, -3.5];
 const STEP: f64 = 1.0;
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    common::main_with(run)
 }
 
-fn run() -> Result<(), Box<dyn Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (set, norm) = match args.as_slice() {
+fn run(args: &[String]) -> Result<(), Box<dyn Error>> {
+    let (set, norm) = match args {
         [] => (ParameterSet::Anchors, Norm::Infinity),
         [set] => (set.parse()?, Norm::Infinity),
         [set, norm] => (set.parse()?, norm.parse()?),

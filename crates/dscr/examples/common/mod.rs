@@ -1,10 +1,28 @@
-//! What the examples that read files share: a robot file, and a CSV log of numbers whose
-//! columns are found by name (as `dscr` does).
+//! What the examples share: their `main` (arguments in, an error on stderr and a failure
+//! status out), a robot file, and a CSV log of numbers whose columns are found by name (as
+//! `dscr` does).
 
 use std::error::Error;
 use std::fs;
+use std::process::ExitCode;
 
 use dscr::Robot;
+
+/// What an example does with its command-line arguments.
+pub type Run = fn(&[String]) -> Result<(), Box<dyn Error>>;
+
+/// Runs `run` on the command-line arguments (the program name left out): success, or the
+/// error on stderr and a failure status.
+pub fn main_with(run: Run) -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
 
 /// The robot of the robot file at `path`; an error names the file.
 pub fn read_robot(path: &str) -> Result<Robot, Box<dyn Error>> {
