@@ -97,6 +97,38 @@ pub enum Error {
         /// The value given (m).
         value: f64,
     },
+    /// The home readings do not fit the home position: some cable's reading differs from the
+    /// position's distance to its nominal anchor by more than the anchor radius and the
+    /// length tolerance allow, so the home mapping would shift every estimate.
+    #[error(
+        "home: cable {cable}'s reading gives {length} m (offset removed), but home.position {position:?} is {distance} m from its anchor: {gap:.6} m apart, more than the {limit} m that uncertainty.anchor_radius + length_tolerance allow; fix home.position or home.lengths",
+        gap = (.distance - .length).abs()
+    )]
+    InconsistentHome {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The home position (m).
+        position: [f64; 3],
+        /// Distance from the home position to the cable's nominal anchor (m).
+        distance: f64,
+        /// The cable's home reading less its length offset (m).
+        length: f64,
+        /// The largest difference consistent readings can have (m).
+        limit: f64,
+    },
+    /// The workspace box reaches above the highest anchor, where no suspended end effector
+    /// can hang (no cable pulls it up there).
+    #[error(
+        "workspace.max z = {top} m is above the highest anchor (cable {cable}, z = {highest} m): a suspended end effector hangs below the anchors that hold it; lower workspace.max"
+    )]
+    WorkspaceAboveAnchors {
+        /// The workspace's top (m).
+        top: f64,
+        /// The highest anchor's height (m).
+        highest: f64,
+        /// The highest anchor's cable, from 1.
+        cable: usize,
+    },
     /// A position (pose, home, workspace corner) is NaN or infinite.
     #[error("{what} {position:?} is not finite")]
     NonFinitePosition {
@@ -285,6 +317,49 @@ pub enum Error {
     EmptyIntersection {
         /// The anchor radius `R` used (m).
         anchor_radius: f64,
+    },
+    /// The geometric method found no point in every cable's shell below the anchors, and the
+    /// best fit of the readings anywhere leaves some cable off by more than `R`: a reading is
+    /// wrong or the anchors are off by more than `R`.
+    #[error(
+        "no point lies in all shells below the anchors (anchor radius R = {anchor_radius} m): the best fit of these readings anywhere leaves cable {cable} off by {residual:.6} m, more than R; a reading is wrong (a slack or slipped cable, a wrong offset) or an anchor is off by more than R: check the readings, or use a larger anchor radius"
+    )]
+    ShellsDoNotMeet {
+        /// The anchor radius `R` used (m).
+        anchor_radius: f64,
+        /// The cable with the largest residual at the best fit, from 1.
+        cable: usize,
+        /// Its residual there (m).
+        residual: f64,
+    },
+    /// The geometric method found no point in every cable's shell below the anchors, but the
+    /// readings fit a position above some anchor within `R`: the end effector is outside the
+    /// half-space the method searches, not the anchors farther off than `R`.
+    #[error(
+        "no point lies in all shells below the anchors (anchor radius R = {anchor_radius} m), but the readings fit the position {position:?} within R, above anchor {cable} (z = {anchor_z} m): the end effector is outside the region the geometric method searches (below every anchor and the anchors' plane); use nonlinear or least-squares for poses above an anchor"
+    )]
+    RegionAboveAnchors {
+        /// The anchor radius `R` used (m).
+        anchor_radius: f64,
+        /// The position the readings fit (m).
+        position: [f64; 3],
+        /// The lowest anchor it lies above, from 1.
+        cable: usize,
+        /// That anchor's height (m).
+        anchor_z: f64,
+    },
+    /// The geometric method integrates the shells below every anchor, and this robot's
+    /// workspace reaches above an anchor (a printer-style layout).
+    #[error(
+        "the geometric method integrates the cables' shells below every anchor (z <= {lowest} m, anchor {cable}); this robot's workspace reaches z = {top} m, above that anchor (a printer-style layout), where it would miss the end effector: use nonlinear, least-squares or conventional"
+    )]
+    GeometricAboveAnchors {
+        /// The workspace's top (m).
+        top: f64,
+        /// The lowest anchor's height (m).
+        lowest: f64,
+        /// The lowest anchor's cable, from 1.
+        cable: usize,
     },
     /// The home pose's cable lengths give an empty intersection of the shells, so the home
     /// correction of the geometric method cannot be computed.

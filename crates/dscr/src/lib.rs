@@ -85,6 +85,7 @@
 // Checks are written `!(x > limit)` on purpose: they also reject NaN, which `x <= limit` lets by.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod admissible;
 pub mod calibration;
 mod error;
 pub mod fk;
@@ -96,5 +97,6 @@ pub mod robots;
 pub mod sensitivity;
 pub mod sim;
 
+pub use admissible::{AdmissibleRegion, Placement};
 pub use error::{Error, Result};
 pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};

@@ -6,6 +6,7 @@
 
 use nalgebra::Vector3;
 
+use crate::admissible::AdmissibleRegion;
 use crate::error::{Error, Result};
 
 /// Default tolerance on measured cable lengths (m): how far the lengths may disagree with any
@@ -86,10 +87,15 @@ impl Workspace {
 
     /// Whether `position` (m) lies in the box, faces included.
     pub fn contains(&self, position: &Vector3<f64>) -> bool {
+        self.contains_within(position, 0.0)
+    }
+
+    /// Whether `position` (m) lies in the box grown by `slack` (m) on every side.
+    pub(crate) fn contains_within(&self, position: &Vector3<f64>, slack: f64) -> bool {
         position
             .iter()
             .zip(self.min.iter().zip(self.max.iter()))
-            .all(|(p, (lo, hi))| p >= lo && p <= hi)
+            .all(|(p, (lo, hi))| *p >= lo - slack && *p <= hi + slack)
     }
 
     /// Centre of the box (m).
@@ -176,6 +182,7 @@ impl Robot {
     /// of its nominal position.
     pub fn with_anchor_radius(mut self, radius: f64) -> Result<Self> {
         self.anchor_radius = Some(length_setting("uncertainty.anchor_radius", radius)?);
+        self.check_home()?;
         Ok(self)
     }
 
@@ -183,10 +190,18 @@ impl Robot {
     /// uncertainty, before lengths count as inconsistent.
     pub fn with_length_tolerance(mut self, tolerance: f64) -> Result<Self> {
         self.length_tolerance = Some(length_setting("uncertainty.length_tolerance", tolerance)?);
+        self.check_home()?;
         Ok(self)
     }
 
     /// The same robot with a home pose: a position (m) and the readings (m) taken there.
+    ///
+    /// The readings must fit the position: with every true anchor within the anchor radius
+    /// `R` of its nominal one, each cable's offset-corrected reading differs from the
+    /// position's distance to its nominal anchor by at most `R` plus the length tolerance
+    /// (default [`DEFAULT_LENGTH_TOLERANCE`]); otherwise this fails with
+    /// [`Error::InconsistentHome`], naming the cable. Set the uncertainty first: setting it
+    /// afterwards checks the home pose again.
     pub fn with_home(mut self, position: [f64; 3], cable_lengths: Vec<f64>) -> Result<Self> {
         check_position("home.position", &Vector3::from(position))?;
         if cable_lengths.len() != self.cables.len() {
@@ -209,13 +224,70 @@ impl Robot {
             position: Vector3::from(position),
             cable_lengths,
         });
+        self.check_home()?;
         Ok(self)
     }
 
+    /// Checks that the home readings fit the home position within `R` plus the length
+    /// tolerance on every cable (see [`Robot::with_home`]).
+    fn check_home(&self) -> Result<()> {
+        let Some(home) = &self.home else {
+            return Ok(());
+        };
+        let radius = self.anchor_radius.unwrap_or(0.0);
+        let tolerance = self.length_tolerance.unwrap_or(DEFAULT_LENGTH_TOLERANCE);
+        let limit = radius + tolerance;
+        for (i, (cable, reading)) in self.cables.iter().zip(&home.cable_lengths).enumerate() {
+            let distance = (home.position - cable.anchor).norm();
+            let length = reading - cable.length_offset;
+            let residual = distance - length;
+            if !(residual.abs() <= limit) {
+                return Err(Error::InconsistentHome {
+                    cable: i + 1,
+                    position: home.position.into(),
+                    distance,
+                    length,
+                    limit,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The same robot with a workspace box (m).
-    pub fn with_workspace(mut self, workspace: Workspace) -> Self {
+    ///
+    /// Fails with [`Error::WorkspaceAboveAnchors`] when the box reaches above the highest
+    /// anchor, where no suspended end effector can hang. A box that reaches above the lowest
+    /// anchor makes the robot printer-style: the box then says where the end effector may be
+    /// ([`AdmissibleRegion`]).
+    pub fn with_workspace(self, workspace: Workspace) -> Result<Self> {
+        let (cable, highest) = self
+            .anchors()
+            .enumerate()
+            .map(|(i, a)| (i + 1, a.z))
+            .fold((1, f64::NEG_INFINITY), |best, c| if c.1 > best.1 { c } else { best });
+        if workspace.max.z > highest + 1e-10 * self.span() {
+            return Err(Error::WorkspaceAboveAnchors {
+                top: workspace.max.z,
+                highest,
+                cable,
+            });
+        }
+        Ok(self.with_workspace_unchecked(workspace))
+    }
+
+    /// The same robot with a workspace box (m) taken from a robot already checked: a
+    /// calibrated robot keeps its nominal one's box though its anchors moved a little.
+    pub(crate) fn with_workspace_unchecked(mut self, workspace: Workspace) -> Self {
         self.workspace = Some(workspace);
         self
+    }
+
+    /// Where the end effector can be: below the anchors that hold it (see
+    /// [`AdmissibleRegion`]).
+    pub fn admissible_region(&self) -> AdmissibleRegion {
+        let anchors: Vec<Vector3<f64>> = self.anchors().collect();
+        AdmissibleRegion::new(&anchors, self.workspace.as_ref(), self.span())
     }
 
     /// The robot's name.

@@ -253,7 +253,9 @@ impl Robot {
             let min = triple(text, "workspace.min", &w.min)?;
             let max = triple(text, "workspace.max", &w.max)?;
             let workspace = Workspace::new(min, max).map_err(|e| located(text, ws.span(), e))?;
-            robot = robot.with_workspace(workspace);
+            robot = robot
+                .with_workspace(workspace)
+                .map_err(|e| located(text, w.max.span(), e))?;
         }
         Ok(robot)
     }

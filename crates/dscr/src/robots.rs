@@ -38,9 +38,9 @@ pub fn rectangle(name: &str, a: f64, b: f64, h: f64) -> Result<Robot> {
         rectangle_workspace(a, b, h).min.into(),
         rectangle_workspace(a, b, h).max.into(),
     )?;
-    Ok(Robot::from_anchors(name, &rectangle_anchors(a, b, h))?
+    Robot::from_anchors(name, &rectangle_anchors(a, b, h))?
         .with_anchor_radius(ARAS_CAM_ANCHOR_RADIUS)?
-        .with_workspace(workspace))
+        .with_workspace(workspace)
 }
 
 fn rectangle_anchors(a: f64, b: f64, h: f64) -> [[f64; 3]; 4] {

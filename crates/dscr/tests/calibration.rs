@@ -208,7 +208,8 @@ fn estimates_length_offsets_with_40_poses() {
             .collect();
         let truth = Robot::new("true", cables)
             .expect("valid")
-            .with_workspace(nominal.workspace_or_default());
+            .with_workspace(nominal.workspace_or_default())
+            .expect("below the anchors");
         let measurements = measure(&truth, &poses, 3, NOISE, trial);
         let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
         let error = anchor_error(&calibration.anchors, &truth);
@@ -567,6 +568,7 @@ fn measure_calibration_over_200_trials() {
                 Robot::new("installed", cables)
                     .expect("valid")
                     .with_workspace(nominal.workspace_or_default())
+                    .expect("below the anchors")
             } else {
                 truth.clone()
             };

@@ -370,7 +370,10 @@ proptest! {
         let options = FkOptions::for_robot(&robot).with_length_tolerance(span)?;
         let solution = Nonlinear::with_options(&robot, options)?.solve(&lengths)?;
         prop_assert!(solution.converged && !solution.warnings.contains(Warning::NotConverged));
-        prop_assert!(solution.iterations >= 1 && solution.iterations <= dscr::fk::DEFAULT_MAX_ITERATIONS);
+        // No iteration at all when the start fits to round-off (three cables: the closed form
+        // is exact on any lengths whose spheres meet).
+        prop_assert!(solution.iterations <= dscr::fk::DEFAULT_MAX_ITERATIONS);
+        prop_assert!(solution.iterations >= 1 || solution.residual_rms <= 1e-13 * span);
 
         let reference = newton_minimum(&anchors, &lengths, truth);
         let condition = direction_condition(&robot, &reference, anchors.len());

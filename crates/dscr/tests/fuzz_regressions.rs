@@ -2,7 +2,7 @@
 //! case once returned a NaN or infinite position, Jacobian or residual as `Ok`; each is now
 //! an error that says which value is out of range (`dscr::MAX_MAGNITUDE`, 1e9 m).
 
-use dscr::fk::{Geometric, Method};
+use dscr::fk::Method;
 use dscr::{Error, Robot, robots};
 use nalgebra::Vector3;
 
@@ -89,11 +89,15 @@ fn huge_radius_and_home_lengths_are_out_of_range() {
     assert!(out_of_range(
         dscr::fk::FkOptions::for_robot(&robot).with_anchor_radius(1e300)
     ));
+    // Home readings that far from the home position's distances are refused with the home
+    // pose itself now, before any solver sees them.
     let home = robot
         .clone()
-        .with_home([0.0, 0.0, -2.0], vec![1e300; 4])
-        .expect("home lengths are readings, checked by the solvers");
-    assert!(out_of_range(Geometric::new(&home)));
+        .with_home([0.0, 0.0, -2.0], vec![1e300; 4]);
+    assert!(
+        matches!(home, Err(dscr::Error::InconsistentHome { cable: 1, .. })),
+        "{home:?}"
+    );
 }
 
 /// `sensitivity/jacobians-overflow-singular-nan`: a position of 1e300 m gave a Jacobian with

@@ -367,10 +367,15 @@ fn the_home_mapping_recovers_the_home_position() {
 #[test]
 fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
     let plain = robots::aras_cam();
+    // Readings 4.4 m short fit the home position only with anchors known within 4.5 m; with
+    // the geometric method's R of 0.25 m no point has them.
     let robot = plain
         .clone()
+        .with_anchor_radius(4.5)
+        .unwrap()
         .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
         .unwrap();
+    let options = FkOptions::for_robot(&robot).with_anchor_radius(0.25).unwrap();
     let expected = Error::EmptyHomeIntersection {
         position: [0.0, 0.0, -2.0],
         anchor_radius: 0.25,
@@ -379,16 +384,14 @@ fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
         expected.to_string(),
         "home pose [0.0, 0.0, -2.0]: no point lies in all shells of its cable lengths below the anchors (anchor radius 0.25 m); check home.lengths or use a larger anchor radius"
     );
-    let on = Geometric::new(&robot).unwrap();
+    let on = Geometric::with_options(&robot, options).unwrap();
     assert_eq!(on.home_offset(), Err(expected.clone()));
     let lengths = robot
         .inverse_kinematics(&Vector3::new(0.5, 0.5, -2.0))
         .unwrap();
     assert_eq!(on.solve(&lengths).unwrap_err(), expected);
     assert_eq!(
-        Method::Geometric
-            .solver(&robot, FkOptions::for_robot(&robot))
-            .err(),
+        Method::Geometric.solver(&robot, options).err(),
         Some(expected)
     );
     // Off, also after a new tolerance: the raw centroid, as without a home.
@@ -408,20 +411,79 @@ fn lengths_no_position_has_are_an_empty_intersection() {
     let robot = robots::aras_cam();
     let s = Geometric::new(&robot).unwrap();
     // Each shell reaches at most 1.25 m from its anchor, and the anchors are 6 m or more apart.
-    for lengths in [[1.0; 4], [0.0; 4], [5.0, 5.0, 5.0, 12.0]] {
+    // The best fit of four readings of 1 m (or 0 m) anywhere is the anchors' centre, 5 m from
+    // every anchor (the cost grows with the distance from it, by symmetry and convexity along
+    // every line through it): cable 1 is 4 m (5 m) off there, far more than R.
+    for (lengths, residual) in [([1.0; 4], 4.0), ([0.0; 4], 5.0)] {
         let error = s.solve(&lengths).unwrap_err();
-        assert_eq!(
-            error,
-            Error::EmptyIntersection {
-                anchor_radius: 0.25
-            },
-            "{lengths:?}"
-        );
-        assert_eq!(
-            error.to_string(),
-            "no point lies in all shells below the anchors (anchor radius 0.25 m): no position has these lengths; check the readings or use a larger anchor radius"
-        );
+        let Error::ShellsDoNotMeet {
+            anchor_radius,
+            cable,
+            residual: found,
+        } = error
+        else {
+            panic!("{lengths:?}: {error}");
+        };
+        assert_eq!((anchor_radius, cable), (0.25, 1), "{lengths:?}");
+        assert!((found - residual).abs() < 1e-9, "{found} vs {residual}");
     }
+    let error = s.solve(&[5.0, 5.0, 5.0, 12.0]).unwrap_err();
+    assert!(
+        matches!(error, Error::ShellsDoNotMeet { residual, .. } if residual > 0.25),
+        "{error}"
+    );
+    assert_eq!(
+        Error::ShellsDoNotMeet {
+            anchor_radius: 0.25,
+            cable: 1,
+            residual: 4.0
+        }
+        .to_string(),
+        "no point lies in all shells below the anchors (anchor radius R = 0.25 m): the best fit of these readings anywhere leaves cable 1 off by 4.000000 m, more than R; a reading is wrong (a slack or slipped cable, a wrong offset) or an anchor is off by more than R: check the readings, or use a larger anchor radius"
+    );
+}
+
+/// Printer-style: three anchors low and one high, the end effector above the low ones. The
+/// lower half-shells of the low anchors hold no point, and the error says that the readings
+/// fit a position above an anchor (not that R is too small); with a workspace that reaches
+/// above the low anchors the robot is refused up front.
+#[test]
+fn a_pose_above_some_anchors_is_diagnosed_not_blamed_on_r() {
+    let anchors = [
+        [-2.0, -1.5, 0.0],
+        [-2.0, 1.5, 0.0],
+        [2.0, 0.0, 0.0],
+        [0.0, 0.0, 3.0],
+    ];
+    let robot = Robot::from_anchors("printer", &anchors)
+        .unwrap()
+        .with_anchor_radius(0.01)
+        .unwrap();
+    let truth = Vector3::new(0.2, 0.1, 0.8);
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
+    let error = Geometric::new(&robot).unwrap().solve(&lengths).unwrap_err();
+    let Error::RegionAboveAnchors {
+        position, cable, ..
+    } = error
+    else {
+        panic!("{error}");
+    };
+    assert!((Vector3::from(position) - truth).norm() < 1e-9, "{position:?}");
+    assert_eq!(cable, 1);
+    assert!(error.to_string().contains("above anchor 1"), "{error}");
+
+    let workspace = dscr::Workspace::new([-1.0, -1.0, -2.0], [1.0, 1.0, 1.5]).unwrap();
+    let printer = robot.with_workspace(workspace).unwrap();
+    let error = Geometric::new(&printer).unwrap_err();
+    assert_eq!(
+        error,
+        Error::GeometricAboveAnchors {
+            top: 1.5,
+            lowest: 0.0,
+            cable: 1
+        }
+    );
+    assert!(error.to_string().contains("printer-style"), "{error}");
 }
 
 /// Lengths scaled down to the edge of emptiness give a tiny region: a finite answer,
@@ -442,7 +504,7 @@ fn a_vanishing_region_is_finite_and_honest() {
         match s.solve(&scaled(mid)) {
             Ok(_) => ok = mid,
             Err(e) => {
-                assert!(matches!(e, Error::EmptyIntersection { .. }), "{e}");
+                assert!(matches!(e, Error::ShellsDoNotMeet { .. }), "{e}");
                 empty = mid;
             }
         }
@@ -662,11 +724,12 @@ fn the_library_monte_carlo_agrees_with_the_geometric_centroid() {
 }
 
 /// Three anchors in a plane that falls 0.5 m per metre towards +x: a pose beyond the low edge
-/// has its mirror image across the plane below every anchor too (here at (23.2, 5, -7.6)), so
-/// the lower half-shells hold both and the centroid lies between them: flagged. A pose under
-/// the anchors has its mirror above them and is not.
+/// has its mirror image across the plane below every anchor too (here at (23.2, 5, -7.6)),
+/// with the same lengths. No cable can hold the end effector above the plane of its anchors
+/// (statics), so the region stops R above it: it holds the pose, not the mirror, and the
+/// centroid is the pose's. A pose under the anchors has its mirror above them.
 #[test]
-fn a_region_holding_both_mirror_poses_is_flagged() {
+fn a_mirror_pose_above_a_tilted_plane_of_anchors_is_cut_off() {
     let anchors = [[0.0, 0.0, 0.0], [0.0, 10.0, 0.0], [10.0, 5.0, -5.0]];
     let robot = Robot::from_anchors("tilted", &anchors)
         .unwrap()
@@ -685,21 +748,45 @@ fn a_region_holding_both_mirror_poses_is_flagged() {
     for (a, b) in lengths.iter().zip(&mirrored) {
         assert!((a - b).abs() < 1e-12, "the mirror has the same lengths");
     }
+    assert!(s.contains(&lengths, &beyond).unwrap());
+    assert!(!s.contains(&lengths, &mirror).unwrap());
+    let solution = s.solve(&lengths).unwrap();
+    assert!(solution.warnings.is_empty(), "{solution:?}");
+    let region = solution.region.unwrap();
+    assert!((0..3).all(|k| region.min[k] <= beyond[k] && beyond[k] <= region.max[k]));
+    assert!(!(0..3).all(|k| region.min[k] <= mirror[k] && mirror[k] <= region.max[k]));
+    assert!((solution.position - beyond).norm() < 0.2, "{solution:?}");
+
+    let under = Vector3::new(4.0, 5.0, -10.0);
+    let solution = s.solve(&robot.inverse_kinematics(&under).unwrap()).unwrap();
+    assert!(solution.warnings.is_empty(), "{solution:?}");
+    assert!((solution.position - under).norm() < 0.05, "{solution:?}");
+}
+
+/// Anchors in the vertical plane y = 0: the shells are symmetric about it, a pose and its
+/// mirror image have the same lengths, both can hang there, and the centroid lies between
+/// them: flagged. (A region about a vertical plane always reaches more than R to both sides:
+/// across the plane the lengths change only to second order.)
+#[test]
+fn a_region_holding_both_mirror_poses_is_flagged() {
+    let anchors = [[-2.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 2.0]];
+    let robot = Robot::from_anchors("wall", &anchors)
+        .unwrap()
+        .with_anchor_radius(0.01)
+        .unwrap();
+    let s = Geometric::new(&robot).unwrap();
+    let truth = Vector3::new(0.0, 1.0, -2.0);
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
     let solution = s.solve(&lengths).unwrap();
     assert!(
         solution.warnings.contains(Warning::AmbiguousMirror),
         "{solution:?}"
     );
+    assert!(solution.position.y.abs() < 0.01, "{solution:?}");
     let region = solution.region.unwrap();
-    for p in [beyond, mirror] {
+    let mirror = Vector3::new(truth.x, -truth.y, truth.z);
+    for p in [truth, mirror] {
+        assert!(s.contains(&lengths, &p).unwrap());
         assert!((0..3).all(|k| region.min[k] <= p[k] && p[k] <= region.max[k]));
     }
-
-    let under = Vector3::new(4.0, 5.0, -10.0);
-    let solution = s.solve(&robot.inverse_kinematics(&under).unwrap()).unwrap();
-    assert!(
-        !solution.warnings.contains(Warning::AmbiguousMirror),
-        "{solution:?}"
-    );
-    assert!((solution.position - under).norm() < 0.05, "{solution:?}");
 }

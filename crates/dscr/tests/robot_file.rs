@@ -105,7 +105,8 @@ fn the_full_example_reads_value_by_value() {
         .unwrap()
         .with_anchor_radius(0.25)
         .unwrap()
-        .with_workspace(*workspace);
+        .with_workspace(*workspace)
+        .unwrap();
     assert_eq!(bare, dscr::robots::aras_cam());
 }
 
@@ -215,12 +216,20 @@ fn random_robot() -> impl Strategy<Value = Robot> {
                     if let Some(t) = tolerance {
                         robot = robot.with_length_tolerance(t).unwrap();
                     }
-                    if let Some((position, lengths)) = home {
-                        robot = robot.with_home(position, lengths).unwrap();
+                    // A home pose's readings must fit its position: those of inverse kinematics,
+                    // when they are finite.
+                    if let Some((position, _)) = home
+                        && let Ok(lengths) = robot.inverse_kinematics(&Vector3::from(position))
+                        && let Ok(with_home) = robot.clone().with_home(position, lengths)
+                    {
+                        robot = with_home;
                     }
+                    // A box above the highest anchor is refused; this test is about the text.
                     if let Some((min, size)) = workspace {
                         let max = [0, 1, 2].map(|k| min[k] + size[k]);
-                        robot = robot.with_workspace(Workspace::new(min, max).unwrap());
+                        if let Ok(with_box) = robot.clone().with_workspace(Workspace::new(min, max).unwrap()) {
+                            robot = with_box;
+                        }
                     }
                     robot
                 },

@@ -70,7 +70,7 @@ pub(crate) fn poses_from_anchors(problem: &Problem, nominal: &Robot, state: &mut
         .map(|(a, &o)| Cable::new([a.x, a.y, a.z]).with_length_offset(o))
         .collect();
     if let Ok(robot) = Robot::new("calibrating", cables) {
-        let robot = robot.with_workspace(nominal.workspace_or_default());
+        let robot = robot.with_workspace_unchecked(nominal.workspace_or_default());
         state.poses = poses_by_fk(problem, &robot);
     }
 }

@@ -443,7 +443,7 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
         robot = robot.with_length_tolerance(tolerance)?;
     }
     if let Some(workspace) = nominal.workspace() {
-        robot = robot.with_workspace(*workspace);
+        robot = robot.with_workspace_unchecked(*workspace);
     }
     Ok(Calibration {
         robot,

@@ -31,19 +31,11 @@ const RANK_TOLERANCE: f64 = 1e-10;
 /// part comes from cable 1's sphere instead, which is still exact on exact lengths.
 const NEAR_COPLANAR: f64 = 1e-3;
 
-/// Below this |normal.z| the anchor plane counts as vertical: height cannot pick the root.
-const VERTICAL_PLANE: f64 = 1e-9;
-
 /// The anchor plane of a rank-2 system.
 #[derive(Debug, Clone)]
 struct Plane {
     /// Unit normal, pointing up (z >= 0).
     normal: Vector3<f64>,
-    /// Whether the plane is vertical, so that "below" does not decide between the roots.
-    vertical: bool,
-    /// Whether the anchors lie in the plane to round-off, so that reflecting a position
-    /// across it keeps every residual.
-    exact: bool,
 }
 
 /// The precomputed least-squares solution of the cyclic differences of the first `used` cables.
@@ -121,8 +113,7 @@ impl DifferenceSystem {
             return Err(collinear);
         }
         // Three anchors are always coplanar, whatever round-off says.
-        let exactly_coplanar = used == 3 || smallest <= RANK_TOLERANCE * largest;
-        let coplanar = exactly_coplanar || smallest <= NEAR_COPLANAR * largest;
+        let coplanar = used == 3 || smallest <= NEAR_COPLANAR * largest;
         // The inverse of the Gram matrix restricted to the span of the differences.
         let (inverse, plane, origin) = if same_height {
             // The paper's own form: x and y by least squares, z from cable 1 (eqs. 18-19),
@@ -134,8 +125,6 @@ impl DifferenceSystem {
             let origin = Vector3::new(centroid.x, centroid.y, a1.z);
             let plane = Plane {
                 normal: Vector3::z(),
-                vertical: false,
-                exact: true,
             };
             (inverse, Some(plane), origin)
         } else if coplanar {
@@ -147,12 +136,7 @@ impl DifferenceSystem {
             if normal.z < 0.0 {
                 normal = -normal;
             }
-            let vertical = normal.z < VERTICAL_PLANE;
-            let plane = Plane {
-                normal,
-                vertical,
-                exact: exactly_coplanar,
-            };
+            let plane = Plane { normal };
             (inverse, Some(plane), centroid)
         } else {
             (gram.try_inverse().unwrap_or_default(), None, centroid)
@@ -179,16 +163,6 @@ impl DifferenceSystem {
             coefficients,
             plane,
         })
-    }
-
-    /// The upward unit normal of the anchors' plane when they are coplanar to round-off and
-    /// the plane is neither horizontal nor vertical: the case where "below every anchor" does
-    /// not tell a pose from its mirror image across the plane.
-    pub(crate) fn tilted_plane_normal(&self) -> Option<Vector3<f64>> {
-        self.plane
-            .as_ref()
-            .filter(|p| p.exact && !p.vertical && p.normal.z < 1.0 - VERTICAL_PLANE)
-            .map(|p| p.normal)
     }
 
     /// Cables used, counted from cable 1.
@@ -248,7 +222,7 @@ impl DifferenceSystem {
                         gap: -out_of_plane_sq,
                     });
                 }
-                Ok(self.lower_root(
+                Ok(self.choose_root(
                     geometry,
                     readings,
                     in_plane,
@@ -258,9 +232,19 @@ impl DifferenceSystem {
         }
     }
 
-    /// Of `in_plane -+ t n`, the one below the anchors; for a vertical plane, the one that fits
-    /// the other cables better.
-    pub(crate) fn lower_root(
+    /// Of the two roots `in_plane -+ t n`, the one the readings and the admissible region
+    /// choose, and [`Warning::AmbiguousMirror`] when the other fits as well.
+    ///
+    /// When only one root is admissible ([`AdmissibleRegion`](crate::AdmissibleRegion):
+    /// where the cables can hold the end effector; the workspace box plays no part) it is the
+    /// answer. When both are (a vertical plane, the three anchors of `conventional` among
+    /// others at other heights, a printer-style layout), or neither, the cables decide: the
+    /// root with the smaller sum of squared residuals over all cables (the cables the
+    /// system did not use tell the roots apart; exact lengths give the exact pose), the one
+    /// on the side of the negative normal on a tie. The other root is reported as a fit, and
+    /// the answer flagged, when every one of its residuals is within the consistency limit
+    /// (`R` plus the length tolerance): the readings cannot tell the two apart.
+    pub(crate) fn choose_root(
         &self,
         geometry: &CableGeometry,
         readings: &[f64],
@@ -271,42 +255,36 @@ impl DifferenceSystem {
             return (in_plane, Warnings::NONE);
         };
         let below = in_plane - plane.normal * t;
-        if !plane.vertical || t == 0.0 {
+        if t == 0.0 {
             return (below, Warnings::NONE);
         }
         let above = in_plane + plane.normal * t;
+        match (
+            geometry.region.supports(&below),
+            geometry.region.supports(&above),
+        ) {
+            (true, false) => return (below, Warnings::NONE),
+            (false, true) => return (above, Warnings::NONE),
+            _ => {}
+        }
         let n = geometry.cable_count();
-        let cost_below = geometry.evaluate(&below, readings, n).cost;
-        let cost_above = geometry.evaluate(&above, readings, n).cost;
-        let tie =
-            (cost_below - cost_above).abs() <= 1e-12 * (cost_below + cost_above) || self.used == n;
-        let chosen = if cost_above < cost_below && !tie {
-            above
+        let e_below = geometry.evaluate(&below, readings, n);
+        let e_above = geometry.evaluate(&above, readings, n);
+        // Residuals are differences of lengths: their squares carry the round-off of the
+        // lengths' own squares.
+        let round_off = n as f64 * (1e-14 * (t + in_plane.norm() + geometry.span())).powi(2);
+        let tie = (e_below.cost - e_above.cost).abs()
+            <= 1e-12 * (e_below.cost + e_above.cost) + round_off;
+        let (chosen, other) = if e_above.cost < e_below.cost && !tie {
+            (above, e_below)
         } else {
-            below
+            (below, e_above)
         };
+        let ambiguous = tie || other.max_abs <= geometry.options.consistency_limit();
         (
             chosen,
-            Warnings::NONE.with_if(Warning::AmbiguousMirror, tie),
+            Warnings::NONE.with_if(Warning::AmbiguousMirror, ambiguous),
         )
-    }
-
-    /// For coplanar anchors, `p` reflected to the lower side of the anchor plane through
-    /// cable 1's anchor when it lies above it; the residuals do not change. Nearly coplanar
-    /// anchors have no such symmetry and `p` is kept.
-    pub(crate) fn to_lower_side(&self, geometry: &CableGeometry, p: Vector3<f64>) -> Vector3<f64> {
-        match &self.plane {
-            Some(plane) if plane.exact && !plane.vertical => {
-                let a1 = geometry.anchors.first().copied().unwrap_or_default();
-                let height = (p - a1).dot(&plane.normal);
-                if height > 0.0 {
-                    p - plane.normal * (2.0 * height)
-                } else {
-                    p
-                }
-            }
-            _ => p,
-        }
     }
 }
 

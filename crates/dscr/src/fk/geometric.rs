@@ -5,10 +5,11 @@ use std::sync::OnceLock;
 
 use nalgebra::Vector3;
 
+use crate::admissible::AnchorPlane;
 use crate::error::{Error, Result};
-use crate::fk::difference::DifferenceSystem;
-use crate::fk::geometry::CableGeometry;
+use crate::fk::geometry::{CableGeometry, PlaneCeiling};
 use crate::fk::method::{ForwardKinematics, Method};
+use crate::fk::nonlinear::Nonlinear;
 use crate::fk::options::FkOptions;
 use crate::fk::solution::{FeasibleRegion, FkSolution, Warning, Warnings};
 use crate::robot::Robot;
@@ -98,8 +99,12 @@ pub struct Geometric {
     tolerance: f64,
     home: Option<HomeMapping>,
     home_correction: bool,
-    /// Upward normal of the anchors' plane when they are coplanar in a tilted plane.
-    tilted_plane: Option<Vector3<f64>>,
+    /// The anchors' best-fit plane when it is vertical and every anchor lies within `R` of
+    /// it: the region is then (nearly) symmetric about it and may hold a pose and its mirror
+    /// image.
+    vertical_plane: Option<AnchorPlane>,
+    /// The least-squares fit that says why a region is empty.
+    fit: Option<Nonlinear>,
 }
 
 /// The home pose and, once first needed, the offset from its readings' centroid to its
@@ -147,6 +152,8 @@ struct Shells<'a> {
     /// A bound on the magnitude of every coordinate, length and distance involved (m), for the
     /// round-off allowances.
     scale: f64,
+    /// The tilted anchor plane raised by `R`, a ceiling on the region's top.
+    ceiling: Option<PlaneCeiling>,
 }
 
 /// Guaranteed bounds on the region over one (x, y) cell (m).
@@ -204,11 +211,25 @@ impl Geometric {
         if let Some(home) = robot.home() {
             geometry.check(&home.cable_lengths)?;
         }
-        let tilted_plane = DifferenceSystem::new(&geometry, geometry.cable_count(), "geometric")
-            .ok()
-            .and_then(|system| system.tilted_plane_normal());
+        if let Some(workspace) = robot.workspace()
+            && geometry.region.is_printer_style()
+        {
+            let (cable, lowest) = robot
+                .anchors()
+                .enumerate()
+                .map(|(i, a)| (i + 1, a.z))
+                .fold((1, f64::INFINITY), |low, c| if c.1 < low.1 { c } else { low });
+            return Err(Error::GeometricAboveAnchors {
+                top: workspace.max.z,
+                lowest,
+                cable,
+            });
+        }
+        let plane = AnchorPlane::fit(&geometry.anchors);
+        let vertical_plane = (plane.is_vertical() && plane.deviation <= radius).then_some(plane);
         Ok(Self {
-            tilted_plane,
+            vertical_plane,
+            fit: Nonlinear::with_options(robot, options).ok(),
             geometry,
             radius,
             tolerance: Self::DEFAULT_TOLERANCE,
@@ -285,28 +306,58 @@ impl Geometric {
         }
     }
 
-    /// Whether `point` (m) lies in every cable's lower half-shell for `readings` (m): within
-    /// `R` of the offset-corrected length from the nominal anchor, and not above the anchor.
+    /// Whether `point` (m) lies in the region for `readings` (m): in every cable's lower
+    /// half-shell (within `R` of the offset-corrected length from the nominal anchor, and not
+    /// above the anchor) and, for anchors in a tilted plane, at most `R` above the highest
+    /// anchor along the plane's upward normal (no true anchor within `R` of the nominal ones
+    /// could hold it higher).
     pub fn contains(&self, readings: &[f64], point: &Vector3<f64>) -> Result<bool> {
         self.geometry.check(readings)?;
         crate::robot::check_position("point", point)?;
         let p = point - self.geometry.origin;
-        let r = self.radius;
-        Ok(self
-            .geometry
+        Ok(self.geometry.in_lower_shells(&p, readings, self.radius))
+    }
+
+    /// Why no point lies in the region for checked `readings`: the best fit of the readings
+    /// anywhere is either within `R` of every reading but above an anchor (the region lies
+    /// outside the half-space searched), or some reading is off by more than `R`.
+    fn empty(&self, readings: &[f64]) -> Error {
+        let g = &self.geometry;
+        let Some((p, cable, residual)) = self.fit.as_ref().and_then(|f| f.best_fit(readings))
+        else {
+            return Error::EmptyIntersection {
+                anchor_radius: self.radius,
+            };
+        };
+        let relative = p - g.origin;
+        let slack = 1e-9 * g.span();
+        let lowest_below = g
             .anchors
             .iter()
-            .zip(self.geometry.lengths(readings))
-            .all(|(a, l)| {
-                let d_sq = (p - a).norm_squared();
-                p.z <= a.z && d_sq <= (l + r) * (l + r) && d_sq >= (l - r).max(0.0).powi(2)
-            }))
+            .enumerate()
+            .filter(|(_, a)| relative.z > a.z + slack)
+            .min_by(|(_, a), (_, b)| a.z.total_cmp(&b.z));
+        match lowest_below {
+            Some((i, a)) if residual <= self.radius * (1.0 + 1e-9) => Error::RegionAboveAnchors {
+                anchor_radius: self.radius,
+                position: p.into(),
+                cable: i + 1,
+                anchor_z: a.z + g.origin.z,
+            },
+            _ => Error::ShellsDoNotMeet {
+                anchor_radius: self.radius,
+                cable,
+                residual,
+            },
+        }
     }
 
     /// The offset from the centroid of `home`'s readings to its position (m).
     fn map_home(&self, home: &HomeMapping) -> Result<Vector3<f64>> {
         let integral = self.integrate(&home.readings).map_err(|e| match e {
-            Error::EmptyIntersection { anchor_radius } => Error::EmptyHomeIntersection {
+            Error::EmptyIntersection { anchor_radius }
+            | Error::ShellsDoNotMeet { anchor_radius, .. }
+            | Error::RegionAboveAnchors { anchor_radius, .. } => Error::EmptyHomeIntersection {
                 position: home.position.into(),
                 anchor_radius,
             },
@@ -324,6 +375,7 @@ impl Geometric {
             readings,
             radius: self.radius,
             scale: 2.0 * (reach + longest + self.radius),
+            ceiling: g.plane_ceiling(self.radius),
         }
     }
 
@@ -331,10 +383,9 @@ impl Geometric {
     fn integrate(&self, readings: &[f64]) -> Result<Integral> {
         self.geometry.check(readings)?;
         let shells = self.shells(readings);
-        let empty = Error::EmptyIntersection {
-            anchor_radius: self.radius,
+        let Some((grid, cells, mut iterations)) = shells.zoom() else {
+            return Err(self.empty(readings));
         };
-        let (grid, cells, mut iterations) = shells.zoom().ok_or(empty.clone())?;
         let mut last: Option<(Vector3<f64>, f64)> = None;
         // The centroid's moves between the last levels, latest first.
         let mut moves: [Option<f64>; 3] = [None; 3];
@@ -370,7 +421,9 @@ impl Geometric {
             None => {
                 // No midpoint found a point: the region is too thin to integrate; the centre
                 // of its guaranteed box is the estimate, flagged as not converged.
-                let (min, max) = bounding_box(&grid, &cells).ok_or(empty)?;
+                let Some((min, max)) = bounding_box(&grid, &cells) else {
+                    return Err(self.empty(readings));
+                };
                 ((min + max) / 2.0, 0.0)
             }
         };
@@ -395,32 +448,24 @@ impl ForwardKinematics for Geometric {
         let home_offset = self.home_offset()?;
         let integral = self.integrate(readings)?;
         let shells = self.shells(readings);
-        let empty = Error::EmptyIntersection {
-            anchor_radius: self.radius,
-        };
         let position = integral.centroid + home_offset;
-        let (min, max, max_distance) = shells
-            .bounds(&integral.grid, &integral.cells, &position)
-            .ok_or(empty)?;
+        let Some((min, max, max_distance)) =
+            shells.bounds(&integral.grid, &integral.cells, &position)
+        else {
+            return Err(self.empty(readings));
+        };
         // The estimate and the exact centroid both lie in the guaranteed box (the estimate at
         // its centre when no midpoint found the region): a bound whatever the estimate says.
         let within_box = if integral.volume > 0.0 { 1.0 } else { 0.5 } * (max - min).norm();
         let g = &self.geometry;
         let n = g.cable_count();
-        // With the anchors in a tilted plane, the lower half-shells also hold the mirror image
-        // of a pose across that plane; a suspended robot cannot hang above the plane of its
-        // anchors, so a region that reaches more than R above it may hold both poses.
-        let mirror = self.tilted_plane.is_some_and(|normal| {
-            let a1 = g.anchors.first().copied().unwrap_or_default();
-            (0..8).any(|corner: u32| {
-                let pick = |bit: u32, lo: f64, hi: f64| if corner & bit != 0 { hi } else { lo };
-                let p = Vector3::new(
-                    pick(1, min.x, max.x),
-                    pick(2, min.y, max.y),
-                    pick(4, min.z, max.z),
-                );
-                (p - a1).dot(&normal) > self.radius
-            })
+        // Shells about anchors in (or within R of) a vertical plane are symmetric about it, and
+        // both sides are admissible: a region that reaches more than R to both sides of the
+        // plane may hold a pose and its mirror image, with the centroid between them. (A tilted
+        // plane's upper side is cut off by the plane's ceiling.)
+        let mirror = self.vertical_plane.is_some_and(|plane| {
+            let (low, high) = height_range(&integral.grid, &integral.cells, &plane);
+            low < -self.radius && high > self.radius
         });
         let solution = g.finish(
             Method::Geometric.name(),
@@ -479,7 +524,11 @@ impl Shells<'_> {
             top.offer(a.z, a_sq_lo * (1.0 - 2.0 * MARGIN));
         }
         let bottom = bottom.0 - MARGIN * self.scale;
-        let top = top.0 + MARGIN * self.scale;
+        let mut top = top.0 + MARGIN * self.scale;
+        if let Some(ceiling) = &self.ceiling {
+            let (_, highest, magnitude) = ceiling.range([x0, x1, y0, y1]);
+            top = top.min(highest + MARGIN * magnitude);
+        }
         (top >= bottom).then_some(CellBounds { bottom, top })
     }
 
@@ -499,7 +548,18 @@ impl Shells<'_> {
             floor = floor.max(a.z - (outer * outer - near_sq).max(0.0).sqrt());
             ceiling = ceiling.min(a.z - (inner * inner - far_sq).max(0.0).sqrt());
         }
-        let mut deciding = Deciding::default();
+        // The plane's ceiling lowers the region's top where it is below the shells' tops, and
+        // decides it where it can reach below them.
+        let plane = self.ceiling.map(|c| c.range([x0, x1, y0, y1]));
+        if let Some((_, highest, _)) = plane {
+            ceiling = ceiling.min(highest);
+        }
+        let mut deciding = Deciding {
+            plane: plane.is_some_and(|(lowest, _, magnitude)| {
+                lowest <= ceiling + slack + MARGIN * magnitude
+            }),
+            ..Deciding::default()
+        };
         for (k, (a, outer, inner)) in self.cables().enumerate().take(Deciding::CABLES) {
             let (near_sq, far_sq) = distances(a);
             // The cable's highest bottom `z - sqrt(q)` reaches the floor when
@@ -781,6 +841,29 @@ fn for_each_bounded_cell(grid: &Grid, cells: &FineCells, mut f: impl FnMut([f64;
     }
 }
 
+/// The lowest and highest signed height (m) above `plane` of the cells of `grid` that may
+/// hold points of the region (each cell's box, so a bound on the region's own).
+fn height_range(grid: &Grid, cells: &FineCells, plane: &AnchorPlane) -> (f64, f64) {
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for_each_bounded_cell(grid, cells, |[x0, x1, y0, y1], b| {
+        let corners = [
+            Vector3::new(x0, y0, b.bottom),
+            Vector3::new(x1, y1, b.top),
+        ];
+        // The extremes of a linear function over a box, one axis at a time.
+        let [lo, hi] = corners.map(|c| c - plane.centroid);
+        let (mut l, mut h) = (0.0, 0.0);
+        for ((n, lo), hi) in plane.normal.iter().zip(lo.iter()).zip(hi.iter()) {
+            let (a, b) = (n * lo, n * hi);
+            l += a.min(b);
+            h += a.max(b);
+        }
+        low = low.min(l);
+        high = high.max(h);
+    });
+    (low, high)
+}
+
 /// Guaranteed bounding box of the region (m, relative to the origin), `None` when the
 /// fine cells prove it empty.
 fn bounding_box(grid: &Grid, cells: &FineCells) -> Option<(Vector3<f64>, Vector3<f64>)> {
@@ -865,6 +948,20 @@ impl Line {
                 }
             }
         }
+        if let Some(ceiling) = shells.ceiling.filter(|_| deciding.plane) {
+            let (start, slope) = (ceiling.at(x0, y), ceiling.gx);
+            if top_set {
+                for (x, t) in xs.iter().zip(top.iter_mut()) {
+                    let high = start + slope * x;
+                    *t = if high < *t { high } else { *t };
+                }
+            } else {
+                for (x, t) in xs.iter().zip(top.iter_mut()) {
+                    *t = start + slope * x;
+                }
+                top_set = true;
+            }
+        }
         if !bottom_set {
             bottom.fill(f64::NEG_INFINITY);
         }
@@ -908,11 +1005,13 @@ fn add_moments([v, mx, mz]: [&mut f64; 3], x: f64, b: f64, t: f64, reference: f6
 }
 
 /// The cables that may give the region's bottom and top in a cell: bit `k` of `bottom` and
-/// `top` for cable `k` (from 0); cables from the 33rd on always count.
+/// `top` for cable `k` (from 0); cables from the 33rd on always count. `plane`: whether the
+/// anchor plane's ceiling may give the top.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 struct Deciding {
     bottom: u32,
     top: u32,
+    plane: bool,
 }
 
 impl Deciding {

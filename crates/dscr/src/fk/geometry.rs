@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
+use crate::admissible::{AdmissibleRegion, Placement};
 use crate::robot::{MAX_MAGNITUDE, Robot, Workspace};
 
 /// Anchors, offsets and limits of one robot, prepared once per solver.
@@ -19,7 +20,44 @@ pub(crate) struct CableGeometry {
     pub(crate) anchors: Vec<Vector3<f64>>,
     offsets: Vec<f64>,
     workspace: Option<Workspace>,
+    /// Where the end effector can be, relative to `origin`.
+    pub(crate) region: AdmissibleRegion,
+    /// The robot's span (m).
+    span: f64,
     pub(crate) options: FkOptions,
+}
+
+/// A ceiling on heights over the horizontal plane: `z <= c + gx x + gy y` (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PlaneCeiling {
+    /// Height at x = y = 0 (m).
+    pub(crate) c: f64,
+    /// Slope along x (m/m).
+    pub(crate) gx: f64,
+    /// Slope along y (m/m).
+    pub(crate) gy: f64,
+}
+
+impl PlaneCeiling {
+    /// The ceiling's height at `(x, y)` (m).
+    #[inline(always)]
+    pub(crate) fn at(&self, x: f64, y: f64) -> f64 {
+        self.c + self.gx * x + self.gy * y
+    }
+
+    /// The lowest and highest height (m) of the ceiling over the cell
+    /// `[x0, x1] x [y0, y1]` (m), and a bound on the magnitude of its terms there (m), for
+    /// round-off allowances.
+    pub(crate) fn range(&self, [x0, x1, y0, y1]: [f64; 4]) -> (f64, f64, f64) {
+        let (xa, xb) = (self.gx * x0, self.gx * x1);
+        let (ya, yb) = (self.gy * y0, self.gy * y1);
+        let magnitude = self.c.abs() + xa.abs().max(xb.abs()) + ya.abs().max(yb.abs());
+        (
+            self.c + xa.min(xb) + ya.min(yb),
+            self.c + xa.max(xb) + ya.max(yb),
+            magnitude,
+        )
+    }
 }
 
 /// Length residuals and the Gauss-Newton quantities at one position.
@@ -46,8 +84,15 @@ impl CableGeometry {
             anchors: robot.anchors().map(|a| a - origin).collect(),
             offsets: robot.cables().iter().map(|c| c.length_offset).collect(),
             workspace: robot.workspace().copied(),
+            region: robot.admissible_region().relative_to(&origin),
+            span: robot.span(),
             options,
         }
+    }
+
+    /// The robot's span (m).
+    pub(crate) fn span(&self) -> f64 {
+        self.span
     }
 
     pub(crate) fn cable_count(&self) -> usize {
@@ -81,6 +126,42 @@ impl CableGeometry {
             }
         }
         Ok(())
+    }
+
+    /// The tilted anchor plane raised by `radius` (m) as a ceiling on heights, relative to
+    /// the origin: every admissible point with the true anchors within `radius` of the
+    /// nominal ones has `n . P <= top + radius` (rule 2 of
+    /// [`AdmissibleRegion`](crate::AdmissibleRegion)); `None` for a vertical plane.
+    pub(crate) fn plane_ceiling(&self, radius: f64) -> Option<PlaneCeiling> {
+        self.region.plane().map(|(n, top)| {
+            let c = (top + radius) / n.z;
+            PlaneCeiling {
+                c,
+                gx: -n.x / n.z,
+                gy: -n.y / n.z,
+            }
+        })
+    }
+
+    /// Whether `p` (relative to the origin) lies in every cable's lower half-shell for
+    /// checked `readings` with anchor radius `radius` (m): within `radius` of the
+    /// offset-corrected length from the nominal anchor and not above the anchor, and below the
+    /// raised anchor plane ([`Self::plane_ceiling`]). The geometric method's region.
+    pub(crate) fn in_lower_shells(&self, p: &Vector3<f64>, readings: &[f64], radius: f64) -> bool {
+        let below_plane = self
+            .plane_ceiling(radius)
+            .is_none_or(|ceiling| p.z <= ceiling.at(p.x, p.y));
+        below_plane
+            && self
+                .anchors
+                .iter()
+                .zip(self.lengths(readings))
+                .all(|(a, l)| {
+                    let d_sq = (p - a).norm_squared();
+                    p.z <= a.z
+                        && d_sq <= (l + radius) * (l + radius)
+                        && d_sq >= (l - radius).max(0.0).powi(2)
+                })
     }
 
     /// Offset-corrected cable lengths `l_i` (m).
@@ -187,6 +268,7 @@ impl CableGeometry {
         let position = p + self.origin;
         let limit = self.options.consistency_limit();
         let outside = self.workspace.is_some_and(|w| !w.contains(&position));
+        let above = self.region.placement(p) == Placement::AboveAnchors;
         Ok(FkSolution {
             position,
             residual_rms: (e.cost / self.anchors.len() as f64).sqrt(),
@@ -201,6 +283,7 @@ impl CableGeometry {
                 )
                 .with_if(Warning::InconsistentLengths, e.max_abs > limit)
                 .with_if(Warning::OutsideWorkspace, outside)
+                .with_if(Warning::AboveAnchors, above)
                 .with_if(Warning::NotConverged, !converged),
             region: None,
         })

@@ -12,7 +12,8 @@ use crate::robot::{Robot, length_setting};
 
 /// Centroid (m), volume (m^3) and the standard error of the centroid (m) of the region of the
 /// geometric method (the paper's Section IV-B), the intersection of the lower half-shells
-/// `l_i - R <= |P - A_i| <= l_i + R`, `z <= z_i`, by rejection sampling: `samples` points
+/// `l_i - R <= |P - A_i| <= l_i + R`, `z <= z_i` (below a tilted anchor plane raised by `R`
+/// too, as [`Geometric::contains`](crate::fk::Geometric::contains)), by rejection sampling: `samples` points
 /// uniform in a box that holds the intersection (the horizontal box of the discs
 /// `rho_i <= l_i + R`, from `max_i(z_i - l_i - R)` up to the lowest anchor), drawn from a
 /// [`ChaCha8Rng`] seeded with `rng_seed`, so a run is reproducible.
@@ -54,15 +55,9 @@ pub fn monte_carlo_centroid(
             value: 0.0,
         });
     }
-    let shells: Vec<(Vector3<f64>, f64, f64)> = geometry
-        .anchors
-        .iter()
-        .zip(geometry.lengths(readings))
-        .map(|(a, l)| (*a, (l + r) * (l + r), (l - r).max(0.0).powi(2)))
-        .collect();
     let mut lo = Vector3::repeat(f64::NEG_INFINITY);
     let mut hi = Vector3::repeat(f64::INFINITY);
-    for ((a, _, _), l) in shells.iter().zip(geometry.lengths(readings)) {
+    for (a, l) in geometry.anchors.iter().zip(geometry.lengths(readings)) {
         let reach = l + r;
         lo = lo.sup(&Vector3::new(a.x - reach, a.y - reach, a.z - reach));
         hi = hi.inf(&Vector3::new(a.x + reach, a.y + reach, a.z));
@@ -89,11 +84,7 @@ pub fn monte_carlo_centroid(
             rng.random_range(lo.y..hi.y),
             rng.random_range(lo.z..hi.z),
         );
-        let inside = shells.iter().all(|(a, outer_sq, inner_sq)| {
-            let d_sq = (p - a).norm_squared();
-            p.z <= a.z && d_sq <= *outer_sq && d_sq >= *inner_sq
-        });
-        if inside {
+        if geometry.in_lower_shells(&p, readings, r) {
             let d = p - centre;
             accepted += 1;
             sum += d;

@@ -6,12 +6,30 @@ use crate::error::{Error, Result};
 use crate::fk::difference::{ClosedForm, Estimate};
 use crate::fk::method::{ForwardKinematics, Method};
 use crate::fk::options::FkOptions;
-use crate::fk::solution::FkSolution;
-use crate::linalg::{cholesky_solve, symmetric_eigen};
+use crate::admissible::AnchorPlane;
+use crate::fk::solution::{FkSolution, Warning, Warnings};
+use crate::linalg::cholesky_solve;
 use crate::robot::Robot;
 
 /// Step size, relative to the robot's span, below which the iteration has converged.
 const STEP_TOLERANCE: f64 = 1e-10;
+
+/// RMS residual, relative to the robot's span plus its longest reading, at or below which
+/// the iteration has converged: the round-off of the residuals themselves.
+const RESIDUAL_TOLERANCE: f64 = 1e-14;
+
+/// Distance between two minima, in step tolerances, within which they are the same.
+const SAME_MINIMUM: f64 = 1e3;
+
+/// Where an iteration ended.
+#[derive(Debug, Clone, Copy)]
+struct Descent {
+    /// The final point (m, relative to the origin).
+    p: Vector3<f64>,
+    iterations: u32,
+    converged: bool,
+    warnings: Warnings,
+}
 
 /// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables by Levenberg-Marquardt with the
 /// analytic Jacobian (rows `u_i^T = (P - A_i)^T / d_i`, `d_i = |P - A_i|`) and the exact
@@ -20,10 +38,20 @@ const STEP_TOLERANCE: f64 = 1e-10;
 /// crawls), started from `least-squares` (which is `conventional` for three cables) or, when
 /// tracking, from the previous pose.
 ///
-/// A suspended end effector cannot hang above its highest anchor (gravity and every cable
-/// pull it down there), but with nearly coplanar anchors the residuals have a second,
-/// near-mirror minimum up there; an iteration that ends above the highest anchor is restarted
-/// from its mirror image across the anchors' best-fit plane.
+/// The residuals of (nearly) coplanar anchors have two minima, a pose and its mirror image
+/// across the anchors' plane, and the admissible region
+/// ([`AdmissibleRegion`](crate::AdmissibleRegion): below the anchors that hold the end
+/// effector) decides between them. An iteration that ends outside the region, or whose mirror
+/// image across the anchors' best-fit plane lies in it, is run again from that mirror image;
+/// of two distinct minima the admissible one is kept, or when both are (a vertical plane of
+/// anchors) the one with the smaller residuals (the one the first iteration reached on a
+/// tie), flagged [`Warning::AmbiguousMirror`](crate::fk::Warning::AmbiguousMirror) when
+/// the other fits the readings as well (every residual within
+/// [`FkOptions::consistency_limit`]).
+///
+/// The iteration has converged when its step falls below 1e-10 of the robot's span, or when
+/// the residuals themselves are at round-off (a pose in the plane of three anchors is exact
+/// though the iteration crawls along the plane's normal there).
 ///
 /// The 3x3 normal equations are formed and solved on the stack: a solve allocates nothing,
 /// whatever the number of cables.
@@ -52,11 +80,8 @@ const STEP_TOLERANCE: f64 = 1e-10;
 pub struct Nonlinear {
     start: ClosedForm,
     step_tolerance: f64,
-    /// Unit normal of the anchors' best-fit plane (through their centroid, the origin),
-    /// pointing up.
-    fit_normal: Vector3<f64>,
-    /// Height of the highest anchor (m, relative to the origin).
-    highest: f64,
+    /// The anchors' best-fit plane, relative to the origin.
+    plane: AnchorPlane,
 }
 
 impl Nonlinear {
@@ -68,27 +93,9 @@ impl Nonlinear {
     /// The solver for `robot` with `options`.
     pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
         let start = ClosedForm::new(robot, options, None, Method::Nonlinear.name())?;
-        let anchors = &start.geometry.anchors;
-        let scatter: Matrix3<f64> = anchors.iter().map(|a| a * a.transpose()).sum();
-        // Anchors are finite and within 1e9 m, so the decomposition converges; vertical
-        // otherwise, as for a flat robot.
-        let mut fit_normal = symmetric_eigen(scatter).map_or(Vector3::z(), |eigen| {
-            eigen
-                .eigenvectors
-                .column(eigen.eigenvalues.imin())
-                .into_owned()
-        });
-        if fit_normal.z < 0.0 {
-            fit_normal = -fit_normal;
-        }
-        let highest = anchors
-            .iter()
-            .map(|a| a.z)
-            .fold(f64::NEG_INFINITY, f64::max);
         Ok(Self {
             step_tolerance: STEP_TOLERANCE * robot.span(),
-            fit_normal,
-            highest,
+            plane: AnchorPlane::fit(&start.geometry.anchors),
             start,
         })
     }
@@ -108,7 +115,7 @@ impl Nonlinear {
         let min_depth_sq = (0.05 * mean).powi(2);
         match self.start.system.estimate(geometry, readings) {
             Estimate::Full(p) => {
-                let normal = self.fit_normal;
+                let normal = self.plane.normal;
                 let in_plane = p - normal * p.dot(&normal);
                 let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
                 let a1 = geometry.anchors.first().copied().unwrap_or_default();
@@ -129,7 +136,7 @@ impl Nonlinear {
                 let t = out_of_plane_sq.max(min_depth_sq).sqrt();
                 self.start
                     .system
-                    .lower_root(geometry, readings, in_plane, t)
+                    .choose_root(geometry, readings, in_plane, t)
                     .0
             }
         }
@@ -141,9 +148,14 @@ impl Nonlinear {
         let geometry = &self.start.geometry;
         let n = geometry.cable_count();
         let mut e = geometry.evaluate_newton(&p, readings, n);
+        let longest = geometry.lengths(readings).fold(0.0, f64::max);
+        let floor = n as f64 * (RESIDUAL_TOLERANCE * (geometry.span() + longest)).powi(2);
         let mut lambda = 1e-9;
         let max_iterations = geometry.options.max_iterations();
         for iteration in 1..=max_iterations {
+            if e.cost <= floor {
+                return (p, iteration - 1, true);
+            }
             // Newton steps on the exact Hessian, damped towards gradient descent scaled by
             // the Gram matrix's diagonal; a Hessian that is not positive definite (far from
             // the minimum, or large residuals) fails the Cholesky factorisation and raises
@@ -179,38 +191,95 @@ impl Nonlinear {
     }
 
     /// [`Self::iterate`] from `start`, and again from the mirror image of its end across the
-    /// anchors' best-fit plane when that end lies above the highest anchor.
-    fn descend(&self, readings: &[f64], start: Vector3<f64>) -> (Vector3<f64>, u32, bool) {
+    /// anchors' best-fit plane when that end is not admissible or its mirror image is; the
+    /// minimum kept and the warning it carries (see the type's docs).
+    fn descend(&self, readings: &[f64], start: Vector3<f64>) -> Descent {
+        let geometry = &self.start.geometry;
+        let region = &geometry.region;
         let (p, iterations, converged) = self.iterate(readings, start);
-        if !(p.z > self.highest) {
-            return (p, iterations, converged);
+        let first = Descent {
+            p,
+            iterations,
+            converged,
+            warnings: Warnings::NONE,
+        };
+        let mirror = self.plane.mirror(&p);
+        let admissible = region.supports(&p);
+        if admissible && !region.supports(&mirror) {
+            return first;
         }
-        let mirror = p - self.fit_normal * (2.0 * p.dot(&self.fit_normal));
         let (q, more, q_converged) = self.iterate(readings, mirror);
-        if q.z <= self.highest {
-            (q, iterations + more, q_converged)
-        } else {
-            (p, iterations, converged)
+        let iterations = iterations + more;
+        if (q - p).norm() <= SAME_MINIMUM * self.step_tolerance {
+            return Descent { iterations, ..first };
+        }
+        let second = Descent {
+            p: q,
+            iterations,
+            converged: q_converged,
+            warnings: Warnings::NONE,
+        };
+        let first = Descent { iterations, ..first };
+        match (admissible, region.supports(&q)) {
+            (true, false) => first,
+            (false, true) => second,
+            _ => {
+                let n = geometry.cable_count();
+                let e_first = geometry.evaluate(&p, readings, n);
+                let e_second = geometry.evaluate(&q, readings, n);
+                let round_off = n as f64 * self.step_tolerance.powi(2);
+                let (chosen, other) = if e_second.cost + round_off < e_first.cost {
+                    (second, e_first)
+                } else {
+                    (first, e_second)
+                };
+                let fits = other.max_abs <= geometry.options.consistency_limit();
+                Descent {
+                    warnings: Warnings::NONE.with_if(Warning::AmbiguousMirror, fits),
+                    ..chosen
+                }
+            }
         }
     }
 
-    fn finish(
-        &self,
-        readings: &[f64],
-        p: Vector3<f64>,
-        iterations: u32,
-        converged: bool,
-    ) -> Result<FkSolution> {
-        let p = self.start.system.to_lower_side(&self.start.geometry, p);
+    /// The best least-squares fit of checked `readings` anywhere, admissible or not: the
+    /// position (m), and the cable (from 1) with the largest absolute residual there and that
+    /// residual (m); `None` when the fit is not finite.
+    pub(crate) fn best_fit(&self, readings: &[f64]) -> Option<(Vector3<f64>, usize, f64)> {
+        let geometry = &self.start.geometry;
+        let n = geometry.cable_count();
+        let (p, _, _) = self.iterate(readings, self.cold_start(readings));
+        let (q, _, _) = self.iterate(readings, self.plane.mirror(&p));
+        let best = if geometry.evaluate(&q, readings, n).cost < geometry.evaluate(&p, readings, n).cost
+        {
+            q
+        } else {
+            p
+        };
+        let (cable, residual) = geometry
+            .anchors
+            .iter()
+            .zip(geometry.lengths(readings))
+            .map(|(a, l)| ((best - a).norm() - l).abs())
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |worst, (i, r)| {
+                if r > worst.1 { (i + 1, r) } else { worst }
+            });
+        let position = best + geometry.origin;
+        (position.iter().all(|c| c.is_finite()) && residual.is_finite())
+            .then_some((position, cable, residual))
+    }
+
+    fn finish(&self, readings: &[f64], descent: Descent) -> Result<FkSolution> {
         let n = self.start.geometry.cable_count();
         let solution = self.start.geometry.finish(
             Method::Nonlinear.name(),
-            &p,
+            &descent.p,
             readings,
             n,
-            iterations,
-            converged,
-            Default::default(),
+            descent.iterations,
+            descent.converged,
+            descent.warnings,
         )?;
         let limit = self.start.geometry.options.consistency_limit();
         // Written so that a NaN residual fails too.
@@ -231,8 +300,8 @@ impl ForwardKinematics for Nonlinear {
 
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
         self.start.geometry.check(readings)?;
-        let (p, iterations, converged) = self.descend(readings, self.cold_start(readings));
-        self.finish(readings, p, iterations, converged)
+        let descent = self.descend(readings, self.cold_start(readings));
+        self.finish(readings, descent)
     }
 
     /// Starts from `previous` (m) and falls back to a cold start when that does not converge
@@ -243,7 +312,8 @@ impl ForwardKinematics for Nonlinear {
         geometry.check(readings)?;
         let start = previous - geometry.origin;
         if start.iter().all(|c| c.is_finite()) {
-            let (p, iterations, converged) = self.descend(readings, start);
+            let descent = self.descend(readings, start);
+            let p = descent.p;
             // From a poor start the iteration can stop in another local minimum, or in the
             // plane of coplanar anchors (a stationary set); either is worse than the cold
             // start's own starting point.
@@ -253,14 +323,14 @@ impl ForwardKinematics for Nonlinear {
             let warm = geometry.evaluate(&p, readings, n).cost;
             let fits = warm <= n as f64 * geometry.options.length_tolerance().powi(2);
             let round_off = n as f64 * self.step_tolerance.powi(2);
-            if converged
+            if descent.converged
                 && (fits
                     || warm
                         <= geometry
                             .evaluate(&self.cold_start(readings), readings, n)
                             .cost
                             + round_off)
-                && let Ok(solution) = self.finish(readings, p, iterations, converged)
+                && let Ok(solution) = self.finish(readings, descent)
             {
                 return Ok(solution);
             }

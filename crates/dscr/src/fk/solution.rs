@@ -25,15 +25,20 @@ pub enum Warning {
     /// more than R above it, so it may hold a pose and its mirror image, and the centroid may
     /// lie between them.
     AmbiguousMirror,
+    /// The solution lies above the anchors that would hold it, where a suspended end
+    /// effector cannot hang: higher than the lowest anchor (the highest of a printer-style
+    /// robot), or above the anchors' tilted plane ([`AdmissibleRegion`](crate::AdmissibleRegion)).
+    AboveAnchors,
 }
 
 impl Warning {
-    const ALL: [Warning; 5] = [
+    const ALL: [Warning; 6] = [
         Warning::NearSingular,
         Warning::InconsistentLengths,
         Warning::OutsideWorkspace,
         Warning::NotConverged,
         Warning::AmbiguousMirror,
+        Warning::AboveAnchors,
     ];
 
     /// Short machine-readable code, as in the CLI's `warning` column.
@@ -44,6 +49,7 @@ impl Warning {
             Warning::OutsideWorkspace => "outside-workspace",
             Warning::NotConverged => "not-converged",
             Warning::AmbiguousMirror => "ambiguous-mirror",
+            Warning::AboveAnchors => "above-anchors",
         }
     }
 
