@@ -154,6 +154,8 @@ struct Shells<'a> {
     scale: f64,
     /// The tilted anchor plane raised by `R`, a ceiling on the region's top.
     ceiling: Option<PlaneCeiling>,
+    /// Height of the highest anchor (m, relative to the origin), less a round-off allowance.
+    highest: f64,
 }
 
 /// Guaranteed bounds on the region over one (x, y) cell (m).
@@ -161,6 +163,9 @@ struct Shells<'a> {
 struct CellBounds {
     bottom: f64,
     top: f64,
+    /// Whether the top may be an anchor's own height below the highest anchor: the cut
+    /// `z <= z_i` of the lower half-shells, above which the end effector could still hang.
+    cut: bool,
 }
 
 /// What the integration and the bounds need of a possibly non-empty cell of the fine grid.
@@ -376,6 +381,8 @@ impl Geometric {
             radius: self.radius,
             scale: 2.0 * (reach + longest + self.radius),
             ceiling: g.plane_ceiling(self.radius),
+            highest: g.anchors.iter().map(|a| a.z).fold(f64::NEG_INFINITY, f64::max)
+                - 1e-9 * g.span(),
         }
     }
 
@@ -467,6 +474,8 @@ impl ForwardKinematics for Geometric {
             let (low, high) = height_range(&integral.grid, &integral.cells, &plane);
             low < -self.radius && high > self.radius
         });
+        let mut truncated = false;
+        for_each_bounded_cell(&integral.grid, &integral.cells, |_, b| truncated |= b.cut);
         let solution = g.finish(
             Method::Geometric.name(),
             &position,
@@ -474,7 +483,9 @@ impl ForwardKinematics for Geometric {
             n,
             integral.iterations,
             integral.converged,
-            Warnings::NONE.with_if(Warning::AmbiguousMirror, mirror),
+            Warnings::NONE
+                .with_if(Warning::AmbiguousMirror, mirror)
+                .with_if(Warning::TruncatedRegion, truncated),
         )?;
         let origin = g.origin;
         Ok(FkSolution {
@@ -529,7 +540,15 @@ impl Shells<'_> {
             let (_, highest, magnitude) = ceiling.range([x0, x1, y0, y1]);
             top = top.min(highest + MARGIN * magnitude);
         }
-        (top >= bottom).then_some(CellBounds { bottom, top })
+        // Every shell's top is at most its anchor's height, so a top bound that reaches an
+        // anchor's height is that anchor's cut.
+        let reach = top + 2.0 * MARGIN * self.scale;
+        let cut = self
+            .geometry
+            .anchors
+            .iter()
+            .any(|a| a.z < self.highest && reach >= a.z);
+        (top >= bottom).then_some(CellBounds { bottom, top, cut })
     }
 
     /// The cables that may give the bottom and the top of the region somewhere in the cell

@@ -19,26 +19,36 @@ pub enum Warning {
     OutsideWorkspace,
     /// The iterative method stopped at its iteration limit before converging.
     NotConverged,
-    /// The two mirror solutions cannot be told apart (the anchors used lie in a vertical plane
-    /// and no other cable decides); the one on the side of the plane's negative normal is
-    /// returned. For `geometric`: the anchors lie in a tilted plane and the region reaches
-    /// more than R above it, so it may hold a pose and its mirror image, and the centroid may
-    /// lie between them.
+    /// Two poses, mirror images across the plane of the anchors used, fit the readings (every
+    /// residual of the other within the anchor radius and length tolerance), and both are
+    /// admissible: the readings cannot tell them apart (anchors in a vertical plane; three
+    /// cables; a redundant cable too close to the plane to decide). The one with the smaller
+    /// residuals is returned (for closed forms on a tie, the one on the side of the plane's
+    /// negative normal). For `geometric`: the anchors lie within R of a vertical plane and the
+    /// region reaches more than R to both sides of it, so it holds a pose and its mirror
+    /// image, and the centroid lies between them.
     AmbiguousMirror,
-    /// The solution lies above the anchors that would hold it, where a suspended end
-    /// effector cannot hang: higher than the lowest anchor (the highest of a printer-style
-    /// robot), or above the anchors' tilted plane ([`AdmissibleRegion`](crate::AdmissibleRegion)).
+    /// The solution lies above the anchors that would hold it, where no suspended end
+    /// effector can hang: above the highest anchor, or above the anchors' tilted plane
+    /// ([`AdmissibleRegion`](crate::AdmissibleRegion)). Every method avoids such a root when
+    /// the other one is admissible; this flags an estimate that found no other.
     AboveAnchors,
+    /// `geometric` only: the region reaches the height of an anchor below the highest one,
+    /// where the method stops looking (it integrates the shells below every anchor). The end
+    /// effector may hang above that anchor, outside the region, and the bounds then do not
+    /// hold for it.
+    TruncatedRegion,
 }
 
 impl Warning {
-    const ALL: [Warning; 6] = [
+    const ALL: [Warning; 7] = [
         Warning::NearSingular,
         Warning::InconsistentLengths,
         Warning::OutsideWorkspace,
         Warning::NotConverged,
         Warning::AmbiguousMirror,
         Warning::AboveAnchors,
+        Warning::TruncatedRegion,
     ];
 
     /// Short machine-readable code, as in the CLI's `warning` column.
@@ -50,6 +60,7 @@ impl Warning {
             Warning::NotConverged => "not-converged",
             Warning::AmbiguousMirror => "ambiguous-mirror",
             Warning::AboveAnchors => "above-anchors",
+            Warning::TruncatedRegion => "truncated-region",
         }
     }
 
