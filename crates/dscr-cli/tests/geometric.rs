@@ -172,7 +172,17 @@ fn a_bad_home_stops_fk_unless_the_correction_is_off() {
     let dir = tempfile::tempdir().expect("temp dir");
     let bad = dir.path().join("bad-home.toml");
     let home = Vector3::new(0.0, 0.0, -2.0);
-    std::fs::write(&bad, robot_file(Some((&home, &[1.0; 4])))).expect("write");
+    // Each reading within R + length tolerance (0.26 m) of the home position's distances, so
+    // the file loads, but 0.255 m long and short in turn: no point is within R = 0.25 m of all.
+    let distances = dscr::robots::aras_cam()
+        .inverse_kinematics(&home)
+        .expect("ik");
+    let readings: Vec<f64> = distances
+        .iter()
+        .zip([1.0, -1.0, 1.0, -1.0])
+        .map(|(d, s)| d + 0.255 * s)
+        .collect();
+    std::fs::write(&bad, robot_file(Some((&home, &readings)))).expect("write");
     let plain = dir.path().join("plain.toml");
     std::fs::write(&plain, robot_file(None)).expect("write");
     let l = true_robot()
@@ -206,6 +216,22 @@ fn a_bad_home_stops_fk_unless_the_correction_is_off() {
     let without = fk(&plain, &[]);
     assert!(without.status.success());
     assert_eq!(off.stdout, without.stdout);
+
+    // Readings 4.4 m from what the home position gives: the robot file itself is refused, at
+    // load, naming the home pose, correction or not.
+    let wrong = dir.path().join("wrong-home.toml");
+    std::fs::write(&wrong, robot_file(Some((&home, &[1.0; 4])))).expect("write");
+    for extra in [&[][..], &["--no-home-correction"][..]] {
+        let out = fk(&wrong, extra);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("wrong-home.toml")
+                && err.contains("home: cable 1's reading gives 1 m")
+                && err.contains("fix home.position or home.lengths"),
+            "{err}"
+        );
+    }
 }
 
 /// The tolerance's floor is 1e-6 R; below it the command stops at once and names it, and a

@@ -406,3 +406,157 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
         }
     }
 }
+
+/// Found: anchors in the vertical plane y = 0, exact lengths of (0, 1, -2): `nonlinear`
+/// returned the mirror pose (0, -1, -2) with no warning, while the closed forms warned.
+/// Every method now returns one of the two and says `ambiguous-mirror`.
+#[test]
+fn every_method_flags_the_mirror_of_a_vertical_plane() {
+    let anchors = [[-2.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 2.0]];
+    let robot = Robot::from_anchors("wall", &anchors)
+        .unwrap()
+        .with_anchor_radius(0.05)
+        .unwrap();
+    let truth = Vector3::new(0.0, 1.0, -2.0);
+    let mirror = Vector3::new(0.0, -1.0, -2.0);
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
+    for method in Method::ALL {
+        let solver = method.solver(&robot, FkOptions::for_robot(&robot)).unwrap();
+        let solution = solver.solve(&lengths).unwrap();
+        assert!(
+            solution.warnings.contains(Warning::AmbiguousMirror),
+            "{method}: {solution:?}"
+        );
+        if method != Method::Geometric {
+            let off = (solution.position - truth)
+                .norm()
+                .min((solution.position - mirror).norm());
+            assert!(off < 1e-9, "{method}: {solution:?}");
+        }
+    }
+}
+
+/// Found: three coplanar anchors and a pose in their plane: `nonlinear` rejected the exact
+/// pose with "did not converge in 100 iterations (RMS residual 1.28e-16 m)". A residual at
+/// round-off is converged, whatever the step along the singular normal.
+#[test]
+fn a_pose_in_the_plane_of_three_anchors_converges() {
+    let anchors = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 2.0, 0.0]];
+    let robot = Robot::from_anchors("tripod", &anchors).unwrap();
+    let truth = Vector3::new(1.0, 0.7, 0.0);
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
+    let solution = method_solve(Method::Nonlinear, &robot, &lengths);
+    assert!(solution.converged, "{solution:?}");
+    assert!(!solution.warnings.contains(Warning::NotConverged));
+    assert!(solution.warnings.contains(Warning::NearSingular));
+    assert!((solution.position - truth).norm() < 1e-6, "{solution:?}");
+}
+
+fn method_solve(method: Method, robot: &Robot, lengths: &[f64]) -> dscr::fk::FkSolution {
+    method
+        .solver(robot, FkOptions::for_robot(robot))
+        .unwrap()
+        .solve(lengths)
+        .unwrap()
+}
+
+/// Found: three anchors low and one high, the end effector above the low ones (exact
+/// lengths): `conventional` took the root below the low anchors' plane, 2.33 m off on every
+/// pose with only `inconsistent-lengths`. Cable 4 tells the roots apart: exact now.
+#[test]
+fn conventional_uses_the_high_anchor_of_a_printer_to_choose_the_root() {
+    let anchors = [[-2.0, -1.5, 0.0], [-2.0, 1.5, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 3.0]];
+    let robot = Robot::from_anchors("printer", &anchors).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..300 {
+        // Not within 10 cm of the low anchors' plane, where the two roots are within the
+        // length tolerance of each other and rightly flagged.
+        let height = rng.random_range(0.1..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let truth = Vector3::new(
+            rng.random_range(-0.8..0.8),
+            rng.random_range(-0.6..0.6),
+            height,
+        );
+        let lengths = robot.inverse_kinematics(&truth).unwrap();
+        for method in [Method::Conventional, Method::LeastSquares, Method::Nonlinear] {
+            let solution = method_solve(method, &robot, &lengths);
+            assert!((solution.position - truth).norm() < 1e-9, "{method}: {truth:?} {solution:?}");
+            assert!(!solution.warnings.contains(Warning::AmbiguousMirror), "{method}: {solution:?}");
+        }
+    }
+}
+
+/// Found: a 100 m stadium whose masts are 29-32 m high (R = 1 m, true anchors within R of the
+/// nominal ones, poses 3 m to 60 m below the lowest anchor): `nonlinear` returned a position
+/// above every anchor with no warning, `least-squares` some too. Every estimate above the
+/// anchors now carries `above-anchors`, and `nonlinear` tries the mirror start before it
+/// settles there.
+#[test]
+fn no_estimate_above_the_stadium_masts_goes_unflagged() {
+    let nominal = [
+        [-50.0, -35.0, 29.0],
+        [-50.0, 35.0, 30.5],
+        [50.0, 35.0, 32.0],
+        [50.0, -35.0, 29.7],
+    ];
+    let robot = Robot::from_anchors("stadium", &nominal)
+        .unwrap()
+        .with_anchor_radius(1.0)
+        .unwrap();
+    let region = robot.admissible_region();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut flagged, mut poses) = (0, 0);
+    for _ in 0..20 {
+        let moved: Vec<[f64; 3]> = nominal
+            .iter()
+            .map(|a| {
+                let d = loop {
+                    let d = Vector3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    );
+                    if d.norm() <= 1.0 {
+                        break d;
+                    }
+                };
+                (Vector3::from(*a) + d).into()
+            })
+            .collect();
+        let truth_robot = Robot::from_anchors("true", &moved).unwrap();
+        for _ in 0..100 {
+            let truth = Vector3::new(
+                rng.random_range(-45.0..45.0),
+                rng.random_range(-30.0..30.0),
+                29.0 - rng.random_range(3.0..60.0),
+            );
+            let lengths = truth_robot.inverse_kinematics(&truth).unwrap();
+            poses += 1;
+            for method in [Method::Conventional, Method::LeastSquares, Method::Nonlinear] {
+                let Ok(solution) = robot_solve(method, &robot, &lengths) else {
+                    continue;
+                };
+                let above = !region.supports(&solution.position);
+                assert_eq!(
+                    above,
+                    solution.warnings.contains(Warning::AboveAnchors),
+                    "{method}: {solution:?}"
+                );
+                assert!(solution.position.z <= 32.0 || above, "{method}: {solution:?}");
+                flagged += usize::from(above);
+            }
+        }
+    }
+    assert_eq!(poses, 2000);
+    println!("{flagged} estimates flagged above-anchors");
+}
+
+fn robot_solve(
+    method: Method,
+    robot: &Robot,
+    lengths: &[f64],
+) -> Result<dscr::fk::FkSolution, dscr::Error> {
+    method
+        .solver(robot, FkOptions::for_robot(robot))?
+        .solve(lengths)
+}
