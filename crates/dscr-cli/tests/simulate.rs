@@ -30,6 +30,7 @@ fn json_summary_equals_the_library_run() {
         length_noise: 0.0,
         length_offsets: vec![],
         seed: 7,
+        home: None,
     };
     let run = simulate(&robot, &path, &config, 0).expect("simulate");
     let methods = v["methods"].as_object().expect("methods map");
@@ -42,6 +43,39 @@ fn json_summary_equals_the_library_run() {
         assert_eq!(j["max"].as_f64(), Some(s.max));
     }
     assert!(v.get("trials").is_none());
+}
+
+/// The home of geometric+home: the workspace centre by default, `--home` when given, and
+/// both say so in the report and the JSON; the home correction is exact at the home pose, so a
+/// home at the first path point has no error there.
+#[test]
+fn the_home_pose_is_reported_and_can_be_chosen() {
+    let v = json(&["simulate", "--points", "20", "--json"]);
+    assert_eq!(v["home"], serde_json::json!([0.0, 0.0, -1.9]));
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 20);
+    let first = path[0];
+    let home = format!("{},{},{}", first.x, first.y, first.z);
+    let v = json(&["simulate", "--points", "20", "--json", "--home", &home]);
+    assert_eq!(v["home"], serde_json::json!([first.x, first.y, first.z]));
+    let config = SimConfig {
+        home: Some(first),
+        ..SimConfig::default()
+    };
+    let run = simulate(&robot, &path, &config, 0).expect("simulate");
+    assert!(run.methods[4].errors[0] < 1e-12);
+    assert_eq!(
+        v["methods"]["geometric+home"]["mean"].as_f64(),
+        Some(run.methods[4].stats().mean)
+    );
+    let text = String::from_utf8_lossy(&dscr(&["simulate", "--points", "20"]).stdout).to_string();
+    assert!(
+        text.contains("geometric+home: home pose (0.0000, 0.0000, -1.9000) m (the centre of the workspace)"),
+        "{text}"
+    );
+    let out = dscr(&["simulate", "--home", "1,2"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--home needs three finite values"));
 }
 
 #[test]

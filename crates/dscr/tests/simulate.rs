@@ -140,8 +140,13 @@ fn without_anchor_error_or_noise_the_point_methods_are_exact() {
 fn geometric_with_home_is_exact_at_the_home_point() {
     let robot = dscr::robots::aras_cam();
     let path = short_path(&robot);
+    let config = SimConfig {
+        home: Some(path[0]),
+        ..SimConfig::default()
+    };
     for trial in 0..2 {
-        let run = simulate(&robot, &path, &SimConfig::default(), trial).expect("runs");
+        let run = simulate(&robot, &path, &config, trial).expect("runs");
+        assert_eq!(run.home, path[0]);
         let home = method(&run, "geometric+home");
         assert!(home.errors[0] < 1e-12, "{}", home.errors[0]);
         // The correction is one offset for the whole path.
@@ -153,6 +158,44 @@ fn geometric_with_home_is_exact_at_the_home_point() {
             }
         }
     }
+}
+
+/// The default home is the centre of the workspace (the robot file's [home] position when it
+/// has one), and the correction is the offset from the geometric centroid of the readings
+/// there, taken with the true anchors, to it.
+#[test]
+fn the_default_home_is_the_workspace_centre_or_the_robots_home() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    let run = simulate(&robot, &path, &SimConfig::default(), 3).expect("runs");
+    assert_eq!(run.home, Vector3::new(0.0, 0.0, -1.9));
+    let geometric = Geometric::with_options(
+        &robot,
+        FkOptions::for_robot(&robot)
+            .with_anchor_radius(run.anchor_radius)
+            .unwrap(),
+    )
+    .unwrap()
+    .with_tolerance(dscr::sim::SIMULATION_CENTROID_TOLERANCE)
+    .unwrap();
+    let readings = run.true_robot.inverse_kinematics(&run.home).unwrap();
+    let offset = run.home - geometric.solve(&readings).unwrap().position;
+    let (g, h) = (method(&run, "geometric"), method(&run, "geometric+home"));
+    for (g, h) in g.estimates.iter().zip(&h.estimates) {
+        let (Some(g), Some(h)) = (g, h) else {
+            panic!("every point solved");
+        };
+        assert!((g + offset - h).norm() < 1e-12);
+    }
+    // With a [home] in the robot, its position.
+    let home = Vector3::new(1.0, -0.5, -2.5);
+    let parked = robot
+        .clone()
+        .with_home(home.into(), robot.inverse_kinematics(&home).unwrap())
+        .unwrap();
+    let run = simulate(&parked, &path, &SimConfig::default(), 3).expect("runs");
+    assert_eq!(run.home, home);
+    assert_eq!(SimConfig::default().home_origin(&parked), "the robot's [home]");
 }
 
 #[test]

@@ -29,6 +29,7 @@ pub struct Settings {
     pub points: usize,
     pub length_noise: f64,
     pub length_offset: Vec<f64>,
+    pub home: Option<Vector3<f64>>,
     pub seed: u64,
     pub trials: Option<usize>,
     pub out: Option<PathBuf>,
@@ -53,6 +54,17 @@ pub fn parse_anchor_error(text: &str) -> Result<AnchorError> {
         _ => bail!(
             "--anchor-error {text:?}: expected a fraction such as 5% or 0.05, or a bound in metres such as 0.2m, >= 0"
         ),
+    }
+}
+
+/// `--home x,y,z` (m).
+pub fn parse_home(values: Option<&[f64]>) -> Result<Option<Vector3<f64>>> {
+    match values {
+        None => Ok(None),
+        Some(&[x, y, z]) if [x, y, z].iter().all(|c| c.is_finite()) => {
+            Ok(Some(Vector3::new(x, y, z)))
+        }
+        Some(v) => bail!("--home needs three finite values x,y,z (m), got {v:?}"),
     }
 }
 
@@ -95,6 +107,7 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
         length_noise: settings.length_noise,
         length_offsets: offsets,
         seed: settings.seed,
+        home: settings.home,
     };
     let run = sim::simulate(robot, &path, &config, 0)?;
     let trials = match settings.trials {
@@ -106,7 +119,7 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
             Some(summary)
         }
     };
-    let text = report_text(robot, settings, &run, trials.as_ref());
+    let text = report_text(robot, settings, &run, trials.as_ref(), config.home_origin(robot));
     if settings.json {
         let mut out = std::io::stdout().lock();
         writeln!(
@@ -241,7 +254,9 @@ fn xyz(p: &Vector3<f64>) -> String {
 /// what the tables print (half a micrometre, shown as 0.000 mm: round-off and solver
 /// tolerances) is said so rather than given as a ratio of them.
 fn ratio(conventional: f64, m: f64) -> String {
-    if m < 0.5e-6 {
+    if !(conventional.is_finite() && m.is_finite()) {
+        "-".to_owned()
+    } else if m < 0.5e-6 {
         "exact: below 1 µm".to_owned()
     } else {
         format!("{:.2}x", conventional / m)
@@ -251,7 +266,7 @@ fn ratio(conventional: f64, m: f64) -> String {
 /// Whether the paper's claim holds for `means` (method name, mean error in m), in words.
 fn claim(means: &[(&str, f64)], what: &str) -> String {
     let of = |name: &str| means.iter().find(|(n, _)| *n == name).map(|(_, m)| *m);
-    let Some(conventional) = of("conventional") else {
+    let Some(conventional) = of("conventional").filter(|m| m.is_finite()) else {
         return "the paper's claim cannot be checked: conventional failed everywhere".to_owned();
     };
     let mut parts = Vec::new();
@@ -287,6 +302,7 @@ fn report_text(
     settings: &Settings,
     run: &SimRun,
     trials: Option<&TrialsSummary>,
+    home_origin: &str,
 ) -> String {
     let mut t = String::new();
     let n = run.path.len();
@@ -299,6 +315,12 @@ fn report_text(
         number::format(run.anchor_radius),
         number::format(settings.length_noise),
         settings.seed
+    );
+    let _ = writeln!(
+        t,
+        "geometric+home: home pose {} m ({})",
+        xyz(&run.home),
+        home_origin
     );
     let _ = writeln!(t);
     let _ = writeln!(
@@ -414,6 +436,7 @@ fn summary_json(
         "points": run.path.len(),
         "seed": settings.seed,
         "anchor_radius": run.anchor_radius,
+        "home": <[f64; 3]>::from(run.home),
         "methods": methods,
     });
     if let Some(summary) = trials {

@@ -21,8 +21,9 @@ use crate::sim::anchor_error::AnchorError;
 pub const SIMULATION_CENTROID_TOLERANCE: f64 = 1e-3;
 
 /// The methods a simulation compares, in the order of [`SimRun::methods`]: the three point
-/// estimators of [`crate::fk`], the geometric method without home correction, and the
-/// geometric method corrected by the first path point taken as its home pose.
+/// estimators of [`crate::fk`], the geometric method without home correction, the geometric
+/// method with the paper's home mapping ([`SimConfig::home`]), and nonlinear with the robot a
+/// simulated calibration run found.
 pub const METHODS: [&str; 6] = [
     "conventional",
     "least-squares",
@@ -60,6 +61,39 @@ pub struct SimConfig {
     pub length_offsets: Vec<f64>,
     /// Seed of the [`ChaCha8Rng`] that draws the anchors and the noise; default 1.
     pub seed: u64,
+    /// The home pose of `geometric+home` (m): where the robot is parked and its position is
+    /// known (the paper's Fig. 6, "optionally selected in the workspace"). `None` (default):
+    /// the robot's own `[home]` position if it has one, else the centre of its workspace box
+    /// ([`Robot::workspace_or_default`]); see [`SimConfig::home_for`].
+    pub home: Option<Vector3<f64>>,
+}
+
+impl SimConfig {
+    /// The home position (m) a simulation of `robot` uses: [`SimConfig::home`], or the
+    /// robot's `[home]` position, or the centre of its workspace box.
+    ///
+    /// ```
+    /// use dscr::sim::SimConfig;
+    /// use nalgebra::Vector3;
+    ///
+    /// let robot = dscr::robots::aras_cam(); // workspace z from -3.5 m to -0.3 m
+    /// assert_eq!(SimConfig::default().home_for(&robot), Vector3::new(0.0, 0.0, -1.9));
+    /// ```
+    pub fn home_for(&self, robot: &Robot) -> Vector3<f64> {
+        self.home
+            .or_else(|| robot.home().map(|h| h.position))
+            .unwrap_or_else(|| robot.workspace_or_default().centre())
+    }
+
+    /// Where [`SimConfig::home_for`] takes the home from, in words: "given", "the robot's
+    /// [home]" or "the centre of the workspace".
+    pub fn home_origin(&self, robot: &Robot) -> &'static str {
+        match (self.home, robot.home()) {
+            (Some(_), _) => "given",
+            (None, Some(_)) => "the robot's [home]",
+            (None, None) => "the centre of the workspace",
+        }
+    }
 }
 
 impl Default for SimConfig {
@@ -69,6 +103,7 @@ impl Default for SimConfig {
             length_noise: 0.0,
             length_offsets: Vec::new(),
             seed: 1,
+            home: None,
         }
     }
 }
@@ -154,6 +189,8 @@ pub struct SimRun {
     pub anchor_radius: f64,
     /// The true positions of the end effector (m).
     pub path: Vec<Vector3<f64>>,
+    /// The home position of `geometric+home` (m): [`SimConfig::home_for`].
+    pub home: Vector3<f64>,
     /// The cable-length readings at each path point (m, one per cable): the true robot's
     /// inverse kinematics (with its cables' known offsets) plus the unknown offsets and noise.
     pub readings: Vec<Vec<f64>>,
@@ -175,11 +212,13 @@ pub struct SimRun {
 /// nonlinear method's consistency check allows the drawn error) and a length tolerance of at
 /// least `4 * length_noise + 0.01 m + max |length_offsets|`; `geometric` with `R` (at least
 /// 1 mm) and no home correction; `geometric+home` adds to the geometric centroid the offset
-/// `path[0] - centroid(readings[0])`, as if the first point were a home pose surveyed exactly.
-/// A method that fails at a point records the error's message in [`MethodRun::failures`]
-/// (`geometric+home` fails everywhere when `geometric` fails at the first point).
+/// `home - centroid(home readings)`, the paper's mapping from a home pose surveyed exactly
+/// ([`SimConfig::home_for`]: by default the centre of the workspace), whose readings are
+/// taken with the true anchors, the same offsets and noise (drawn last). A method that fails at
+/// a point records the error's message in [`MethodRun::failures`] (`geometric+home` fails
+/// everywhere when `geometric` fails at the home pose).
 ///
-/// Fails on an empty path, a non-finite path point (naming its index), an invalid error model,
+/// Fails on an empty path, a non-finite path point (naming its index) or home, an invalid error model,
 /// a negative or non-finite noise, offsets neither empty nor one per finite value per cable,
 /// and when the drawn anchors make an invalid robot.
 ///
@@ -190,9 +229,10 @@ pub struct SimRun {
 ///
 /// let robot = dscr::robots::aras_cam();
 /// let path = spiral_path(&robot.workspace_or_default(), 20);
-/// let run = simulate(&robot, &path, &SimConfig::default(), 0)?;
+/// // The home pose at the first path point: the home correction is exact there.
+/// let config = SimConfig { home: Some(path[0]), ..SimConfig::default() };
+/// let run = simulate(&robot, &path, &config, 0)?;
 /// assert_eq!(run.methods.len(), METHODS.len());
-/// // The home correction is exact at the home pose.
 /// assert!(run.methods[4].errors[0] < 1e-9);
 /// # Ok::<(), dscr::Error>(())
 /// ```
@@ -210,6 +250,7 @@ pub(crate) struct Estimators<'a> {
     nominal: &'a Robot,
     path: &'a [Vector3<f64>],
     config: &'a SimConfig,
+    home: Vector3<f64>,
     noise: Normal<f64>,
     geometric_radius: f64,
     /// conventional, least-squares, nonlinear: the first three of [`METHODS`].
@@ -229,6 +270,8 @@ impl<'a> Estimators<'a> {
         config: &'a SimConfig,
     ) -> Result<Self> {
         check_path(path)?;
+        let home = config.home_for(nominal);
+        crate::robot::check_position("home", &home)?;
         config.anchor_error.validate()?;
         let sigma = length_setting("length_noise", config.length_noise)?;
         let noise = Normal::new(0.0, sigma).map_err(|_| Error::InvalidSetting {
@@ -270,6 +313,7 @@ impl<'a> Estimators<'a> {
             nominal,
             path,
             config,
+            home,
             noise,
             geometric_radius,
             point_solvers,
@@ -287,14 +331,7 @@ impl<'a> Estimators<'a> {
         let readings = self
             .path
             .iter()
-            .map(|p| {
-                let mut l = true_robot.inverse_kinematics(p)?;
-                for (i, reading) in l.iter_mut().enumerate() {
-                    *reading += self.config.length_offsets.get(i).copied().unwrap_or(0.0)
-                        + rng.sample(self.noise);
-                }
-                Ok(l)
-            })
+            .map(|p| self.readings(&true_robot, p, &mut rng))
             .collect::<Result<Vec<_>>>()?;
 
         let mut estimates: [Vec<Result<Vector3<f64>, String>>; 6] = Default::default();
@@ -304,12 +341,24 @@ impl<'a> Estimators<'a> {
             }
             estimates[3].push(position(self.geometric.solve(l).map(|s| s.position)));
         }
-        let home_offset = match (estimates[3].first(), self.path.first()) {
-            (Some(Ok(centroid)), Some(home)) => Ok(home - centroid),
-            (Some(Err(e)), _) => Err(format!(
-                "no home correction: the geometric method failed at path point 0: {e}"
+        estimates[5] = match self.calibrated_solver(&true_robot, &mut rng) {
+            Ok(solver) => readings
+                .iter()
+                .map(|l| position(solver.solve(l).map(|s| s.position)))
+                .collect(),
+            Err(e) => vec![Err(e); readings.len()],
+        };
+
+        // The home pose's readings last, so that every other method sees the same numbers
+        // whatever the home.
+        let home_readings = self.readings(&true_robot, &self.home, &mut rng)?;
+        let home_offset = match position(self.geometric.solve(&home_readings).map(|s| s.position))
+        {
+            Ok(centroid) => Ok(self.home - centroid),
+            Err(e) => Err(format!(
+                "no home correction: the geometric method failed at the home pose {:?}: {e}",
+                <[f64; 3]>::from(self.home)
             )),
-            _ => Err("no home correction: the path is empty".to_owned()),
         };
         estimates[4] = estimates[3]
             .iter()
@@ -318,14 +367,6 @@ impl<'a> Estimators<'a> {
                 (Err(e), _) | (_, Err(e)) => Err(e.clone()),
             })
             .collect();
-
-        estimates[5] = match self.calibrated_solver(&true_robot, &mut rng) {
-            Ok(solver) => readings
-                .iter()
-                .map(|l| position(solver.solve(l).map(|s| s.position)))
-                .collect(),
-            Err(e) => vec![Err(e); readings.len()],
-        };
 
         let methods = METHODS
             .iter()
@@ -336,9 +377,21 @@ impl<'a> Estimators<'a> {
             true_robot,
             anchor_radius: self.geometric_radius,
             path: self.path.to_vec(),
+            home: self.home,
             readings,
             methods,
         })
+    }
+
+    /// The readings at `p` (m): the true robot's inverse kinematics plus the unknown offsets
+    /// and a draw of noise per cable, cable 1 first.
+    fn readings(&self, true_robot: &Robot, p: &Vector3<f64>, rng: &mut ChaCha8Rng) -> Result<Vec<f64>> {
+        let mut l = true_robot.inverse_kinematics(p)?;
+        for (i, reading) in l.iter_mut().enumerate() {
+            *reading += self.config.length_offsets.get(i).copied().unwrap_or(0.0)
+                + rng.sample(self.noise);
+        }
+        Ok(l)
     }
 }
 
@@ -355,13 +408,9 @@ impl Estimators<'_> {
         let poses = &plan.poses;
         let mut measurements = Vec::with_capacity(poses.len());
         for (k, p) in poses.iter().enumerate() {
-            let mut readings = true_robot
-                .inverse_kinematics(p)
+            let readings = self
+                .readings(true_robot, p, rng)
                 .map_err(|e| e.to_string())?;
-            for (i, reading) in readings.iter_mut().enumerate() {
-                *reading += self.config.length_offsets.get(i).copied().unwrap_or(0.0)
-                    + rng.sample(self.noise);
-            }
             measurements.push(CalibrationMeasurement {
                 readings,
                 known_position: plan.marks.contains(&k).then_some(*p),
