@@ -68,7 +68,9 @@ fn constructed(data: &[u8]) {
             .expect("home of a valid robot");
     }
     if let Some(w) = robot.workspace() {
-        named = named.with_workspace(*w);
+        named = named
+            .with_workspace(*w)
+            .expect("workspace of a valid robot");
     }
     round_trip(&named, "constructed robot");
 }

@@ -155,7 +155,7 @@ pub fn robot(u: &mut Unstructured) -> Option<Robot> {
     if flags & 8 != 0 {
         let (min, max) = ([num(u), num(u), num(u)], [num(u), num(u), num(u)]);
         if let Ok(w) = Workspace::new(min, max) {
-            robot = robot.with_workspace(w);
+            robot = robot.clone().with_workspace(w).unwrap_or(robot);
         }
     }
     if flags & 16 != 0 {

@@ -418,6 +418,17 @@ pub enum Error {
         /// The point as given (m).
         position: [f64; 3],
     },
+    /// A point of a simulation path, or its home pose, lies where no suspended end effector
+    /// can hang: the errors of the methods there would mean nothing.
+    #[error(
+        "{what} {position:?} is above the anchors, where no suspended end effector can hang (above the highest anchor or above the anchors' tilted plane): the methods' errors there would mean nothing; give points below the anchors"
+    )]
+    SimulatedPoseAboveAnchors {
+        /// Which pose: "simulation path point 3 (from 1)", "simulation home pose".
+        what: String,
+        /// The pose (m).
+        position: [f64; 3],
+    },
     /// A simulation's length offsets are neither empty nor one per cable.
     #[error(
         "length_offsets has {found} values but the robot has {expected} cables (give none or one per cable)"

@@ -1,18 +1,15 @@
 //! Where the sensitivity is defined: below the anchors' best-fit plane and away from every
 //! anchor.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
+use crate::admissible::AnchorPlane;
 use crate::error::{Error, Result};
 use crate::robot::Robot;
-use crate::sensitivity::numerics::symmetric_eigen;
 
 /// Distance from an anchor, relative to the robot's span, within which a position counts as
 /// at the anchor.
 const AT_ANCHOR: f64 = 1e-9;
-
-/// Below this `|normal.z|` the anchors' plane counts as vertical, with no side below it.
-const VERTICAL_PLANE: f64 = 1e-9;
 
 /// Distance from a vertical anchor plane, relative to the span, within which a position
 /// counts as in it.
@@ -35,36 +32,12 @@ pub(crate) struct SensitivityGeometry {
 impl SensitivityGeometry {
     pub(crate) fn new(robot: &Robot) -> Self {
         let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
-        let centroid = robot.anchor_centroid();
-        let first = anchors.first().copied().unwrap_or_default();
-        let (origin, normal) = if anchors.iter().all(|a| a.z == first.z) {
-            // Exact for the usual layout, so that `z >= z_anchors` is exactly the test.
-            (Vector3::new(centroid.x, centroid.y, first.z), Vector3::z())
-        } else {
-            // Scaled to unit size so that the scatter cannot overflow.
-            let scale = anchors
-                .iter()
-                .map(|a| (a - centroid).amax())
-                .fold(0.0, f64::max);
-            let scatter: Matrix3<f64> = anchors
-                .iter()
-                .map(|a| (a - centroid) / scale)
-                .map(|d| d * d.transpose())
-                .sum();
-            // Only coordinates beyond 1e300 m defeat the decomposition; call them horizontal.
-            let normal = symmetric_eigen(scatter).map_or(Vector3::z(), |eigen| {
-                eigen
-                    .eigenvectors
-                    .column(eigen.eigenvalues.imin())
-                    .into_owned()
-            });
-            (centroid, if normal.z < 0.0 { -normal } else { normal })
-        };
+        let plane = AnchorPlane::fit(&anchors);
         Self {
             anchors,
-            origin,
-            normal,
-            vertical: normal.z < VERTICAL_PLANE,
+            origin: plane.centroid,
+            normal: plane.normal,
+            vertical: plane.is_vertical(),
             span: robot.span(),
         }
     }

@@ -272,6 +272,19 @@ impl<'a> Estimators<'a> {
         check_path(path)?;
         let home = config.home_for(nominal);
         crate::robot::check_position("home", &home)?;
+        let region = nominal.admissible_region();
+        let above = path
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (format!("simulation path point {} (from 1)", k + 1), p))
+            .chain(std::iter::once(("simulation home pose".to_owned(), &home)))
+            .find(|(_, p)| !region.supports(p));
+        if let Some((what, p)) = above {
+            return Err(Error::SimulatedPoseAboveAnchors {
+                what,
+                position: (*p).into(),
+            });
+        }
         config.anchor_error.validate()?;
         let sigma = length_setting("length_noise", config.length_noise)?;
         let noise = Normal::new(0.0, sigma).map_err(|_| Error::InvalidSetting {
