@@ -3,7 +3,7 @@
 //! column and on stderr.
 
 use std::fs::File;
-use std::io::{self, BufReader, BufWriter, Read, Write};
+use std::io::{self, BufReader, Read, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
@@ -11,6 +11,7 @@ use csv::ByteRecord;
 
 use crate::Outcome;
 use crate::args::Io;
+use crate::output::{self, Output};
 
 /// At most this many row errors are echoed on stderr; the `error` column has them all.
 const STDERR_ROW_ERRORS: usize = 100;
@@ -29,9 +30,20 @@ pub fn process(
     added: &[&str],
     row: impl FnMut(&[f64]) -> RowResult,
 ) -> Result<Outcome> {
+    let mut output = open_io(io, Output::create)?;
     let (source, input) = open_input(io.input.as_deref())?;
-    let output = open_output(io.output.as_deref())?;
-    process_streams(&source, input, output, needed, added, row)
+    let outcome = process_streams(&source, input, &mut output, needed, added, row)?;
+    output.finish()?;
+    Ok(outcome)
+}
+
+/// The output `io` names, opened by `open` once it is known not to be the input file.
+pub fn open_io(io: &Io, open: fn(Option<&Path>) -> Result<Output>) -> Result<Output> {
+    output::check_not_input(
+        ("--input", io.input.as_deref()),
+        ("--output", io.output.as_deref()),
+    )?;
+    open(io.output.as_deref())
 }
 
 /// [`process`] on open streams; `source` names the input in messages.
@@ -183,19 +195,6 @@ pub fn open_input(path: Option<&Path>) -> Result<(String, Box<dyn Read>)> {
             let file =
                 File::open(p).with_context(|| format!("cannot open input file {}", p.display()))?;
             Ok((p.display().to_string(), Box::new(BufReader::new(file))))
-        }
-    }
-}
-
-/// The output `path` names (standard output for none or `-`), buffered.
-pub fn open_output(path: Option<&Path>) -> Result<Box<dyn Write>> {
-    match path {
-        None => Ok(Box::new(BufWriter::new(io::stdout().lock()))),
-        Some(p) if p.as_os_str() == "-" => Ok(Box::new(BufWriter::new(io::stdout().lock()))),
-        Some(p) => {
-            let file = File::create(p)
-                .with_context(|| format!("cannot create output file {}", p.display()))?;
-            Ok(Box::new(BufWriter::new(file)))
         }
     }
 }

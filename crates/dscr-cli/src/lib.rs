@@ -9,6 +9,7 @@ pub mod args;
 pub mod commands;
 pub mod csv_table;
 pub mod number;
+pub mod output;
 pub mod plot;
 pub mod robot_io;
 

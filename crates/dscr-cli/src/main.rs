@@ -10,6 +10,7 @@ use dscr_cli::{Outcome, args, commands, is_broken_pipe};
 
 fn main() -> ExitCode {
     let args = args::Args::parse();
+    dscr_cli::output::handle_signals();
     match commands::run(args) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::RowsFailed(count)) => {

@@ -73,6 +73,9 @@ fn check(case: &Case, dir: &Path) {
 #[test]
 fn every_kind_of_bad_input_gets_its_answer() {
     let dir = tempfile::tempdir().expect("temp dir");
+    // Files some cases name: an input, and a plain file no folder can be made under.
+    std::fs::write(dir.path().join("same.csv"), "x,y,z\n0,0,-2\n").expect("write");
+    std::fs::write(dir.path().join("plain-file"), "").expect("write");
     let cases = [
         // Files.
         Case {
@@ -226,6 +229,24 @@ fn every_kind_of_bad_input_gets_its_answer() {
             stdin: b"x,y,z,x\n0,0,-2,1\n",
             status: 2,
             says: "more than once",
+            warning: false,
+        },
+        Case {
+            name: "output is the input",
+            robot: None,
+            args: &["ik", "--input", "{dir}/same.csv", "--output", "{dir}/same.csv"],
+            stdin: b"",
+            status: 2,
+            says: "are the same file",
+            warning: false,
+        },
+        Case {
+            name: "output folder cannot be written",
+            robot: None,
+            args: &["simulate", "--out", "{dir}/plain-file/out"],
+            stdin: b"",
+            status: 2,
+            says: "cannot create the output folder",
             warning: false,
         },
         // Rows.

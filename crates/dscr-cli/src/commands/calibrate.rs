@@ -10,6 +10,7 @@ use serde_json::json;
 
 use crate::Outcome;
 use crate::number;
+use crate::output::{self, AtomicFile};
 
 /// The validated settings of one calibration.
 pub struct Settings {
@@ -36,6 +37,9 @@ pub fn run(
         Some(k) if k.is_finite() && k > 0.0 => Loss::Huber(k),
         Some(k) => bail!("--huber {k} must be a finite threshold > 0 (standard deviations)"),
     };
+    output::check_not_input(("--input", Some(log)), ("--output", output))?;
+    // Created before the work, so that an output that cannot be written stops it at once.
+    let file = output.map(AtomicFile::create).transpose()?;
     let measurements = read_log(robot, log)?;
     let options = CalibrationOptions {
         length_noise: settings.length_noise,
@@ -45,9 +49,8 @@ pub fn run(
     };
     let result = calibration::calibrate(robot, &measurements, &options)
         .with_context(|| format!("calibration from {}", log.display()))?;
-    if let Some(path) = output {
-        std::fs::write(path, result.robot.to_toml_string())
-            .with_context(|| format!("cannot write {}", path.display()))?;
+    if let Some(file) = file {
+        output::commit_with(file, result.robot.to_toml_string().as_bytes())?;
     }
     let mut out = std::io::stdout().lock();
     let triple = |v: &Vector3<f64>| [v.x, v.y, v.z];
@@ -230,6 +233,7 @@ pub fn plan(
     estimate_offsets: bool,
     output: Option<&Path>,
 ) -> Result<Outcome> {
+    let file = output.map(AtomicFile::create).transpose()?;
     let plan = calibration::plan_calibration(robot, count, marks, estimate_offsets)?;
     let mut text = String::from("x,y,z,reference\n");
     for (k, p) in plan.poses.iter().enumerate() {
@@ -255,9 +259,8 @@ pub fn plan(
             ""
         }
     );
-    match output {
-        Some(path) => std::fs::write(path, text)
-            .with_context(|| format!("cannot write {}", path.display()))?,
+    match file {
+        Some(file) => output::commit_with(file, text.as_bytes())?,
         None => {
             let mut out = std::io::stdout().lock();
             out.write_all(text.as_bytes())?;

@@ -1,8 +1,7 @@
 //! `dscr sensitivity`: the kinematic-sensitivity index at given positions, or as workspace maps
 //! with pictures (the paper's Figs. 3-5).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
@@ -13,6 +12,7 @@ use crate::Outcome;
 use crate::args::Io;
 use crate::csv_table;
 use crate::number;
+use crate::output::{self, AtomicFile};
 use crate::plot;
 
 /// Parameter sets of a map when none are named: the paper's figures and the whole set.
@@ -139,8 +139,7 @@ pub fn run_map(
 ) -> Result<Outcome> {
     let workspace = robot.workspace_or_default();
     let (xs, ys, heights) = map_grid(robot, heights, step)?;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+    output::writable_dir("--out", dir)?;
 
     let total = settings.sets.len() * heights.len() * xs.len() * ys.len();
     let bar = super::progress_bar(total as u64, "points");
@@ -239,8 +238,7 @@ fn grid(min: f64, max: f64, step: f64) -> Result<Vec<f64>> {
 
 /// Writes every map to `path` as CSV, calling `progress(k)` after each `k` more rows.
 fn write_map_csv(path: &Path, maps: &[SensitivityMap], progress: &dyn Fn(usize)) -> Result<()> {
-    let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let mut out = BufWriter::new(file);
+    let mut out = AtomicFile::create(path)?;
     writeln!(out, "set,norm,x,y,z,sigma")?;
     for map in maps {
         for (h, z) in map.heights.iter().enumerate() {
@@ -262,8 +260,7 @@ fn write_map_csv(path: &Path, maps: &[SensitivityMap], progress: &dyn Fn(usize))
             }
         }
     }
-    out.flush()?;
-    Ok(())
+    out.commit()
 }
 
 /// What a parameter set is, in a title.

@@ -2,8 +2,7 @@
 //! and a report.
 
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -13,6 +12,7 @@ use serde_json::json;
 
 use crate::Outcome;
 use crate::number;
+use crate::output::{self, AtomicFile};
 use crate::plot;
 
 /// Representative points of the paper's Table I.
@@ -20,6 +20,17 @@ const TABLE_POINTS: usize = 6;
 
 /// The methods the paper proposes, whose claim is checked against `conventional`.
 const PROPOSED: [&str; 2] = ["least-squares", "geometric"];
+
+/// The files `--out` writes (trials.csv and histogram.png only with `--trials`).
+const OUTPUT_FILES: [&str; 7] = [
+    "path.csv",
+    "summary.csv",
+    "path.png",
+    "errors.png",
+    "report.md",
+    "trials.csv",
+    "histogram.png",
+];
 
 /// The validated settings of one `simulate` run.
 pub struct Settings {
@@ -88,6 +99,19 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
     };
     if let Some(o) = offsets.iter().find(|o| !o.is_finite()) {
         bail!("--length-offset {o} is not finite");
+    }
+    if let Some(dir) = &settings.out {
+        // Before the work: a run whose pictures cannot be written must not print a report
+        // first and fail after it.
+        output::writable_dir("--out", dir)?;
+        if let Some(file) = &settings.path {
+            for name in OUTPUT_FILES {
+                output::check_not_input(
+                    ("--path", Some(file.as_path())),
+                    ("--out", Some(dir.join(name).as_path())),
+                )?;
+            }
+        }
     }
     let path = load_path(robot, settings)?;
     let config = SimConfig {
@@ -452,14 +476,9 @@ fn write_outputs(
     trials: Option<&TrialsSummary>,
     text: &str,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
-    let create = |name: &str| -> Result<BufWriter<File>> {
-        let p = dir.join(name);
-        Ok(BufWriter::new(File::create(&p).with_context(|| {
-            format!("cannot create {}", p.display())
-        })?))
-    };
+    // Each file is written atomically; the folder as a whole is not (a run that fails half
+    // way leaves the files it finished new and the others as they were).
+    let create = |name: &str| AtomicFile::create(&dir.join(name));
     // path.csv: every point, the truth, every estimate and its error.
     let mut out = create("path.csv")?;
     let mut header = vec!["point".to_owned(), "x".into(), "y".into(), "z".into()];
@@ -487,7 +506,7 @@ fn write_outputs(
         }
         writeln!(out, "{}", row.join(","))?;
     }
-    out.flush()?;
+    out.commit()?;
     let mut out = create("summary.csv")?;
     writeln!(out, "method,mean,rms,max,failures")?;
     for m in &run.methods {
@@ -502,7 +521,7 @@ fn write_outputs(
             s.failures
         )?;
     }
-    out.flush()?;
+    out.commit()?;
 
     let mut series = vec![plot::Path3dSeries {
         label: "true path".to_owned(),
@@ -566,7 +585,7 @@ fn write_outputs(
                 .collect();
             writeln!(out, "{},{}", k + 1, row.join(","))?;
         }
-        out.flush()?;
+        out.commit()?;
         plot::histogram(
             &dir.join("histogram.png"),
             &plot::HistogramFigure {
@@ -588,7 +607,5 @@ fn write_outputs(
         )?;
         report += "\n## Trials\n\nPer-trial mean errors in `trials.csv`.\n\n![histogram](histogram.png)\n";
     }
-    std::fs::write(dir.join("report.md"), report)
-        .with_context(|| format!("cannot write {}", dir.join("report.md").display()))?;
-    Ok(())
+    output::write(&dir.join("report.md"), report.as_bytes())
 }

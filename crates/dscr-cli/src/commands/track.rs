@@ -11,8 +11,9 @@ use serde_json::{Map, Value};
 use super::fk::{self, COLUMNS, REGION_COLUMNS, Settings};
 use crate::Outcome;
 use crate::args::{Io, StreamFormat};
-use crate::csv_table::{open_input, open_output};
+use crate::csv_table::{open_input, open_io};
 use crate::number;
+use crate::output::Output;
 
 /// Bytes read from the input at a time. Lines that have arrived together are solved together
 /// and flushed once; a line that arrives alone is flushed alone.
@@ -30,15 +31,19 @@ pub fn run(
 ) -> Result<Outcome> {
     let solver = fk::solver(robot, settings)
         .with_context(|| format!("method {} cannot be used on this robot", settings.method))?;
+    // Streamed in place, not renamed at the end: a reader of the file sees each line when it
+    // is answered, and a stream stopped by Ctrl-C keeps what it answered.
+    let mut output = open_io(io, Output::live)?;
     let (source, input) = open_input(io.input.as_deref())?;
-    let output = open_output(io.output.as_deref())?;
     let mut tracker = Tracker::new(solver.as_ref(), settings.method, robot.cable_count());
-    tracker.run(
+    let outcome = tracker.run(
         &source,
         format,
         BufReader::with_capacity(INPUT_BUFFER, input),
-        output,
-    )
+        &mut output,
+    )?;
+    output.finish()?;
+    Ok(outcome)
 }
 
 /// The state of one stream: the solver, the previous solution for the warm start, counts.

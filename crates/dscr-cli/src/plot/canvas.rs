@@ -5,8 +5,6 @@
 //! never sees the larger bitmap: [`Supersampled`] takes the coordinates of the final
 //! image and scales them itself.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -18,6 +16,7 @@ use plotters_backend::{BackendColor, BackendCoord, BackendStyle, DrawingErrorKin
 use plotters_bitmap::BitMapBackendError;
 
 use super::font;
+use crate::output::AtomicFile;
 
 /// Each pixel of a figure is the average of this many squared pixels.
 const SUPERSAMPLING: i32 = 3;
@@ -47,21 +46,20 @@ impl Rect {
 }
 
 /// Draws a white `size` (width, height) canvas with `draw` and writes it to `path` as PNG,
-/// whatever the extension of `path`. The file is created first, so that a path that cannot
-/// be written fails before any drawing, and removed again if drawing fails.
+/// whatever the extension of `path`. The file's temporary is created first, so that a path
+/// that cannot be written fails before any drawing; a drawing that fails leaves an existing
+/// file as it was.
 pub(super) fn write_png(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(&Canvas) -> Result<()>,
 ) -> Result<()> {
     font::register()?;
-    let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let written = render(size, draw).and_then(|pixels| encode(file, size, &pixels));
-    if written.is_err() {
-        // The error says what went wrong; a half-written figure would only mislead.
-        let _ = std::fs::remove_file(path);
-    }
-    written.with_context(|| format!("cannot write {}", path.display()))
+    let mut file = AtomicFile::create(path)?;
+    render(size, draw)
+        .and_then(|pixels| encode(&mut file, size, &pixels))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    file.commit()
 }
 
 /// The RGB pixels of a white `width` x `height` canvas drawn by `draw`.
@@ -85,8 +83,8 @@ fn render(
     Ok(average_down(&fine, w, h, s))
 }
 
-fn encode(file: File, (width, height): (u32, u32), pixels: &[u8]) -> Result<()> {
-    let mut encoder = png::Encoder::new(BufWriter::new(file), width, height);
+fn encode(file: &mut AtomicFile, (width, height): (u32, u32), pixels: &[u8]) -> Result<()> {
+    let mut encoder = png::Encoder::new(file, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header()?;
