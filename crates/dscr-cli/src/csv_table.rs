@@ -6,15 +6,18 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Write};
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
-use csv::ByteRecord;
+use anyhow::{Context, Result};
 
 use crate::Outcome;
 use crate::args::Io;
+use crate::csv_line::{self, Header, Lines, row_at};
 use crate::output::{self, Output};
 
 /// At most this many row errors are echoed on stderr; the `error` column has them all.
 const STDERR_ROW_ERRORS: usize = 100;
+
+/// Bytes read from the input at a time.
+const INPUT_BUFFER: usize = 1 << 16;
 
 /// What a command computes for one row: the values of its output columns, or why not.
 pub type RowResult = std::result::Result<Vec<String>, String>;
@@ -55,57 +58,13 @@ pub fn process_streams(
     added: &[&str],
     mut row: impl FnMut(&[f64]) -> RowResult,
 ) -> Result<Outcome> {
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .has_headers(false)
-        .from_reader(input);
-    let mut header = ByteRecord::new();
-    if !reader
-        .read_byte_record(&mut header)
-        .with_context(|| format!("cannot read {source}"))?
-        || header.iter().all(|f| f.is_empty())
-    {
-        bail!(
-            "{source} is empty: expected a CSV header row naming the columns {}",
-            needed.join(",")
-        );
-    }
-    let names: Vec<String> = header
-        .iter()
-        .enumerate()
-        .map(|(k, f)| {
-            let name = String::from_utf8_lossy(f);
-            let name = if k == 0 {
-                name.trim_start_matches('\u{feff}')
-            } else {
-                &name
-            };
-            name.trim().to_owned()
-        })
-        .collect();
-    let find = |name: &str| names.iter().position(|n| n.eq_ignore_ascii_case(name));
-    let mut inputs = Vec::with_capacity(needed.len());
-    for name in needed {
-        let Some(k) = find(name) else {
-            bail!(
-                "{source} has no column `{name}` (its columns: {}); this command needs {}",
-                names.join(", "),
-                needed.join(", ")
-            );
-        };
-        if names
-            .iter()
-            .filter(|n| n.eq_ignore_ascii_case(name))
-            .count()
-            > 1
-        {
-            bail!("{source} has column `{name}` more than once; which one to use is unclear");
-        }
-        inputs.push(k);
-    }
-    let mut out_header = header.iter().map(<[u8]>::to_vec).collect::<Vec<_>>();
+    let read_error = || format!("cannot read {source}");
+    let mut lines = Lines::new(source, BufReader::with_capacity(INPUT_BUFFER, input));
+    let header = Header::read(&mut lines, needed)?;
+    let inputs = header.columns(source, needed)?;
+    let mut out_header = header.fields.clone();
     let width = out_header.len();
-    let mut place = |name: &str| match find(name) {
+    let mut place = |name: &str| match header.find(name) {
         Some(k) => k,
         None => {
             out_header.push(name.as_bytes().to_vec());
@@ -117,43 +76,44 @@ pub fn process_streams(
 
     let mut writer = csv::Writer::from_writer(output);
     writer.write_record(&out_header)?;
-    let mut record = ByteRecord::new();
+    let mut spans = Vec::new();
     let mut fields: Vec<Vec<u8>> = Vec::new();
     let mut values = Vec::with_capacity(needed.len());
     let mut failed = 0usize;
     let mut number = 0usize;
-    loop {
-        let line = reader.position().line();
-        match reader.read_byte_record(&mut record) {
-            Ok(false) => break,
-            Ok(true) => {}
-            Err(e) if e.is_io_error() => {
-                return Err(e).with_context(|| format!("cannot read {source}"));
-            }
-            Err(e) => bail!("{source}: line {line}: {e}"),
-        }
+    while let Some((line, text)) = lines.next_line().with_context(read_error)? {
         number += 1;
         fields.clear();
-        fields.extend(record.iter().map(<[u8]>::to_vec));
-        fields.resize(out_header.len(), Vec::new());
-        let result = if record.len() != width {
-            Err(format!(
-                "the row has {} fields but the header has {width}",
-                record.len()
-            ))
-        } else {
-            values.clear();
-            inputs
-                .iter()
-                .zip(needed)
-                .try_for_each(|(&k, name)| {
-                    let text = std::str::from_utf8(record.get(k).unwrap_or_default())
-                        .map_err(|_| format!("{name} is not valid UTF-8"))?;
-                    values.push(crate::number::parse(name, text)?);
-                    Ok::<(), String>(())
-                })
-                .and_then(|()| row(&values))
+        let result = match csv_line::split(text, &mut spans) {
+            // Where its fields end is not known: none is carried.
+            Err(quote) => Err(quote.message(line)),
+            Ok(()) => {
+                fields.extend(
+                    spans
+                        .iter()
+                        .map(|&(a, b)| csv_line::unquote(&text[a..b]).into_owned()),
+                );
+                if fields.len() != width {
+                    Err(format!(
+                        "the row has {} fields but the header has {width}",
+                        fields.len()
+                    ))
+                } else {
+                    values.clear();
+                    inputs
+                        .iter()
+                        .zip(needed)
+                        .try_for_each(|(&k, name)| {
+                            let text = std::str::from_utf8(&fields[k])
+                                .map_err(|_| format!("{name} is not valid UTF-8"))?;
+                            values.push(crate::number::parse(name, text)?);
+                            Ok::<(), String>(())
+                        })
+                        .and_then(|()| row(&values))
+                }
+            }
         };
+        fields.resize(out_header.len(), Vec::new());
         match result {
             Ok(cells) => {
                 for (&k, cell) in outputs.iter().zip(cells) {
@@ -167,7 +127,7 @@ pub fn process_streams(
                     fields[k].clear();
                 }
                 if failed <= STDERR_ROW_ERRORS {
-                    eprintln!("dscr: {source}: row {number} (line {line}): {message}");
+                    eprintln!("dscr: {source}: {}: {message}", row_at(number, line));
                 } else if failed == STDERR_ROW_ERRORS + 1 {
                     eprintln!("dscr: {source}: further row errors are only in the error column");
                 }

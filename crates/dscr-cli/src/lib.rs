@@ -7,6 +7,7 @@
 
 pub mod args;
 pub mod commands;
+pub mod csv_line;
 pub mod csv_table;
 pub mod number;
 pub mod output;

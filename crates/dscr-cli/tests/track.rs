@@ -106,7 +106,7 @@ fn bad_lines_are_answered_in_place_and_the_stream_goes_on() {
         );
         assert!((p - truth).norm() < 1e-9, "line {k}");
     }
-    assert!(stderr(&out).contains("line 3:"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("row 2 (line 3):"), "{}", stderr(&out));
 }
 
 #[test]

@@ -9,6 +9,7 @@ use nalgebra::Vector3;
 use serde_json::json;
 
 use crate::Outcome;
+use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
 
@@ -40,7 +41,7 @@ pub fn run(
     output::check_not_input(("--input", Some(log)), ("--output", output))?;
     // Created before the work, so that an output that cannot be written stops it at once.
     let file = output.map(AtomicFile::create).transpose()?;
-    let measurements = read_log(robot, log)?;
+    let (measurements, places) = read_log(robot, log)?;
     let options = CalibrationOptions {
         length_noise: settings.length_noise,
         estimate_offsets: settings.estimate_offsets,
@@ -142,9 +143,10 @@ pub fn run(
             let rows: Vec<String> = result
                 .outliers
                 .iter()
-                .map(|k| (k + 1).to_string())
+                .filter_map(|&k| places.get(k))
+                .map(Place::to_string)
                 .collect();
-            writeln!(out, "outlier poses (rows): {}", rows.join(", "))?;
+            writeln!(out, "outlier poses: {}", rows.join(", "))?;
         }
         if result.frame_from_prior {
             writeln!(
@@ -160,54 +162,52 @@ pub fn run(
     Ok(Outcome::Success)
 }
 
-/// The log: readings l1..ln per row, and x,y,z where known.
-fn read_log(robot: &dscr::Robot, log: &Path) -> Result<Vec<Measurement>> {
-    let source = log.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(log)
-        .with_context(|| format!("cannot open log {source}"))?;
-    let header = reader
-        .headers()
-        .with_context(|| format!("cannot read {source}"))?
-        .clone();
-    let find = |name: &str| {
-        header.iter().position(|h| {
-            h.trim()
-                .trim_start_matches('\u{feff}')
-                .eq_ignore_ascii_case(name)
-        })
-    };
-    let mut lengths = Vec::new();
-    for i in 1..=robot.cable_count() {
-        let name = format!("l{i}");
-        lengths.push((
-            find(&name).with_context(|| format!("{source} has no column `{name}`"))?,
-            name,
-        ));
-    }
-    let position = match (find("x"), find("y"), find("z")) {
+/// The log: readings l1..ln per row, and x,y,z where known; with each pose's row and line.
+fn read_log(robot: &dscr::Robot, log: &Path) -> Result<(Vec<Measurement>, Vec<Place>)> {
+    let needed = super::length_columns(robot.cable_count());
+    let mut rows = FileRows::open(log, "log", &needed)?;
+    let header = &rows.header;
+    let lengths = header.columns(&log.display().to_string(), &needed)?;
+    let position = match (header.find("x"), header.find("y"), header.find("z")) {
         (Some(x), Some(y), Some(z)) => Some([x, y, z]),
         (None, None, None) => None,
-        _ => bail!("{source} has some but not all of the columns x, y, z"),
+        _ => bail!(
+            "{} has some but not all of the columns x, y, z",
+            log.display()
+        ),
     };
     let mut measurements = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let at = |m: String| anyhow::anyhow!("{source}: row {} (line {}): {m}", k + 1, k + 2);
-        let record = record.map_err(|e| at(e.to_string()))?;
+    let mut places = Vec::new();
+    while let Some(row) = rows.next_row()? {
+        // Checked here, so that the message names the row and line of the file, not the
+        // library's pose index.
+        let checked = |k: usize, name: &str| {
+            let value = row.value(k, name)?;
+            if !value.is_finite() {
+                return Err(row.error(format!("{name} = {value} is not finite")));
+            }
+            if value.abs() > dscr::MAX_MAGNITUDE {
+                return Err(row.error(format!(
+                    "{name} = {value} is too large (beyond {} m)",
+                    dscr::MAX_MAGNITUDE
+                )));
+            }
+            Ok(value)
+        };
         let mut readings = Vec::with_capacity(lengths.len());
-        for (c, name) in &lengths {
-            readings.push(number::parse(name, record.get(*c).unwrap_or("")).map_err(at)?);
+        for (&k, name) in lengths.iter().zip(&needed) {
+            readings.push(checked(k, name)?);
         }
         let known_position = match position {
             Some(cols)
                 if cols
                     .iter()
-                    .any(|&c| !record.get(c).unwrap_or("").trim().is_empty()) =>
+                    .zip(["x", "y", "z"])
+                    .any(|(&k, name)| row.text(k, name).is_ok_and(|t| !t.trim().is_empty())) =>
             {
                 let mut p = Vector3::zeros();
-                for (axis, (&c, name)) in cols.iter().zip(["x", "y", "z"]).enumerate() {
-                    p[axis] = number::parse(name, record.get(c).unwrap_or("")).map_err(at)?;
+                for (axis, (&k, name)) in cols.iter().zip(["x", "y", "z"]).enumerate() {
+                    p[axis] = checked(k, name)?;
                 }
                 Some(p)
             }
@@ -217,11 +217,12 @@ fn read_log(robot: &dscr::Robot, log: &Path) -> Result<Vec<Measurement>> {
             readings,
             known_position,
         });
+        places.push(row.place());
     }
     if measurements.is_empty() {
-        bail!("{source} has no poses");
+        bail!("{} has no poses", log.display());
     }
-    Ok(measurements)
+    Ok((measurements, places))
 }
 
 /// `--plan K`: the poses to drive to, as CSV x,y,z,reference (1 for the reference marks);

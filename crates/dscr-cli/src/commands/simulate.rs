@@ -5,12 +5,13 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use dscr::sim::{self, AnchorError, SimConfig, SimRun, TrialsSummary};
 use nalgebra::Vector3;
 use serde_json::json;
 
 use crate::Outcome;
+use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
 use crate::plot;
@@ -162,7 +163,7 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
     if let Some(file) = &settings.path {
         let points = read_path(file)?;
         warn_outside(&points, &workspace, file);
-        return Ok(points);
+        return Ok(points.into_iter().map(|(p, _)| p).collect());
     }
     if let Some(step) = settings.grid {
         if !(step.is_finite() && step > 0.0) {
@@ -194,57 +195,36 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
 /// A warning on stderr when points of the path file lie outside the robot's workspace: they
 /// are simulated all the same (a path may leave it on purpose), but a wrong unit or sign is
 /// the likelier cause.
-fn warn_outside(points: &[Vector3<f64>], workspace: &dscr::Workspace, file: &Path) {
-    let outside: Vec<usize> = (0..points.len())
-        .filter(|&k| points.get(k).is_some_and(|p| !workspace.contains(p)))
-        .collect();
-    if let Some(first) = outside.first() {
+fn warn_outside(points: &[(Vector3<f64>, Place)], workspace: &dscr::Workspace, file: &Path) {
+    let mut outside = points.iter().filter(|(p, _)| !workspace.contains(p));
+    if let Some((_, place)) = outside.next() {
         eprintln!(
-            "dscr: warning: {} of the {} points of {} lie outside the robot's workspace {:?} .. {:?} (m), the first on row {}; they are simulated all the same",
-            outside.len(),
+            "dscr: warning: {} of the {} points of {} lie outside the robot's workspace {:?} .. {:?} (m), the first on {}; they are simulated all the same",
+            outside.count() + 1,
             points.len(),
             file.display(),
             <[f64; 3]>::from(workspace.min),
             <[f64; 3]>::from(workspace.max),
-            first + 1
+            place
         );
     }
 }
 
-fn read_path(file: &Path) -> Result<Vec<Vector3<f64>>> {
-    let source = file.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(file)
-        .with_context(|| format!("cannot open path file {source}"))?;
-    let header = reader
-        .headers()
-        .with_context(|| format!("cannot read {source}"))?
-        .clone();
-    let find = |name: &str| {
-        header
-            .iter()
-            .position(|h| {
-                h.trim()
-                    .trim_start_matches('\u{feff}')
-                    .eq_ignore_ascii_case(name)
-            })
-            .with_context(|| format!("{source} has no column `{name}`; a path needs x,y,z (m)"))
-    };
-    let columns = [find("x")?, find("y")?, find("z")?];
+/// The points of a path file, with the row and line of each.
+fn read_path(file: &Path) -> Result<Vec<(Vector3<f64>, Place)>> {
+    let needed = ["x", "y", "z"].map(str::to_owned);
+    let mut rows = FileRows::open(file, "path file", &needed)?;
+    let columns = rows.header.columns(&file.display().to_string(), &needed)?;
     let mut points = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{source}: row {}", k + 1))?;
+    while let Some(row) = rows.next_row()? {
         let mut p = Vector3::zeros();
-        for (axis, (&c, name)) in columns.iter().zip(["x", "y", "z"]).enumerate() {
-            let field = record.get(c).unwrap_or("");
-            p[axis] = crate::number::parse(name, field)
-                .map_err(|m| anyhow::anyhow!("{source}: row {} (line {}): {m}", k + 1, k + 2))?;
+        for (axis, (&k, name)) in columns.iter().zip(&needed).enumerate() {
+            p[axis] = row.value(k, name)?;
         }
-        points.push(p);
+        points.push((p, row.place()));
     }
     if points.is_empty() {
-        bail!("{source} has no path points");
+        bail!("{} has no path points", file.display());
     }
     Ok(points)
 }

@@ -1,7 +1,7 @@
 //! `dscr track`: forward kinematics on a live stream of encoder readings, one line in, one line
 //! out, each flushed as soon as no further input is waiting.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufReader, Read, Write};
 
 use anyhow::{Context, Result, bail};
 use dscr::fk::{FkSolution, ForwardKinematics, Method};
@@ -11,6 +11,7 @@ use serde_json::{Map, Value};
 use super::fk::{self, COLUMNS, REGION_COLUMNS, Settings};
 use crate::Outcome;
 use crate::args::{Io, StreamFormat};
+use crate::csv_line::{self, Header, Lines, row_at};
 use crate::csv_table::{open_input, open_io};
 use crate::number;
 use crate::output::Output;
@@ -97,45 +98,43 @@ impl<'a> Tracker<'a> {
     }
 
     /// Reads `input` line by line to its end and writes one line to `output` for each (after
-    /// the header, for CSV). `source` names the input in messages.
+    /// the header, for CSV); blank lines are skipped, as in every command. `source` names the
+    /// input in messages.
     pub fn run<R: Read, W: Write>(
         &mut self,
         source: &str,
         format: StreamFormat,
-        mut input: BufReader<R>,
+        input: BufReader<R>,
         mut output: W,
     ) -> Result<Outcome> {
-        let mut line = Vec::new();
-        let mut number = 0usize;
+        let mut lines = Lines::new(source, input);
         let mut layout = None;
         let mut out = String::new();
-        loop {
-            line.clear();
-            let read = input
-                .read_until(b'\n', &mut line)
-                .with_context(|| format!("cannot read {source}"))?;
-            if read == 0 {
-                break;
+        let mut number = 0usize;
+        if format == StreamFormat::Csv {
+            let needed = super::length_columns(self.cables);
+            let (l, header) = self.csv_header(source, &mut lines, &needed)?;
+            layout = Some(l);
+            output.write_all(header.as_bytes())?;
+            if !lines.pending() {
+                output.flush()?;
             }
+        }
+        while let Some((line, bytes)) = lines
+            .next_line()
+            .with_context(|| format!("cannot read {source}"))?
+        {
             number += 1;
-            let text = String::from_utf8_lossy(trim_newline(&line));
+            let text = String::from_utf8_lossy(bytes);
             out.clear();
-            let result = match format {
-                StreamFormat::Csv => match &layout {
-                    None => {
-                        let (l, header) = self.csv_header(source, &text)?;
-                        layout = Some(l);
-                        out.push_str(&header);
-                        Ok(())
-                    }
-                    Some(l) => self.csv_line(l, &text, &mut out),
-                },
-                StreamFormat::Jsonl => self.json_line(&text, &mut out),
+            let result = match &layout {
+                Some(l) => self.csv_line(l, &text, line, &mut out),
+                None => self.json_line(&text, &mut out),
             };
             if let Err(message) = result {
                 self.failed += 1;
                 if self.failed <= STDERR_LINE_ERRORS {
-                    eprintln!("dscr: {source}: line {number}: {message}");
+                    eprintln!("dscr: {source}: {}: {message}", row_at(number, line));
                 } else if self.failed == STDERR_LINE_ERRORS + 1 {
                     eprintln!("dscr: {source}: further line errors are only in the output");
                 }
@@ -144,15 +143,16 @@ impl<'a> Tracker<'a> {
             output.write_all(out.as_bytes())?;
             // Nothing more has arrived: the consumer gets this line now, not when the next
             // one comes.
-            if input.buffer().is_empty() {
+            if !lines.pending() {
                 output.flush()?;
             }
         }
         output.flush()?;
-        if format == StreamFormat::Csv && layout.is_none() {
+        if format == StreamFormat::Jsonl && number == 0 {
             bail!(
-                "{source} is empty: expected a CSV header row naming the columns {}",
-                super::length_columns(self.cables).join(",")
+                "{source} is empty: expected one JSON object per line, with numbers l1..l{} or \
+                 an array lengths",
+                self.cables
             );
         }
         Ok(if self.failed == 0 {
@@ -181,49 +181,32 @@ impl<'a> Tracker<'a> {
         solution
     }
 
-    /// The layout of the stream and the output header, from the input header.
-    fn csv_header(&self, source: &str, text: &str) -> Result<(CsvLayout, String)> {
-        let mut spans = Vec::new();
-        split_csv(text, &mut spans);
-        let mut names: Vec<String> = spans
+    /// The layout of the stream and the output header line, from the input's header.
+    fn csv_header(
+        &self,
+        source: &str,
+        lines: &mut Lines<BufReader<impl Read>>,
+        needed: &[String],
+    ) -> Result<(CsvLayout, String)> {
+        let header = Header::read(lines, needed)?;
+        let inputs = header.columns(source, needed)?;
+        let mut names = header.names.clone();
+        let width = names.len();
+        // The header as it came, with the names of the added columns after it.
+        let mut text = header
+            .fields
             .iter()
-            .map(|&(a, b)| {
-                unquote(text.get(a..b).unwrap_or_default())
-                    .trim()
-                    .to_owned()
-            })
-            .collect();
-        if let Some(first) = names.first_mut() {
-            *first = first.trim_start_matches('\u{feff}').to_owned();
-        }
-        if names.iter().all(String::is_empty) {
-            bail!(
-                "{source}: the first line must be a CSV header naming the columns {}",
-                super::length_columns(self.cables).join(",")
-            );
-        }
+            .map(|f| quote(&String::from_utf8_lossy(f)))
+            .collect::<Vec<_>>()
+            .join(",");
         let find =
             |names: &[String], name: &str| names.iter().position(|n| n.eq_ignore_ascii_case(name));
-        let needed = super::length_columns(self.cables);
-        let mut inputs = Vec::with_capacity(needed.len());
-        for name in &needed {
-            let Some(k) = find(&names, name) else {
-                bail!(
-                    "{source} has no column `{name}` (its columns: {}); track needs {}",
-                    names.join(", "),
-                    needed.join(", ")
-                );
-            };
-            inputs.push(k);
-        }
-        let width = names.len();
-        let mut header = text.trim_start_matches('\u{feff}').to_owned();
         let mut place = |names: &mut Vec<String>, name: &str| match find(names, name) {
             Some(k) => k,
             None => {
                 names.push(name.to_owned());
-                header.push(',');
-                header.push_str(name);
+                text.push(',');
+                text.push_str(name);
                 names.len() - 1
             }
         };
@@ -233,6 +216,7 @@ impl<'a> Tracker<'a> {
         }
         let outputs: Vec<usize> = columns.iter().map(|c| place(&mut names, c)).collect();
         let error = place(&mut names, "error");
+        text.push('\n');
         let slots = (0..names.len())
             .map(|k| {
                 if k == error {
@@ -249,25 +233,36 @@ impl<'a> Tracker<'a> {
             inputs,
             slots,
         };
-        Ok((layout, header))
+        Ok((layout, text))
     }
 
-    /// One CSV sample: its fields with the outputs (or the error) in place, into `out`.
-    fn csv_line(&mut self, layout: &CsvLayout, text: &str, out: &mut String) -> Result<(), String> {
-        split_csv(text, &mut self.spans);
-        let result = if self.spans.len() != layout.width {
-            Err(format!(
+    /// One CSV sample of line `line`: its fields with the outputs (or the error) in place,
+    /// into `out`.
+    fn csv_line(
+        &mut self,
+        layout: &CsvLayout,
+        text: &str,
+        line: usize,
+        out: &mut String,
+    ) -> Result<(), String> {
+        let split = csv_line::split(text.as_bytes(), &mut self.spans);
+        let result = match split {
+            // Where its fields end is not known: none is carried.
+            Err(quote) => {
+                self.spans.clear();
+                Err(quote.message(line))
+            }
+            Ok(()) if self.spans.len() != layout.width => Err(format!(
                 "the line has {} fields but the header has {}",
                 self.spans.len(),
                 layout.width
-            ))
-        } else {
-            self.csv_readings(layout, text).and_then(|()| {
+            )),
+            Ok(()) => self.csv_readings(layout, text).and_then(|()| {
                 let readings = std::mem::take(&mut self.readings);
                 let solution = self.solve(&readings);
                 self.readings = readings;
                 solution
-            })
+            }),
         };
         for (k, slot) in layout.slots.iter().enumerate() {
             if k > 0 {
@@ -275,8 +270,18 @@ impl<'a> Tracker<'a> {
             }
             match (slot, &result) {
                 (Slot::Input(i), _) => {
-                    let field = self.spans.get(*i).and_then(|&(a, b)| text.get(a..b));
-                    out.push_str(field.unwrap_or_default());
+                    let field = self
+                        .spans
+                        .get(*i)
+                        .and_then(|&(a, b)| text.get(a..b))
+                        .unwrap_or_default();
+                    // Carried as it came when that reads back as the same field, so that
+                    // the output parses with one record per line.
+                    if csv_line::writes_back(field.as_bytes()) {
+                        out.push_str(field);
+                    } else {
+                        out.push_str(&quote(&unquote(field)));
+                    }
                 }
                 (Slot::Output(j), Ok(s)) => fk::write_cell(out, s, *j),
                 (Slot::Error, Err(message)) => out.push_str(&quote(message)),
@@ -295,7 +300,7 @@ impl<'a> Tracker<'a> {
                 .get(k)
                 .and_then(|&(a, b)| text.get(a..b))
                 .unwrap_or_default();
-            let value = match number::parse_fast(&unquote(field)) {
+            let value = match number::parse_fast(field) {
                 Some(v) => v,
                 None => number::parse(&format!("l{}", i + 1), &unquote(field))?,
             };
@@ -411,37 +416,11 @@ fn json_readings(
         .collect()
 }
 
-/// `line` without its line ending (`\n` or `\r\n`).
-fn trim_newline(line: &[u8]) -> &[u8] {
-    let line = line.strip_suffix(b"\n").unwrap_or(line);
-    line.strip_suffix(b"\r").unwrap_or(line)
-}
-
-/// The byte ranges of the fields of one CSV line as they stand (quotes kept), split at commas
-/// outside quotes, into `spans`.
-pub fn split_csv(line: &str, spans: &mut Vec<(usize, usize)>) {
-    spans.clear();
-    let mut start = 0;
-    let mut quoted = false;
-    for (k, &c) in line.as_bytes().iter().enumerate() {
-        match c {
-            b'"' => quoted = !quoted,
-            b',' if !quoted => {
-                spans.push((start, k));
-                start = k + 1;
-            }
-            _ => {}
-        }
-    }
-    spans.push((start, line.len()));
-}
-
-/// A field's text: surrounding quotes removed and doubled quotes made single.
+/// A field's value as text: quotes removed (see [`csv_line::unquote`]).
 fn unquote(field: &str) -> std::borrow::Cow<'_, str> {
-    let trimmed = field.trim();
-    match trimmed.strip_prefix('"').and_then(|f| f.strip_suffix('"')) {
-        Some(inner) => inner.replace("\"\"", "\"").into(),
-        None => field.into(),
+    match csv_line::unquote(field.as_bytes()) {
+        std::borrow::Cow::Borrowed(_) => field.into(),
+        std::borrow::Cow::Owned(value) => String::from_utf8_lossy(&value).into_owned().into(),
     }
 }
 
@@ -458,19 +437,11 @@ fn quote(text: &str) -> String {
 mod tests {
     use super::*;
 
-    fn fields(line: &str) -> Vec<&str> {
-        let mut spans = Vec::new();
-        split_csv(line, &mut spans);
-        spans.iter().map(|&(a, b)| &line[a..b]).collect()
-    }
-
     #[test]
-    fn csv_fields_split_outside_quotes() {
-        assert_eq!(fields("a,b,,c"), ["a", "b", "", "c"]);
-        assert_eq!(fields(r#""x,y",2"#), [r#""x,y""#, "2"]);
-        assert_eq!(fields(""), [""]);
-        assert_eq!(unquote(r#""say ""hi""""#), r#"say "hi""#);
+    fn fields_are_quoted_only_when_they_must_be() {
         assert_eq!(quote("a,b"), r#""a,b""#);
+        assert_eq!(quote(r#"say "hi""#), r#""say ""hi""""#);
         assert_eq!(quote("plain"), "plain");
+        assert_eq!(unquote(r#""say ""hi""""#), r#"say "hi""#);
     }
 }
