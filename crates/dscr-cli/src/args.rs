@@ -50,14 +50,19 @@ pub struct FkArgs {
     /// Anchor-uncertainty radius R (m): the consistency check's allowance on every length
     /// and, for geometric, the thickness of the shells l_i - R <= |P - A_i| <= l_i + R
     /// (default: the robot's uncertainty.anchor_radius, or 0; geometric needs R > 0).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub anchor_radius: Option<f64>,
     /// Tolerance on the readings beyond R (m) (default: the robot's
     /// uncertainty.length_tolerance, or 0.01).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub length_tolerance: Option<f64>,
     /// Condition number above which a solution is flagged near-singular.
-    #[arg(long, value_name = "C", default_value_t = dscr::fk::DEFAULT_CONDITION_LIMIT)]
+    #[arg(
+        long,
+        value_name = "C",
+        default_value_t = dscr::fk::DEFAULT_CONDITION_LIMIT,
+        allow_negative_numbers = true
+    )]
     pub condition_limit: f64,
     #[command(flatten)]
     pub geometric: GeometricArgs,
@@ -82,7 +87,7 @@ pub struct GeometricArgs {
     /// geometric: accuracy of the centroid (m), default 0.0001 (0.1 mm); from 1e-6 R (0.25 um
     /// for the built-in robot) upwards. The time grows about as 1/M: 1e-6 takes some 15 ms a
     /// row on the built-in robot.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
 }
 
@@ -156,16 +161,26 @@ pub enum Command {
         /// horizontal distance from the anchors' centre, as `5%` or `0.05`, or a bound in
         /// metres, as `0.2m`. The geometric method's R is the radius of the ball that holds
         /// every such error (sqrt(3) times the largest bound).
-        #[arg(long, default_value = "5%", value_name = "E")]
+        #[arg(
+            long,
+            default_value = "5%",
+            value_name = "E",
+            allow_hyphen_values = true
+        )]
         anchor_error: String,
         /// Path: a CSV with columns x,y,z (m) (default: the spiral).
         #[arg(long, value_name = "FILE", conflicts_with = "grid")]
         path: Option<PathBuf>,
         /// Path: a grid over the workspace with this step (m), instead of the spiral.
-        #[arg(long, value_name = "M")]
+        #[arg(long, value_name = "M", allow_negative_numbers = true)]
         grid: Option<f64>,
         /// Points of the spiral (3 turns through the workspace, top to bottom).
-        #[arg(long, default_value_t = 200, value_name = "N")]
+        #[arg(
+            long,
+            default_value_t = 200,
+            value_name = "N",
+            allow_negative_numbers = true
+        )]
         points: usize,
         /// Gaussian noise on every length reading, standard deviation (m).
         #[arg(
@@ -185,11 +200,11 @@ pub enum Command {
         )]
         length_offset: Vec<f64>,
         /// Seed of the anchor errors and noise: the same seed gives the same numbers.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         seed: u64,
         /// Run N independent anchor-error draws and report the distribution of each method's
         /// per-trial mean error.
-        #[arg(long, value_name = "N")]
+        #[arg(long, value_name = "N", allow_negative_numbers = true)]
         trials: Option<usize>,
         /// Write path.csv, summary.csv, path.png, errors.png, report.md (and with --trials
         /// trials.csv and histogram.png) to DIR.
@@ -216,19 +231,35 @@ pub enum Command {
         #[arg(long)]
         estimate_offsets: bool,
         /// Standard deviation of the length readings (m).
-        #[arg(long, default_value_t = 0.5e-3, value_name = "M")]
+        #[arg(
+            long,
+            default_value_t = 0.5e-3,
+            value_name = "M",
+            allow_negative_numbers = true
+        )]
         length_noise: f64,
         /// Robust loss: Huber with this threshold in standard deviations (default: squared).
-        #[arg(long, value_name = "K")]
+        #[arg(long, value_name = "K", allow_negative_numbers = true)]
         huber: Option<f64>,
         /// Plan a calibration run instead: K poses in the workspace that make FK with the
         /// calibrated robot most accurate, --marks of them reference marks (column
         /// `reference` = 1: measure their position and fill x,y,z in the log). With
         /// --estimate-offsets the plan also serves the offsets.
-        #[arg(long, value_name = "K", conflicts_with = "input")]
+        #[arg(
+            long,
+            value_name = "K",
+            conflicts_with = "input",
+            allow_negative_numbers = true
+        )]
         plan: Option<usize>,
         /// With --plan: how many of the poses are reference marks (the frame needs 3).
-        #[arg(long, value_name = "M", default_value_t = 3, requires = "plan")]
+        #[arg(
+            long,
+            value_name = "M",
+            default_value_t = 3,
+            requires = "plan",
+            allow_negative_numbers = true
+        )]
         marks: usize,
         /// Output: the calibrated robot file (TOML), or with --plan the poses (CSV
         /// x,y,z,reference).
@@ -257,7 +288,7 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
         truth: Option<Vec<f64>>,
         /// Anchor-uncertainty radius R (m) (default: the robot's uncertainty.anchor_radius).
-        #[arg(long, value_name = "M")]
+        #[arg(long, value_name = "M", allow_negative_numbers = true)]
         anchor_radius: Option<f64>,
         /// Output PNG file.
         #[arg(long, value_name = "FILE.png")]
@@ -346,14 +377,103 @@ pub enum Command {
         #[arg(long)]
         json: bool,
         /// Number of distinct random poses (seeded, the same on every run).
-        #[arg(long, default_value_t = 10_000, value_name = "N")]
+        #[arg(
+            long,
+            default_value_t = 10_000,
+            value_name = "N",
+            allow_negative_numbers = true
+        )]
         poses: usize,
         /// Minimum measuring time per task (s).
-        #[arg(long, default_value_t = 0.5, value_name = "S")]
+        #[arg(
+            long,
+            default_value_t = 0.5,
+            value_name = "S",
+            allow_negative_numbers = true
+        )]
         seconds: f64,
     },
 }
 
 fn method_names() -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(dscr::fk::Method::ALL.map(|m| m.name()))
+}
+
+/// What a numeric option's value must be.
+#[derive(Debug, Clone, Copy)]
+pub enum Rule {
+    /// Finite and above 0; the words say what the value is (`length`, `threshold`).
+    Positive(&'static str),
+    /// Finite and at least 0.
+    NonNegative(&'static str),
+    /// At least this (infinity allowed: `--condition-limit inf` flags nothing).
+    AtLeast(f64),
+    /// Finite.
+    Finite,
+}
+
+/// `value` of the option `flag` when it obeys `rule`; otherwise an error that names the
+/// option, the rule and the value, in the terms of the command line rather than the
+/// library's.
+pub fn check(flag: &str, value: f64, rule: Rule) -> anyhow::Result<f64> {
+    let (ok, must) = match rule {
+        Rule::Positive(what) => (
+            value.is_finite() && value > 0.0,
+            format!("a finite {what} > 0"),
+        ),
+        Rule::NonNegative(what) => (
+            value.is_finite() && value >= 0.0,
+            format!("a finite {what} >= 0"),
+        ),
+        Rule::AtLeast(min) => (
+            value >= min,
+            format!("at least {}", crate::number::format(min)),
+        ),
+        Rule::Finite => (value.is_finite(), "finite".to_owned()),
+    };
+    if !ok {
+        anyhow::bail!(
+            "{flag} must be {must} (got {})",
+            crate::number::format(value)
+        );
+    }
+    Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn option_errors_name_the_option_the_rule_and_the_value() {
+        let message = |flag, value, rule| check(flag, value, rule).unwrap_err().to_string();
+        assert_eq!(
+            message("--condition-limit", 0.5, Rule::AtLeast(1.0)),
+            "--condition-limit must be at least 1 (got 0.5)"
+        );
+        assert_eq!(
+            message("--condition-limit", f64::NAN, Rule::AtLeast(1.0)),
+            "--condition-limit must be at least 1 (got NaN)"
+        );
+        assert_eq!(
+            message("--grid", -1.0, Rule::Positive("step")),
+            "--grid must be a finite step > 0 (got -1)"
+        );
+        assert_eq!(
+            message("--huber", f64::INFINITY, Rule::Positive("threshold")),
+            "--huber must be a finite threshold > 0 (got inf)"
+        );
+        assert_eq!(
+            message("--anchor-bound", -1e-9, Rule::NonNegative("length")),
+            "--anchor-bound must be a finite length >= 0 (got -1e-9)"
+        );
+        assert_eq!(
+            check("--condition-limit", f64::INFINITY, Rule::AtLeast(1.0)).ok(),
+            Some(f64::INFINITY)
+        );
+        assert_eq!(
+            check("--anchor-radius", 0.0, Rule::NonNegative("radius")).ok(),
+            Some(0.0)
+        );
+    }
 }

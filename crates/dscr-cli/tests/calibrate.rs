@@ -148,7 +148,8 @@ fn a_plan_has_the_marks_asked_for_and_refuses_more_marks_than_poses() {
     let out = run(&["calibrate", "--plan", "2", "--marks", "3"], "");
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        stderr(&out).contains("cannot make 3 of 2 poses reference marks"),
+        stderr(&out)
+            .contains("--marks must be at most --plan 2: the marks are some of the poses (got 3)"),
         "{}",
         stderr(&out)
     );

@@ -123,7 +123,11 @@ fn impossible_lengths_and_a_zero_radius_are_errors() {
     );
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("anchor radius"), "{err}");
+    assert!(
+        err.contains("--anchor-radius must be above 0 for the geometric method")
+            && err.contains("(got 0)"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -220,9 +224,11 @@ fn tolerances_down_to_the_floor_work_and_below_it_are_refused() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("--tolerance")
-            && err.contains("below the smallest the geometric method supports")
-            && err.contains(&format!("{:e} m", 1e-6 * 0.25)),
+        err.contains(&format!(
+            "--tolerance must be at least {:e} m with anchor radius 0.25 m (1e-6 R, the smallest \
+             the geometric method supports",
+            1e-6 * 0.25
+        )) && err.contains("(got 1e-7)"),
         "{err}"
     );
     let fine = run(&["fk", "-m", "geometric", "--tolerance", "1e-6"], &input);

@@ -247,5 +247,8 @@ fn many_heights_are_drawn_in_rows_and_too_many_are_refused() {
         &["--heights", &many],
         "--heights: 65 heights; a map draws at most 64 (one panel each)",
     );
-    refused(&["--step=-1"], "--step -1 must be a finite length > 0 (m)");
+    refused(
+        &["--step", "-1"],
+        "--step must be a finite step > 0 (got -1)",
+    );
 }

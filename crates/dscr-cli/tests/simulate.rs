@@ -171,3 +171,28 @@ fn path_points_outside_the_workspace_are_simulated_with_a_warning() {
     assert!(out.status.success());
     assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
 }
+
+/// `--anchor-error 5` is 500 %, not 5 %: it runs as asked (the same as `500%`), with a
+/// warning; `5%` and fractions up to 1 get none.
+#[test]
+fn an_anchor_error_above_one_warns_that_it_is_a_fraction() {
+    let args = |e: &'static str| ["simulate", "--points", "5", "--json", "--anchor-error", e];
+    let out = dscr(&args("5"));
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("dscr: warning: --anchor-error 5 is read as a fraction, 500 %")
+            && err.contains("write 5% for 5 %"),
+        "{err}"
+    );
+    assert_eq!(out.stdout, dscr(&args("500%")).stdout);
+    for quiet in ["5%", "0.05", "1", "0.2m"] {
+        let out = dscr(&args(quiet));
+        assert!(out.status.success());
+        assert!(
+            out.stderr.is_empty(),
+            "{quiet}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

@@ -10,6 +10,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::Outcome;
+use crate::args::{self, Rule};
+use crate::number;
 
 /// Seed of the random poses: every run measures the same poses.
 const SEED: u64 = 2026;
@@ -72,11 +74,12 @@ impl<'a> Measurement<'a> {
 }
 
 pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Result<Outcome> {
-    if poses == 0 {
-        bail!("--poses must be at least 1");
-    }
+    args::check("--poses", poses as f64, Rule::AtLeast(1.0))?;
     if !(seconds > 0.0 && seconds <= 600.0) {
-        bail!("--seconds {seconds} must be in (0, 600]");
+        bail!(
+            "--seconds must be in (0, 600] (got {})",
+            number::format(seconds)
+        );
     }
     let budget = Duration::from_secs_f64(seconds);
     let truths = random_poses(robot, poses);

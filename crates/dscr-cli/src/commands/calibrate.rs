@@ -9,6 +9,7 @@ use nalgebra::Vector3;
 use serde_json::json;
 
 use crate::Outcome;
+use crate::args::{self, Rule};
 use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
@@ -27,16 +28,14 @@ pub fn run(
     settings: &Settings,
     output: Option<&Path>,
 ) -> Result<Outcome> {
-    if !(settings.length_noise.is_finite() && settings.length_noise > 0.0) {
-        bail!(
-            "--length-noise {} must be a finite standard deviation > 0 (m)",
-            settings.length_noise
-        );
-    }
+    args::check(
+        "--length-noise",
+        settings.length_noise,
+        Rule::Positive("standard deviation"),
+    )?;
     let loss = match settings.huber {
         None => Loss::Squared,
-        Some(k) if k.is_finite() && k > 0.0 => Loss::Huber(k),
-        Some(k) => bail!("--huber {k} must be a finite threshold > 0 (standard deviations)"),
+        Some(k) => Loss::Huber(args::check("--huber", k, Rule::Positive("threshold"))?),
     };
     output::check_not_input(("--input", Some(log)), ("--output", output))?;
     // Created before the work, so that an output that cannot be written stops it at once.
@@ -234,6 +233,12 @@ pub fn plan(
     estimate_offsets: bool,
     output: Option<&Path>,
 ) -> Result<Outcome> {
+    args::check("--plan", count as f64, Rule::AtLeast(1.0))?;
+    if marks > count {
+        bail!(
+            "--marks must be at most --plan {count}: the marks are some of the poses (got {marks})"
+        );
+    }
     let file = output.map(AtomicFile::create).transpose()?;
     let plan = calibration::plan_calibration(robot, count, marks, estimate_offsets)?;
     let mut text = String::from("x,y,z,reference\n");

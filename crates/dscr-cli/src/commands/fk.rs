@@ -1,11 +1,11 @@
 //! `dscr fk`: cable-length readings to positions, with the diagnostics that say how far to
 //! trust them.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use dscr::fk::{FkOptions, FkSolution, ForwardKinematics, Geometric, Method};
 
 use crate::Outcome;
-use crate::args::Io;
+use crate::args::{self, Io, Rule};
 use crate::csv_table;
 use crate::number;
 
@@ -22,15 +22,33 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// The settings `args` give.
+    /// The settings `args` give, each option checked in its own terms.
     pub fn new(args: &crate::args::FkArgs) -> Result<Self> {
+        let optional =
+            |flag, value: Option<f64>, rule| value.map(|v| args::check(flag, v, rule)).transpose();
         Ok(Self {
             method: args.method.parse()?,
-            anchor_radius: args.anchor_radius,
-            length_tolerance: args.length_tolerance,
-            condition_limit: args.condition_limit,
+            anchor_radius: optional(
+                "--anchor-radius",
+                args.anchor_radius,
+                Rule::NonNegative("radius"),
+            )?,
+            length_tolerance: optional(
+                "--length-tolerance",
+                args.length_tolerance,
+                Rule::NonNegative("tolerance"),
+            )?,
+            condition_limit: args::check(
+                "--condition-limit",
+                args.condition_limit,
+                Rule::AtLeast(1.0),
+            )?,
             home_correction: !args.geometric.no_home_correction,
-            tolerance: args.geometric.tolerance,
+            tolerance: optional(
+                "--tolerance",
+                args.geometric.tolerance,
+                Rule::Positive("tolerance"),
+            )?,
         })
     }
 }
@@ -60,43 +78,78 @@ pub const COLUMNS: [&str; 9] = [
     "warning",
 ];
 
-/// The options of `settings` on top of the robot's own.
+/// The options of `settings` on top of the robot's own (the settings are checked already).
 pub fn options(robot: &dscr::Robot, settings: &Settings) -> Result<FkOptions> {
     let mut options = FkOptions::for_robot(robot).with_condition_limit(settings.condition_limit)?;
     if let Some(r) = settings.anchor_radius {
-        options = options.with_anchor_radius(r).context("--anchor-radius")?;
+        options = options.with_anchor_radius(r)?;
     }
     if let Some(t) = settings.length_tolerance {
-        options = options
-            .with_length_tolerance(t)
-            .context("--length-tolerance")?;
+        options = options.with_length_tolerance(t)?;
     }
     Ok(options)
 }
 
-/// The solver `settings` ask for.
+/// The solver `settings` ask for. A bad option's message names the option; what the robot
+/// does not allow is said as such.
 pub fn solver(robot: &dscr::Robot, settings: &Settings) -> Result<Box<dyn ForwardKinematics>> {
     let options = options(robot, settings)?;
+    let on_robot = || format!("method {} cannot be used on this robot", settings.method);
     let solver: Box<dyn ForwardKinematics> = match settings.method {
         Method::Geometric => {
-            let mut g = Geometric::with_options(robot, options)?
+            let radius = geometric_radius(options.anchor_radius(), settings.anchor_radius)?;
+            let mut g = Geometric::with_options(robot, options)
+                .with_context(on_robot)?
                 .with_home_correction(settings.home_correction);
             if let Some(t) = settings.tolerance {
-                g = g.with_tolerance(t).context("--tolerance")?;
+                let smallest = g.min_tolerance();
+                if !(t >= smallest) {
+                    bail!(
+                        "--tolerance must be at least {} m with anchor radius {} m ({} R, the \
+                         smallest the geometric method supports: its finest grid has {points} x \
+                         {points} points) (got {})",
+                        number::format(smallest),
+                        number::format(radius),
+                        number::format(Geometric::MIN_TOLERANCE_PER_RADIUS),
+                        number::format(t),
+                        points = Geometric::FINEST_GRID,
+                    );
+                }
+                g = g.with_tolerance(t)?;
             }
             // A [home] that cannot be mapped stops the command here, not at every row.
             g.home_offset()
-                .context("the home correction (--no-home-correction turns it off)")?;
+                .context("the home correction (--no-home-correction turns it off)")
+                .with_context(on_robot)?;
             Box::new(g)
         }
-        method => method.solver(robot, options)?,
+        method => method.solver(robot, options).with_context(on_robot)?,
     };
     Ok(solver)
 }
 
+/// The anchor radius R the geometric method works with: `radius`, from `--anchor-radius`
+/// when `given`, else from the robot file; it must be above 0.
+pub fn geometric_radius(radius: f64, given: Option<f64>) -> Result<f64> {
+    if radius > 0.0 {
+        return Ok(radius);
+    }
+    match given {
+        Some(r) => bail!(
+            "--anchor-radius must be above 0 for the geometric method, which draws shells of \
+             that thickness (got {})",
+            number::format(r)
+        ),
+        None => bail!(
+            "the geometric method needs an anchor radius R > 0 (m), and the robot's \
+             uncertainty.anchor_radius is 0 or missing: give --anchor-radius R, or set it in the \
+             robot file"
+        ),
+    }
+}
+
 pub fn run(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome> {
-    let solver = solver(robot, settings)
-        .with_context(|| format!("method {} cannot be used on this robot", settings.method))?;
+    let solver = solver(robot, settings)?;
     let needed = super::length_columns(robot.cable_count());
     let geometric = settings.method == Method::Geometric;
     let mut columns = COLUMNS.to_vec();

@@ -9,6 +9,7 @@ use dscr::fk::{FkOptions, ForwardKinematics, Geometric};
 use nalgebra::Vector3;
 
 use crate::Outcome;
+use crate::args::{self, Rule};
 use crate::number;
 use crate::plot;
 
@@ -27,8 +28,10 @@ pub fn run(
 ) -> Result<Outcome> {
     let mut options = FkOptions::for_robot(robot);
     if let Some(r) = anchor_radius {
-        options = options.with_anchor_radius(r).context("--anchor-radius")?;
+        let r = args::check("--anchor-radius", r, Rule::NonNegative("radius"))?;
+        options = options.with_anchor_radius(r)?;
     }
+    super::fk::geometric_radius(options.anchor_radius(), anchor_radius)?;
     let truth = match truth {
         None => None,
         Some(&[x, y, z]) if [x, y, z].iter().all(|c| c.is_finite()) => Some(Vector3::new(x, y, z)),

@@ -9,7 +9,7 @@ use dscr::sensitivity::{self, Norm, ParameterSet, SensitivityMap};
 use nalgebra::Vector3;
 
 use crate::Outcome;
-use crate::args::Io;
+use crate::args::{self, Io, Rule};
 use crate::csv_table;
 use crate::number;
 use crate::output::{self, AtomicFile};
@@ -63,11 +63,8 @@ impl Settings {
             };
         }
         if let Some((anchor, length)) = bounds {
-            for (flag, value) in [("--anchor-bound", anchor), ("--length-bound", length)] {
-                if !(value.is_finite() && value >= 0.0) {
-                    bail!("{flag} {value} must be a finite length >= 0 (m)");
-                }
-            }
+            args::check("--anchor-bound", anchor, Rule::NonNegative("length"))?;
+            args::check("--length-bound", length, Rule::NonNegative("length"))?;
         }
         Ok(Self {
             sets,
@@ -203,8 +200,8 @@ pub fn map_grid(
     } else {
         heights.to_vec()
     };
-    if let Some(z) = heights.iter().find(|z| !z.is_finite()) {
-        bail!("--heights: {z} is not a finite height (m)");
+    for &z in &heights {
+        args::check("--heights", z, Rule::Finite)?;
     }
     if heights.len() > plot::MAX_PANELS {
         bail!(
@@ -214,9 +211,7 @@ pub fn map_grid(
         );
     }
     let step = step.unwrap_or((workspace.max.x - workspace.min.x) / 140.0);
-    if !(step.is_finite() && step > 0.0) {
-        bail!("--step {step} must be a finite length > 0 (m)");
-    }
+    args::check("--step", step, Rule::Positive("step"))?;
     let xs = grid(workspace.min.x, workspace.max.x, step)?;
     let ys = grid(workspace.min.y, workspace.max.y, step)?;
     Ok((xs, ys, heights))

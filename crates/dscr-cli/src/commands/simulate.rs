@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 use serde_json::json;
 
 use crate::Outcome;
+use crate::args::{self, Rule};
 use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
@@ -61,7 +62,19 @@ pub fn parse_anchor_error(text: &str) -> Result<AnchorError> {
         (t.parse::<f64>(), AnchorError::Fraction as fn(f64) -> _)
     };
     match value {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(error(v)),
+        Ok(v) if v.is_finite() && v >= 0.0 => {
+            let plain = !t.ends_with('%') && !t.ends_with('m');
+            if plain && v > 1.0 {
+                // `5` meant as 5 % would be a 100 times larger error, silently.
+                eprintln!(
+                    "dscr: warning: --anchor-error {t} is read as a fraction, {} % of each \
+                     anchor's horizontal distance from the anchors' centre; values above 1 are \
+                     fractions too (write {t}% for {t} %, or {t}m for a bound in metres)",
+                    number::format(v * 100.0)
+                );
+            }
+            Ok(error(v))
+        }
         _ => bail!(
             "--anchor-error {text:?}: expected a fraction such as 5% or 0.05, or a bound in metres such as 0.2m, >= 0"
         ),
@@ -82,11 +95,13 @@ fn describe_error(error: &AnchorError) -> String {
 }
 
 pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
-    if !(settings.length_noise.is_finite() && settings.length_noise >= 0.0) {
-        bail!(
-            "--length-noise {} must be a finite standard deviation >= 0 (m)",
-            settings.length_noise
-        );
+    args::check(
+        "--length-noise",
+        settings.length_noise,
+        Rule::NonNegative("standard deviation"),
+    )?;
+    if let Some(n) = settings.trials {
+        args::check("--trials", n as f64, Rule::AtLeast(1.0))?;
     }
     let offsets = match settings.length_offset.as_slice() {
         [] => Vec::new(),
@@ -98,8 +113,8 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
             robot.cable_count()
         ),
     };
-    if let Some(o) = offsets.iter().find(|o| !o.is_finite()) {
-        bail!("--length-offset {o} is not finite");
+    for &o in &offsets {
+        args::check("--length-offset", o, Rule::Finite)?;
     }
     if let Some(dir) = &settings.out {
         // Before the work: a run whose pictures cannot be written must not print a report
@@ -166,9 +181,7 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
         return Ok(points.into_iter().map(|(p, _)| p).collect());
     }
     if let Some(step) = settings.grid {
-        if !(step.is_finite() && step > 0.0) {
-            bail!("--grid {step} must be a finite step > 0 (m)");
-        }
+        args::check("--grid", step, Rule::Positive("step"))?;
         let count =
             |k: usize| ((workspace.max[k] - workspace.min[k]) / step + 1e-9).floor() as usize + 1;
         let total = count(0) * count(1) * count(2);
@@ -186,9 +199,7 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
         }
         return Ok(points);
     }
-    if settings.points < 2 {
-        bail!("--points {} must be at least 2", settings.points);
-    }
+    args::check("--points", settings.points as f64, Rule::AtLeast(2.0))?;
     Ok(sim::spiral_path(&workspace, settings.points))
 }
 

@@ -30,8 +30,7 @@ pub fn run(
     format: StreamFormat,
     io: &Io,
 ) -> Result<Outcome> {
-    let solver = fk::solver(robot, settings)
-        .with_context(|| format!("method {} cannot be used on this robot", settings.method))?;
+    let solver = fk::solver(robot, settings)?;
     // Streamed in place, not renamed at the end: a reader of the file sees each line when it
     // is answered, and a stream stopped by Ctrl-C keeps what it answered.
     let mut output = open_io(io, Output::live)?;
