@@ -260,3 +260,38 @@ fn a_jump_in_the_stream_is_still_solved() {
         assert!((p - truth).norm() < 1e-9, "{p} vs {truth}");
     }
 }
+
+/// JSON lines: carried values are written back as they came (an integer of 30 digits, a
+/// decimal with more digits than an f64 holds, a nested object), not as the nearest f64;
+/// an object with both `lengths` and `l1..ln` is an error line, not a guess.
+#[test]
+fn jsonl_carries_values_unchanged_and_refuses_readings_given_twice() {
+    let l = "5.385164807134504";
+    let input = format!(
+        "{{\"id\":123456789012345678901234567890,\"f\":0.1000000000000000000001,\"n\":{{\"a\": [1, 2]}},\"lengths\":[{l},{l},{l},{l}]}}\n\
+         {{\"l1\":{l},\"lengths\":[{l},{l},{l},{l}]}}\n"
+    );
+    let out = run(&["track", "--format", "jsonl"], &input);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let text = stdout(&out);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2);
+    assert!(
+        lines[0].contains("\"id\":123456789012345678901234567890,")
+            && lines[0].contains("\"f\":0.1000000000000000000001,")
+            && lines[0].contains("\"n\":{\"a\": [1, 2]},"),
+        "{}",
+        lines[0]
+    );
+    let first: serde_json::Value = serde_json::from_str(lines[0]).expect("JSON");
+    for (axis, truth) in ["x", "y", "z"].into_iter().zip([0.0, 0.0, -2.0]) {
+        let c = first[axis].as_f64().expect("a number");
+        assert!((c - truth).abs() < 1e-9, "{axis} = {c}");
+    }
+    let second: serde_json::Value = serde_json::from_str(lines[1]).expect("JSON");
+    assert_eq!(
+        second["error"],
+        "the object has both lengths and l1: give the readings once, as l1..l4 or as lengths"
+    );
+    assert!(second.get("x").is_none());
+}

@@ -1,12 +1,14 @@
 //! `dscr track`: forward kinematics on a live stream of encoder readings, one line in, one line
 //! out, each flushed as soon as no further input is waiting.
 
+use std::collections::BTreeMap;
 use std::io::{BufReader, Read, Write};
 
 use anyhow::{Context, Result, bail};
 use dscr::fk::{FkSolution, ForwardKinematics, Method};
 use nalgebra::Vector3;
-use serde_json::{Map, Value};
+use serde_json::Value;
+use serde_json::value::RawValue;
 
 use super::fk::{self, COLUMNS, REGION_COLUMNS, Settings};
 use crate::Outcome;
@@ -310,57 +312,43 @@ impl<'a> Tracker<'a> {
 
     /// One JSON sample: the object with the outputs (or the error) added, into `out`.
     fn json_line(&mut self, text: &str, out: &mut String) -> Result<(), String> {
-        let mut object = match serde_json::from_str::<Value>(text) {
-            Ok(Value::Object(map)) => map,
-            Ok(_) => Map::new(),
-            Err(_) => Map::new(),
-        };
+        // Every value is kept as its text, so that a carried value is written back as it came
+        // (an integer of 30 digits stays that integer, not the nearest f64).
+        let mut object = serde_json::from_str::<JsonObject>(text).unwrap_or_default();
         let result =
             json_readings(text, &object, self.cables).and_then(|readings| self.solve(&readings));
-        for key in [
-            "x",
-            "y",
-            "z",
-            "residual_rms",
-            "residual_max",
-            "condition",
-            "iterations",
-        ]
-        .into_iter()
-        .chain([
-            "converged",
-            "warnings",
-            "error",
-            "volume",
-            "min",
-            "max",
-            "max_error",
-        ]) {
+        for key in JSON_OUTPUTS {
             object.remove(key);
         }
+        let mut insert = |key: &str, value: Value| {
+            // A Value always serialises.
+            if let Ok(raw) = serde_json::value::to_raw_value(&value) {
+                object.insert(key.to_owned(), raw);
+            }
+        };
         let message = match result {
             Ok(s) => {
                 for (key, value) in ["x", "y", "z"].into_iter().zip(s.position.iter()) {
-                    object.insert(key.into(), Value::from(*value));
+                    insert(key, Value::from(*value));
                 }
-                object.insert("residual_rms".into(), Value::from(s.residual_rms));
-                object.insert("residual_max".into(), Value::from(s.residual_max));
+                insert("residual_rms", Value::from(s.residual_rms));
+                insert("residual_max", Value::from(s.residual_max));
                 // JSON has no infinity: an infinite condition number is null.
-                object.insert("condition".into(), Value::from(s.condition));
-                object.insert("iterations".into(), Value::from(s.iterations));
-                object.insert("converged".into(), Value::from(s.converged));
+                insert("condition", Value::from(s.condition));
+                insert("iterations", Value::from(s.iterations));
+                insert("converged", Value::from(s.converged));
                 let codes: Vec<Value> = s.warnings.iter().map(|w| Value::from(w.code())).collect();
-                object.insert("warnings".into(), Value::from(codes));
+                insert("warnings", Value::from(codes));
                 if let Some(region) = &s.region {
-                    object.insert("volume".into(), Value::from(region.volume));
-                    object.insert("min".into(), Value::from(region.min.as_slice().to_vec()));
-                    object.insert("max".into(), Value::from(region.max.as_slice().to_vec()));
-                    object.insert("max_error".into(), Value::from(region.max_distance));
+                    insert("volume", Value::from(region.volume));
+                    insert("min", Value::from(region.min.as_slice().to_vec()));
+                    insert("max", Value::from(region.max.as_slice().to_vec()));
+                    insert("max_error", Value::from(region.max_distance));
                 }
                 None
             }
             Err(message) => {
-                object.insert("error".into(), Value::from(message.clone()));
+                insert("error", Value::from(message.clone()));
                 Some(message)
             }
         };
@@ -369,12 +357,30 @@ impl<'a> Tracker<'a> {
     }
 }
 
-/// The readings of a JSON sample: numbers `l1`..`ln`, or an array `lengths` of n numbers.
-fn json_readings(
-    text: &str,
-    object: &Map<String, Value>,
-    cables: usize,
-) -> Result<Vec<f64>, String> {
+/// A JSON sample's members, each value as its text.
+type JsonObject = BTreeMap<String, Box<RawValue>>;
+
+/// The members `track` writes into a JSON sample (any the input has are replaced).
+const JSON_OUTPUTS: [&str; 14] = [
+    "x",
+    "y",
+    "z",
+    "residual_rms",
+    "residual_max",
+    "condition",
+    "iterations",
+    "converged",
+    "warnings",
+    "error",
+    "volume",
+    "min",
+    "max",
+    "max_error",
+];
+
+/// The readings of a JSON sample: numbers `l1`..`ln`, or an array `lengths` of n numbers
+/// (not both).
+fn json_readings(text: &str, object: &JsonObject, cables: usize) -> Result<Vec<f64>, String> {
     if object.is_empty() {
         return match serde_json::from_str::<Value>(text) {
             Ok(Value::Object(_)) => Err(format!(
@@ -384,12 +390,25 @@ fn json_readings(
             Err(e) => Err(format!("the line is not valid JSON: {e}")),
         };
     }
-    let number = |name: &str, v: &Value| {
-        v.as_f64()
-            .ok_or_else(|| format!("{name} = {v} is not a number"))
+    // A JSON number is also a Rust float literal, read to the nearest f64 (beyond f64's
+    // range: infinite, which the solver reports as it reports it from CSV).
+    let number = |name: &str, raw: &str| {
+        let text = raw.trim();
+        match text.as_bytes().first() {
+            Some(b'-' | b'0'..=b'9') => text.parse::<f64>().ok(),
+            _ => None,
+        }
+        .ok_or_else(|| format!("{name} = {text} is not a number"))
     };
+    let names: Vec<String> = (1..=cables).map(|i| format!("l{i}")).collect();
     if let Some(lengths) = object.get("lengths") {
-        let Some(array) = lengths.as_array() else {
+        if let Some(name) = names.iter().find(|n| object.contains_key(n.as_str())) {
+            return Err(format!(
+                "the object has both lengths and {name}: give the readings once, as l1..l{cables} \
+                 or as lengths"
+            ));
+        }
+        let Ok(array) = serde_json::from_str::<Vec<Box<RawValue>>>(lengths.get()) else {
             return Err("lengths is not an array".to_owned());
         };
         if array.len() != cables {
@@ -401,16 +420,16 @@ fn json_readings(
         return array
             .iter()
             .enumerate()
-            .map(|(i, v)| number(&format!("lengths[{i}]"), v))
+            .map(|(i, v)| number(&format!("lengths[{i}]"), v.get()))
             .collect();
     }
-    (1..=cables)
-        .map(|i| {
-            let name = format!("l{i}");
+    names
+        .iter()
+        .map(|name| {
             object
-                .get(&name)
+                .get(name)
                 .ok_or_else(|| format!("{name} is missing (expected l1..l{cables} or lengths)"))
-                .and_then(|v| number(&name, v))
+                .and_then(|v| number(name, v.get()))
         })
         .collect()
 }
