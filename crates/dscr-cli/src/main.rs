@@ -14,7 +14,10 @@ fn main() -> ExitCode {
     match commands::run(args) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::RowsFailed(count)) => {
-            eprintln!("dscr: {count} row(s) could not be solved; see `error` in the output");
+            eprintln!(
+                "dscr: {} could not be solved; see `error` in the output",
+                dscr_cli::number::count(count, "row")
+            );
             ExitCode::from(1)
         }
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,

@@ -34,9 +34,25 @@ pub fn parse(column: &str, field: &str) -> Result<f64, String> {
         .map_err(|_| format!("{column} = {text:?} is not a number"))
 }
 
+/// `n` and `noun`, plural unless `n` is 1: "1 path point", "3 path points".
+pub fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counts_are_singular_only_for_one() {
+        assert_eq!(count(1, "path point"), "1 path point");
+        assert_eq!(count(0, "row"), "0 rows");
+        assert_eq!(count(200, "path point"), "200 path points");
+    }
 
     #[test]
     fn formatted_numbers_read_back_exactly() {

@@ -331,6 +331,15 @@ fn every_kind_of_bad_input_gets_its_answer() {
             says: "--marks must be at most --plan 2",
             warning: false,
         },
+        Case {
+            name: "picture not named png",
+            robot: None,
+            args: &["geometric-plot", "--lengths", "5.4,5.3,5.5,5.2", "--out", "{dir}/a.svg"],
+            stdin: b"",
+            status: 2,
+            says: "geometric-plot writes PNG pictures; name the file *.png",
+            warning: false,
+        },
         // Rows.
         Case {
             name: "empty field",

@@ -13,6 +13,7 @@ use crate::args::{self, Rule};
 use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
+use crate::robot_io;
 
 /// The validated settings of one calibration.
 pub struct Settings {
@@ -74,9 +75,9 @@ pub fn run(
     } else {
         writeln!(
             out,
-            "calibrated {} from {} poses of {}",
-            robot.name(),
-            measurements.len(),
+            "calibrated {} from {} of {}",
+            robot_io::name(robot).unwrap_or("the robot"),
+            number::count(measurements.len(), "pose"),
             log.display()
         )?;
         writeln!(
@@ -252,8 +253,8 @@ pub fn plan(
         );
     }
     eprintln!(
-        "planned {} poses, {} of them reference marks (reference = 1: measure their position and fill x,y,z in the log)",
-        plan.poses.len(),
+        "planned {}, {} of them reference marks (reference = 1: measure their position and fill x,y,z in the log)",
+        number::count(plan.poses.len(), "pose"),
         plan.marks.len()
     );
     eprintln!(

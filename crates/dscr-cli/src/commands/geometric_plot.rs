@@ -12,6 +12,7 @@ use crate::Outcome;
 use crate::args::{self, Rule};
 use crate::number;
 use crate::plot;
+use crate::robot_io;
 
 /// Grid points along each axis of a section.
 const SECTION_GRID: usize = 241;
@@ -26,6 +27,24 @@ pub fn run(
     anchor_radius: Option<f64>,
     out: &Path,
 ) -> Result<Outcome> {
+    // PNG is what the drawing makes; PNG data under another name would mislead.
+    if !out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        bail!(
+            "--out {}: geometric-plot writes PNG pictures; name the file *.png",
+            out.display()
+        );
+    }
+    if robot.cable_count() > plot::MAX_CABLES {
+        bail!(
+            "geometric-plot draws at most {} cables (its legend has one entry per cable); this \
+             robot has {}",
+            plot::MAX_CABLES,
+            robot.cable_count()
+        );
+    }
     let mut options = FkOptions::for_robot(robot);
     if let Some(r) = anchor_radius {
         let r = args::check("--anchor-radius", r, Rule::NonNegative("radius"))?;
@@ -125,10 +144,12 @@ pub fn run(
         })
         .collect();
     let figure = plot::SectionFigure {
-        title: format!(
-            "Intersection of the uncertainty shells (R = {} m), {}",
-            number::format(radius),
-            robot.name()
+        title: robot_io::titled(
+            &format!(
+                "Intersection of the uncertainty shells (R = {} m)",
+                number::format(radius)
+            ),
+            robot,
         ),
         panels,
         cable_count: robot.cable_count(),

@@ -14,6 +14,7 @@ use crate::csv_table;
 use crate::number;
 use crate::output::{self, AtomicFile};
 use crate::plot;
+use crate::robot_io;
 
 /// Parameter sets of a map when none are named: the paper's figures and the whole set.
 const MAP_SETS: [ParameterSet; 5] = [
@@ -295,11 +296,13 @@ fn heatmap_figure<'a>(
         })
         .collect();
     plot::HeatmapFigure {
-        title: format!(
-            "Kinematic sensitivity to {} ({}), {}",
-            describe(map.set),
-            norm_words(map.norm),
-            robot.name()
+        title: robot_io::titled(
+            &format!(
+                "Kinematic sensitivity to {} ({})",
+                describe(map.set),
+                norm_words(map.norm)
+            ),
+            robot,
         ),
         colour_bar_label: "sigma (m of position per m of parameter error)".to_owned(),
         x_label: "x (m)".to_owned(),
@@ -349,12 +352,14 @@ fn height_profile(
         });
     }
     Ok(plot::LineFigure {
-        title: format!(
-            "Kinematic sensitivity ({}) along x = {} m, y = {} m, {}",
-            norm_words(settings.norm),
-            number::format(centre.x),
-            number::format(centre.y),
-            robot.name()
+        title: robot_io::titled(
+            &format!(
+                "Kinematic sensitivity ({}) along x = {} m, y = {} m",
+                norm_words(settings.norm),
+                number::format(centre.x),
+                number::format(centre.y)
+            ),
+            robot,
         ),
         x_label: "z (m)".to_owned(),
         y_label: "sigma (m per m)".to_owned(),

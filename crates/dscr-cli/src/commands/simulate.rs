@@ -16,6 +16,7 @@ use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
 use crate::plot;
+use crate::robot_io;
 
 /// Representative points of the paper's Table I.
 const TABLE_POINTS: usize = 6;
@@ -307,9 +308,9 @@ fn report_text(
     let n = run.path.len();
     let _ = writeln!(
         t,
-        "dscr simulate: {}, {} path points, {}; geometric R = {} m; length noise {} m; seed {}",
-        robot.name(),
-        n,
+        "{}: {}, {}; geometric R = {} m; length noise {} m; seed {}",
+        robot_io::titled("dscr simulate", robot),
+        number::count(n, "path point"),
         describe_error(&settings.anchor_error),
         number::format(run.anchor_radius),
         number::format(settings.length_noise),
@@ -533,7 +534,7 @@ fn write_outputs(
     plot::path3d(
         &dir.join("path.png"),
         &plot::Path3dFigure {
-            title: format!("True path and estimates, {}", robot.name()),
+            title: robot_io::titled("True path and estimates", robot),
             series,
             anchors: robot.anchors().map(|a| [a.x, a.y, a.z]).collect(),
         },
@@ -541,7 +542,7 @@ fn write_outputs(
     plot::line_plot(
         &dir.join("errors.png"),
         &plot::LineFigure {
-            title: format!("Estimation error along the path, {}", robot.name()),
+            title: robot_io::titled("Estimation error along the path", robot),
             x_label: "path point".to_owned(),
             y_label: "error (mm)".to_owned(),
             series: run
@@ -580,9 +581,9 @@ fn write_outputs(
         plot::histogram(
             &dir.join("histogram.png"),
             &plot::HistogramFigure {
-                title: format!(
-                    "Mean error per trial over {count} anchor-error draws, {}",
-                    robot.name()
+                title: robot_io::titled(
+                    &format!("Mean error per trial over {count} anchor-error draws"),
+                    robot,
                 ),
                 x_label: "mean error per trial (mm)".to_owned(),
                 series: names

@@ -13,6 +13,7 @@ use super::axis::Axis;
 use super::canvas::{self, Canvas, Rect};
 use super::colour::{ColourRange, ColourScale, NOT_FINITE};
 use super::font;
+use crate::number::count;
 
 /// One panel of a colour map: `values[iy * xs.len() + ix]` is the value at
 /// `(xs[ix], ys[iy])`, in metres.
@@ -169,7 +170,9 @@ impl Layout {
         }
         if plot_w < MIN_PLOT || plot_h < MIN_PLOT {
             bail!(
-                "{n} panels do not fit in one figure ({rows} rows of {cols}); draw fewer at a time"
+                "{} do not fit in one figure ({} of {cols}); draw fewer at a time",
+                count(n as usize, "panel"),
+                count(rows as usize, "row")
             );
         }
         let height = fixed_h + rows * plot_h;

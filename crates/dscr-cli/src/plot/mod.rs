@@ -23,4 +23,4 @@ pub use heatmap::{HeatmapFigure, HeatmapPanel, MAX_PANELS, heatmap};
 pub use histogram::{HistogramFigure, HistogramSeries, histogram};
 pub use line::{LineFigure, Series, line_plot};
 pub use path3d::{Path3dFigure, Path3dSeries, path3d};
-pub use sections::{Circle, Marker, SectionFigure, SectionPanel, sections};
+pub use sections::{Circle, MAX_CABLES, Marker, SectionFigure, SectionPanel, sections};

@@ -22,6 +22,7 @@ use super::colour::colour_map;
 use super::font;
 use super::heatmap::{check_grid, edges, fitted};
 use super::line::series_colour;
+use crate::number::count;
 
 /// Where the inner or outer sphere of one cable's shell meets the plane of a section, in the
 /// plane's coordinates (m).
@@ -90,13 +91,18 @@ pub struct SectionFigure<'a> {
 /// one, 1220 for two), as high as drawing every panel to the same scale (in pixels per metre,
 /// equal on both axes) makes it.
 ///
-/// Fails, before writing anything, when there is no panel, a panel's grid and mask do not
+/// Fails, before writing anything, when there is no panel, more than [`MAX_CABLES`] cables,
+/// a panel's grid and mask do not
 /// agree, a value is not finite, a view is empty, a circle's radius is negative or its cable
 /// not one of the figure's; and when `path` cannot be written.
 pub fn sections(path: &Path, figure: &SectionFigure) -> Result<()> {
     let layout = Layout::of(figure)?;
     canvas::write_png(path, layout.size, |canvas| layout.draw(canvas, figure))
 }
+
+/// The most cables a section figure draws: the legend has one entry per cable, and beyond
+/// about 430 it leaves the panels no room (400 keeps a margin for longer labels).
+pub const MAX_CABLES: usize = 400;
 
 /// Empty border around the figure.
 const MARGIN: i32 = 20;
@@ -274,8 +280,9 @@ impl Layout {
                 .any(|(x, y)| pixels(x).min(pixels(y)) < MIN_PLOT / 2)
         {
             bail!(
-                "{n} panels do not fit in one figure ({} rows of {cols}); draw fewer at a time",
-                rows.len()
+                "{} do not fit in one figure ({} of {cols}); draw fewer at a time",
+                count(n, "panel"),
+                count(rows.len(), "row")
             );
         }
 
@@ -456,6 +463,13 @@ impl Layout {
 fn check(figure: &SectionFigure) -> Result<()> {
     if figure.panels.is_empty() {
         bail!("a section figure needs at least one panel");
+    }
+    if figure.cable_count > MAX_CABLES {
+        bail!(
+            "a section figure draws at most {MAX_CABLES} cables (its legend has one entry per \
+             cable); this one has {}",
+            figure.cable_count
+        );
     }
     let finite = |points: &[f64]| points.iter().all(|v| v.is_finite());
     for (k, panel) in figure.panels.iter().enumerate() {
