@@ -390,3 +390,63 @@ fn a_closed_pipe_ends_quietly() {
     assert!(stderr(&out).is_empty(), "{}", stderr(&out));
     assert!(out.status.success());
 }
+
+/// The README's synopsis lists every option that `dscr COMMAND --help` lists, and no other.
+#[test]
+fn the_readme_synopsis_lists_every_option_of_the_help() {
+    use std::collections::{BTreeMap, BTreeSet};
+    let readme = include_str!("../../../README.md");
+    let start = readme
+        .find("## The `dscr` command")
+        .expect("the synopsis section");
+    let block: Vec<&str> = readme[start..]
+        .lines()
+        .skip_while(|l| !l.starts_with("    dscr"))
+        .take_while(|l| l.starts_with("    "))
+        .collect();
+    let options = |text: &str| -> BTreeSet<String> {
+        text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .filter(|w| w.starts_with("--") && w.len() > 2)
+            .map(str::to_owned)
+            .collect()
+    };
+    let mut synopsis: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut command = String::new();
+    for line in &block {
+        if let Some(rest) = line.trim_start().strip_prefix("dscr [--robot FILE] ") {
+            command = rest
+                .split_whitespace()
+                .next()
+                .expect("a command")
+                .to_owned();
+        } else if line.trim_start().starts_with("dscr ") {
+            continue;
+        }
+        synopsis
+            .entry(command.clone())
+            .or_default()
+            .extend(options(line));
+    }
+    let help = stdout(&run(&["--help"], ""));
+    let commands: Vec<String> = help
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(str::to_owned)
+        .collect();
+    assert!(commands.len() >= 9, "{commands:?}");
+    for command in commands {
+        let help = stdout(&run(&[&command, "--help"], ""));
+        let listed: BTreeSet<String> = help
+            .lines()
+            .filter(|l| l.trim_start().starts_with('-'))
+            .flat_map(|l| options(l.split("  ").find(|p| !p.is_empty()).unwrap_or(l)))
+            .filter(|o| o != "--help" && o != "--version")
+            .collect();
+        let written = synopsis.get(&command).cloned().unwrap_or_default();
+        assert_eq!(written, listed, "the README synopsis of `dscr {command}`");
+    }
+}
