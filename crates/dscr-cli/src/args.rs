@@ -18,7 +18,8 @@ use clap::{Parser, Subcommand};
     long_about,
     after_help = "Exit status: 0 success; 1 some rows could not be computed (every row is still \
                   written, with an `error` column); 2 the command could not run (bad arguments, \
-                  input file or robot file)."
+                  input file or robot file); 130 or 143 stopped by SIGINT or SIGTERM (no \
+                  temporary file is left behind)."
 )]
 pub struct Args {
     /// Robot file (TOML; see the README or `dscr robot` for the format). May stand before or
@@ -36,7 +37,9 @@ pub struct Io {
     /// Input CSV with a header row (default: standard input; `-` also means standard input).
     #[arg(long, short, value_name = "FILE")]
     pub input: Option<PathBuf>,
-    /// Output CSV (default: standard output).
+    /// Output CSV (default: standard output). Written to a temporary beside it and renamed
+    /// into place when complete, so a run that stops leaves an existing file as it was
+    /// (track writes the file as it goes); the input file itself is refused.
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }
@@ -290,7 +293,7 @@ pub enum Command {
         /// Anchor-uncertainty radius R (m) (default: the robot's uncertainty.anchor_radius).
         #[arg(long, value_name = "M", allow_negative_numbers = true)]
         anchor_radius: Option<f64>,
-        /// Output PNG file.
+        /// Output PNG file (its name must end in .png).
         #[arg(long, value_name = "FILE.png")]
         out: PathBuf,
     },

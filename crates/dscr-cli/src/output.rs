@@ -84,7 +84,9 @@ fn install_signal_handler() {}
 pub struct AtomicFile {
     /// The file to replace (a symbolic link's target, so that the link stays a link).
     target: PathBuf,
-    temp: PathBuf,
+    /// None when `target` is not a regular file (`/dev/null`, a named pipe): that is
+    /// written in place, as renaming over it would replace the device or pipe itself.
+    temp: Option<PathBuf>,
     writer: BufWriter<File>,
     committed: bool,
 }
@@ -107,6 +109,16 @@ impl AtomicFile {
         if let Some(meta) = &existing {
             if meta.is_dir() {
                 bail!("cannot write {}: it is a folder", path.display());
+            }
+            if !meta.is_file() {
+                let file = File::create(path)
+                    .with_context(|| format!("cannot write output file {}", path.display()))?;
+                return Ok(Self {
+                    target: path.to_path_buf(),
+                    temp: None,
+                    writer: BufWriter::new(file),
+                    committed: false,
+                });
             }
             // Renaming over a file needs only the folder's permission; a file the user may
             // not write stays protected as it would be if it were written in place.
@@ -139,7 +151,7 @@ impl AtomicFile {
         }
         Ok(Self {
             target,
-            temp,
+            temp: Some(temp),
             writer: BufWriter::new(file),
             committed: false,
         })
@@ -150,10 +162,15 @@ impl AtomicFile {
         let shown = self.target.display().to_string();
         self.writer
             .flush()
-            .and_then(|()| self.writer.get_ref().sync_all())
             .with_context(|| format!("cannot write {shown}"))?;
-        fs::rename(&self.temp, &self.target)
-            .with_context(|| format!("cannot write {shown}: renaming its temporary failed"))?;
+        if let Some(temp) = &self.temp {
+            self.writer
+                .get_ref()
+                .sync_all()
+                .with_context(|| format!("cannot write {shown}"))?;
+            fs::rename(temp, &self.target)
+                .with_context(|| format!("cannot write {shown}: renaming its temporary failed"))?;
+        }
         self.committed = true;
         Ok(())
     }
@@ -173,10 +190,12 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if !self.committed {
-            let _ = fs::remove_file(&self.temp);
+        if let Some(temp) = &self.temp {
+            if !self.committed {
+                let _ = fs::remove_file(temp);
+            }
+            deregister(temp);
         }
-        deregister(&self.temp);
     }
 }
 
@@ -454,6 +473,17 @@ mod tests {
         file.commit().expect("commit");
         assert_eq!(fs::read_to_string(&path).expect("read"), "new\n");
         assert_eq!(names(dir.path()), ["out.csv"]);
+    }
+
+    /// A device is written in place: renaming over `/dev/null` would replace it.
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_in_place() {
+        write(Path::new("/dev/null"), b"gone\n").expect("write");
+        let meta = fs::metadata("/dev/null").expect("/dev/null");
+        assert!(!meta.is_file());
+        let temp = format!("/dev/.null.dscr-tmp-{}", std::process::id());
+        assert!(!Path::new(&temp).exists());
     }
 
     #[cfg(unix)]

@@ -2,6 +2,8 @@
 //! written, a run that stops leaves an existing output as it was and no temporary behind
 //! (also when it is killed by SIGINT or SIGTERM), and `--out DIR` is checked before the work.
 
+#![cfg(unix)]
+
 mod common;
 
 use std::fs;
