@@ -158,10 +158,16 @@ fn jsonl_skips_blank_lines_by_the_same_rule() {
         err.contains("row 2 (line 4): the line is not valid JSON"),
         "{err}"
     );
-    // Nothing but blank lines is an empty input.
-    let out = run(&["track", "--format", "jsonl"], "\n\n");
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("standard input is empty"));
+    // No input, or nothing but blank lines, is an empty input, as in every command.
+    for empty in ["", "\n\n"] {
+        let out = run(&["track", "--format", "jsonl"], empty);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(
+            stderr(&out).contains("dscr: error: standard input is empty: expected one JSON object"),
+            "{}",
+            stderr(&out)
+        );
+    }
 }
 
 /// Commands that stop at a bad row (a path file, a calibration log) number it the same way.
