@@ -10,10 +10,14 @@ use dscr_cli::{Outcome, args, commands, is_broken_pipe};
 
 fn main() -> ExitCode {
     let args = args::Args::parse();
+    dscr_cli::output::handle_signals();
     match commands::run(args) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::RowsFailed(count)) => {
-            eprintln!("dscr: {count} row(s) could not be solved; see `error` in the output");
+            eprintln!(
+                "dscr: {} could not be solved; see `error` in the output",
+                dscr_cli::number::count(count, "row")
+            );
             ExitCode::from(1)
         }
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,

@@ -73,6 +73,9 @@ fn check(case: &Case, dir: &Path) {
 #[test]
 fn every_kind_of_bad_input_gets_its_answer() {
     let dir = tempfile::tempdir().expect("temp dir");
+    // Files some cases name: an input, and a plain file no folder can be made under.
+    std::fs::write(dir.path().join("same.csv"), "x,y,z\n0,0,-2\n").expect("write");
+    std::fs::write(dir.path().join("plain-file"), "").expect("write");
     let cases = [
         // Files.
         Case {
@@ -228,6 +231,115 @@ fn every_kind_of_bad_input_gets_its_answer() {
             says: "more than once",
             warning: false,
         },
+        Case {
+            name: "output is the input",
+            robot: None,
+            args: &["ik", "--input", "{dir}/same.csv", "--output", "{dir}/same.csv"],
+            stdin: b"",
+            status: 2,
+            says: "are the same file",
+            warning: false,
+        },
+        Case {
+            name: "output folder cannot be written",
+            robot: None,
+            args: &["simulate", "--out", "{dir}/plain-file/out"],
+            stdin: b"",
+            status: 2,
+            says: "cannot create the output folder",
+            warning: false,
+        },
+        // Option values.
+        Case {
+            name: "option below its minimum",
+            robot: None,
+            args: &["fk", "--condition-limit", "0.5"],
+            stdin: b"",
+            status: 2,
+            says: "--condition-limit must be at least 1 (got 0.5)",
+            warning: false,
+        },
+        Case {
+            name: "negative option value track",
+            robot: None,
+            args: &["track", "--condition-limit", "-5"],
+            stdin: b"",
+            status: 2,
+            says: "--condition-limit must be at least 1 (got -5)",
+            warning: false,
+        },
+        Case {
+            name: "negative tolerance",
+            robot: None,
+            args: &["fk", "--method", "geometric", "--tolerance", "-1"],
+            stdin: b"",
+            status: 2,
+            says: "--tolerance must be a finite tolerance > 0 (got -1)",
+            warning: false,
+        },
+        Case {
+            name: "tolerance below the floor",
+            robot: None,
+            args: &["fk", "--method", "geometric", "--tolerance", "1e-9"],
+            stdin: b"",
+            status: 2,
+            says: "--tolerance must be at least 2.5e-7 m with anchor radius 0.25 m",
+            warning: false,
+        },
+        Case {
+            name: "negative grid",
+            robot: None,
+            args: &["simulate", "--grid", "-1"],
+            stdin: b"",
+            status: 2,
+            says: "--grid must be a finite step > 0 (got -1)",
+            warning: false,
+        },
+        Case {
+            name: "negative step",
+            robot: None,
+            args: &["sensitivity", "--map", "--step", "-1", "--out", "{dir}/map"],
+            stdin: b"",
+            status: 2,
+            says: "--step must be a finite step > 0 (got -1)",
+            warning: false,
+        },
+        Case {
+            name: "negative length noise",
+            robot: None,
+            args: &["simulate", "--length-noise", "-1"],
+            stdin: b"",
+            status: 2,
+            says: "--length-noise must be a finite standard deviation >= 0 (got -1)",
+            warning: false,
+        },
+        Case {
+            name: "negative anchor radius",
+            robot: None,
+            args: &["fk", "--anchor-radius", "-0.1"],
+            stdin: b"",
+            status: 2,
+            says: "--anchor-radius must be a finite radius >= 0 (got -0.1)",
+            warning: false,
+        },
+        Case {
+            name: "marks beyond the plan",
+            robot: None,
+            args: &["calibrate", "--plan", "2"],
+            stdin: b"",
+            status: 2,
+            says: "--marks must be at most --plan 2",
+            warning: false,
+        },
+        Case {
+            name: "picture not named png",
+            robot: None,
+            args: &["geometric-plot", "--lengths", "5.4,5.3,5.5,5.2", "--out", "{dir}/a.svg"],
+            stdin: b"",
+            status: 2,
+            says: "geometric-plot writes PNG pictures; name the file *.png",
+            warning: false,
+        },
         // Rows.
         Case {
             name: "empty field",
@@ -281,6 +393,24 @@ fn every_kind_of_bad_input_gets_its_answer() {
             stdin: b"l1,l2,l3,l4\n5,5,5\n",
             status: 1,
             says: "3 fields but the header has 4",
+            warning: false,
+        },
+        Case {
+            name: "unclosed quote",
+            robot: None,
+            args: &["fk"],
+            stdin: b"l1,l2,l3,l4\n\"5,5,5,5\n",
+            status: 1,
+            says: "unclosed quote (opened at column 1) on line 2",
+            warning: false,
+        },
+        Case {
+            name: "unclosed quote in the header",
+            robot: None,
+            args: &["fk"],
+            stdin: b"l1,\"l2,l3,l4\n5,5,5,5\n",
+            status: 2,
+            says: "the header has an unclosed quote (opened at column 4) on line 1",
             warning: false,
         },
         Case {

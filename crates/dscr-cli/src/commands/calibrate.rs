@@ -9,7 +9,11 @@ use nalgebra::Vector3;
 use serde_json::json;
 
 use crate::Outcome;
+use crate::args::{self, Rule};
+use crate::csv_line::{FileRows, Place};
 use crate::number;
+use crate::output::{self, AtomicFile};
+use crate::robot_io;
 
 /// The validated settings of one calibration.
 pub struct Settings {
@@ -25,18 +29,19 @@ pub fn run(
     settings: &Settings,
     output: Option<&Path>,
 ) -> Result<Outcome> {
-    if !(settings.length_noise.is_finite() && settings.length_noise > 0.0) {
-        bail!(
-            "--length-noise {} must be a finite standard deviation > 0 (m)",
-            settings.length_noise
-        );
-    }
+    args::check(
+        "--length-noise",
+        settings.length_noise,
+        Rule::Positive("standard deviation"),
+    )?;
     let loss = match settings.huber {
         None => Loss::Squared,
-        Some(k) if k.is_finite() && k > 0.0 => Loss::Huber(k),
-        Some(k) => bail!("--huber {k} must be a finite threshold > 0 (standard deviations)"),
+        Some(k) => Loss::Huber(args::check("--huber", k, Rule::Positive("threshold"))?),
     };
-    let measurements = read_log(robot, log)?;
+    output::check_not_input(("--input", Some(log)), ("--output", output))?;
+    // Created before the work, so that an output that cannot be written stops it at once.
+    let file = output.map(AtomicFile::create).transpose()?;
+    let (measurements, places) = read_log(robot, log)?;
     let options = CalibrationOptions {
         length_noise: settings.length_noise,
         estimate_offsets: settings.estimate_offsets,
@@ -45,9 +50,8 @@ pub fn run(
     };
     let result = calibration::calibrate(robot, &measurements, &options)
         .with_context(|| format!("calibration from {}", log.display()))?;
-    if let Some(path) = output {
-        std::fs::write(path, result.robot.to_toml_string())
-            .with_context(|| format!("cannot write {}", path.display()))?;
+    if let Some(file) = file {
+        output::commit_with(file, result.robot.to_toml_string().as_bytes())?;
     }
     let mut out = std::io::stdout().lock();
     let triple = |v: &Vector3<f64>| [v.x, v.y, v.z];
@@ -71,9 +75,9 @@ pub fn run(
     } else {
         writeln!(
             out,
-            "calibrated {} from {} poses of {}",
-            robot.name(),
-            measurements.len(),
+            "calibrated {} from {} of {}",
+            robot_io::name(robot).unwrap_or("the robot"),
+            number::count(measurements.len(), "pose"),
             log.display()
         )?;
         writeln!(
@@ -139,9 +143,10 @@ pub fn run(
             let rows: Vec<String> = result
                 .outliers
                 .iter()
-                .map(|k| (k + 1).to_string())
+                .filter_map(|&k| places.get(k))
+                .map(Place::to_string)
                 .collect();
-            writeln!(out, "outlier poses (rows): {}", rows.join(", "))?;
+            writeln!(out, "outlier poses: {}", rows.join(", "))?;
         }
         if result.frame_from_prior {
             writeln!(
@@ -157,54 +162,52 @@ pub fn run(
     Ok(Outcome::Success)
 }
 
-/// The log: readings l1..ln per row, and x,y,z where known.
-fn read_log(robot: &dscr::Robot, log: &Path) -> Result<Vec<Measurement>> {
-    let source = log.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(log)
-        .with_context(|| format!("cannot open log {source}"))?;
-    let header = reader
-        .headers()
-        .with_context(|| format!("cannot read {source}"))?
-        .clone();
-    let find = |name: &str| {
-        header.iter().position(|h| {
-            h.trim()
-                .trim_start_matches('\u{feff}')
-                .eq_ignore_ascii_case(name)
-        })
-    };
-    let mut lengths = Vec::new();
-    for i in 1..=robot.cable_count() {
-        let name = format!("l{i}");
-        lengths.push((
-            find(&name).with_context(|| format!("{source} has no column `{name}`"))?,
-            name,
-        ));
-    }
-    let position = match (find("x"), find("y"), find("z")) {
+/// The log: readings l1..ln per row, and x,y,z where known; with each pose's row and line.
+fn read_log(robot: &dscr::Robot, log: &Path) -> Result<(Vec<Measurement>, Vec<Place>)> {
+    let needed = super::length_columns(robot.cable_count());
+    let mut rows = FileRows::open(log, "log", &needed)?;
+    let header = &rows.header;
+    let lengths = header.columns(&log.display().to_string(), &needed)?;
+    let position = match (header.find("x"), header.find("y"), header.find("z")) {
         (Some(x), Some(y), Some(z)) => Some([x, y, z]),
         (None, None, None) => None,
-        _ => bail!("{source} has some but not all of the columns x, y, z"),
+        _ => bail!(
+            "{} has some but not all of the columns x, y, z",
+            log.display()
+        ),
     };
     let mut measurements = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let at = |m: String| anyhow::anyhow!("{source}: row {} (line {}): {m}", k + 1, k + 2);
-        let record = record.map_err(|e| at(e.to_string()))?;
+    let mut places = Vec::new();
+    while let Some(row) = rows.next_row()? {
+        // Checked here, so that the message names the row and line of the file, not the
+        // library's pose index.
+        let checked = |k: usize, name: &str| {
+            let value = row.value(k, name)?;
+            if !value.is_finite() {
+                return Err(row.error(format!("{name} = {value} is not finite")));
+            }
+            if value.abs() > dscr::MAX_MAGNITUDE {
+                return Err(row.error(format!(
+                    "{name} = {value} is too large (beyond {} m)",
+                    dscr::MAX_MAGNITUDE
+                )));
+            }
+            Ok(value)
+        };
         let mut readings = Vec::with_capacity(lengths.len());
-        for (c, name) in &lengths {
-            readings.push(number::parse(name, record.get(*c).unwrap_or("")).map_err(at)?);
+        for (&k, name) in lengths.iter().zip(&needed) {
+            readings.push(checked(k, name)?);
         }
         let known_position = match position {
             Some(cols)
                 if cols
                     .iter()
-                    .any(|&c| !record.get(c).unwrap_or("").trim().is_empty()) =>
+                    .zip(["x", "y", "z"])
+                    .any(|(&k, name)| row.text(k, name).is_ok_and(|t| !t.trim().is_empty())) =>
             {
                 let mut p = Vector3::zeros();
-                for (axis, (&c, name)) in cols.iter().zip(["x", "y", "z"]).enumerate() {
-                    p[axis] = number::parse(name, record.get(c).unwrap_or("")).map_err(at)?;
+                for (axis, (&k, name)) in cols.iter().zip(["x", "y", "z"]).enumerate() {
+                    p[axis] = checked(k, name)?;
                 }
                 Some(p)
             }
@@ -214,11 +217,12 @@ fn read_log(robot: &dscr::Robot, log: &Path) -> Result<Vec<Measurement>> {
             readings,
             known_position,
         });
+        places.push(row.place());
     }
     if measurements.is_empty() {
-        bail!("{source} has no poses");
+        bail!("{} has no poses", log.display());
     }
-    Ok(measurements)
+    Ok((measurements, places))
 }
 
 /// `--plan K`: the poses to drive to, as CSV x,y,z,reference (1 for the reference marks);
@@ -230,6 +234,13 @@ pub fn plan(
     estimate_offsets: bool,
     output: Option<&Path>,
 ) -> Result<Outcome> {
+    args::check("--plan", count as f64, Rule::AtLeast(1.0))?;
+    if marks > count {
+        bail!(
+            "--marks must be at most --plan {count}: the marks are some of the poses (got {marks})"
+        );
+    }
+    let file = output.map(AtomicFile::create).transpose()?;
     let plan = calibration::plan_calibration(robot, count, marks, estimate_offsets)?;
     let mut text = String::from("x,y,z,reference\n");
     for (k, p) in plan.poses.iter().enumerate() {
@@ -242,8 +253,8 @@ pub fn plan(
         );
     }
     eprintln!(
-        "planned {} poses, {} of them reference marks (reference = 1: measure their position and fill x,y,z in the log)",
-        plan.poses.len(),
+        "planned {}, {} of them reference marks (reference = 1: measure their position and fill x,y,z in the log)",
+        number::count(plan.poses.len(), "pose"),
         plan.marks.len()
     );
     eprintln!(
@@ -255,9 +266,8 @@ pub fn plan(
             ""
         }
     );
-    match output {
-        Some(path) => std::fs::write(path, text)
-            .with_context(|| format!("cannot write {}", path.display()))?,
+    match file {
+        Some(file) => output::commit_with(file, text.as_bytes())?,
         None => {
             let mut out = std::io::stdout().lock();
             out.write_all(text.as_bytes())?;

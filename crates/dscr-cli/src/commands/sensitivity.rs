@@ -1,8 +1,7 @@
 //! `dscr sensitivity`: the kinematic-sensitivity index at given positions, or as workspace maps
 //! with pictures (the paper's Figs. 3-5).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
@@ -10,10 +9,12 @@ use dscr::sensitivity::{self, Norm, ParameterSet, SensitivityMap};
 use nalgebra::Vector3;
 
 use crate::Outcome;
-use crate::args::Io;
+use crate::args::{self, Io, Rule};
 use crate::csv_table;
 use crate::number;
+use crate::output::{self, AtomicFile};
 use crate::plot;
+use crate::robot_io;
 
 /// Parameter sets of a map when none are named: the paper's figures and the whole set.
 const MAP_SETS: [ParameterSet; 5] = [
@@ -63,11 +64,8 @@ impl Settings {
             };
         }
         if let Some((anchor, length)) = bounds {
-            for (flag, value) in [("--anchor-bound", anchor), ("--length-bound", length)] {
-                if !(value.is_finite() && value >= 0.0) {
-                    bail!("{flag} {value} must be a finite length >= 0 (m)");
-                }
-            }
+            args::check("--anchor-bound", anchor, Rule::NonNegative("length"))?;
+            args::check("--length-bound", length, Rule::NonNegative("length"))?;
         }
         Ok(Self {
             sets,
@@ -139,8 +137,7 @@ pub fn run_map(
 ) -> Result<Outcome> {
     let workspace = robot.workspace_or_default();
     let (xs, ys, heights) = map_grid(robot, heights, step)?;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+    output::writable_dir("--out", dir)?;
 
     let total = settings.sets.len() * heights.len() * xs.len() * ys.len();
     let bar = super::progress_bar(total as u64, "points");
@@ -204,8 +201,8 @@ pub fn map_grid(
     } else {
         heights.to_vec()
     };
-    if let Some(z) = heights.iter().find(|z| !z.is_finite()) {
-        bail!("--heights: {z} is not a finite height (m)");
+    for &z in &heights {
+        args::check("--heights", z, Rule::Finite)?;
     }
     if heights.len() > plot::MAX_PANELS {
         bail!(
@@ -215,9 +212,7 @@ pub fn map_grid(
         );
     }
     let step = step.unwrap_or((workspace.max.x - workspace.min.x) / 140.0);
-    if !(step.is_finite() && step > 0.0) {
-        bail!("--step {step} must be a finite length > 0 (m)");
-    }
+    args::check("--step", step, Rule::Positive("step"))?;
     let xs = grid(workspace.min.x, workspace.max.x, step)?;
     let ys = grid(workspace.min.y, workspace.max.y, step)?;
     Ok((xs, ys, heights))
@@ -239,8 +234,7 @@ fn grid(min: f64, max: f64, step: f64) -> Result<Vec<f64>> {
 
 /// Writes every map to `path` as CSV, calling `progress(k)` after each `k` more rows.
 fn write_map_csv(path: &Path, maps: &[SensitivityMap], progress: &dyn Fn(usize)) -> Result<()> {
-    let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let mut out = BufWriter::new(file);
+    let mut out = AtomicFile::create(path)?;
     writeln!(out, "set,norm,x,y,z,sigma")?;
     for map in maps {
         for (h, z) in map.heights.iter().enumerate() {
@@ -262,8 +256,7 @@ fn write_map_csv(path: &Path, maps: &[SensitivityMap], progress: &dyn Fn(usize))
             }
         }
     }
-    out.flush()?;
-    Ok(())
+    out.commit()
 }
 
 /// What a parameter set is, in a title.
@@ -303,11 +296,13 @@ fn heatmap_figure<'a>(
         })
         .collect();
     plot::HeatmapFigure {
-        title: format!(
-            "Kinematic sensitivity to {} ({}), {}",
-            describe(map.set),
-            norm_words(map.norm),
-            robot.name()
+        title: robot_io::titled(
+            &format!(
+                "Kinematic sensitivity to {} ({})",
+                describe(map.set),
+                norm_words(map.norm)
+            ),
+            robot,
         ),
         colour_bar_label: "sigma (m of position per m of parameter error)".to_owned(),
         x_label: "x (m)".to_owned(),
@@ -357,12 +352,14 @@ fn height_profile(
         });
     }
     Ok(plot::LineFigure {
-        title: format!(
-            "Kinematic sensitivity ({}) along x = {} m, y = {} m, {}",
-            norm_words(settings.norm),
-            number::format(centre.x),
-            number::format(centre.y),
-            robot.name()
+        title: robot_io::titled(
+            &format!(
+                "Kinematic sensitivity ({}) along x = {} m, y = {} m",
+                norm_words(settings.norm),
+                number::format(centre.x),
+                number::format(centre.y)
+            ),
+            robot,
         ),
         x_label: "z (m)".to_owned(),
         y_label: "sigma (m per m)".to_owned(),

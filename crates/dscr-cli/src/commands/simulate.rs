@@ -2,24 +2,38 @@
 //! and a report.
 
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use dscr::sim::{self, AnchorError, SimConfig, SimRun, TrialsSummary};
 use nalgebra::Vector3;
 use serde_json::json;
 
 use crate::Outcome;
+use crate::args::{self, Rule};
+use crate::csv_line::{FileRows, Place};
 use crate::number;
+use crate::output::{self, AtomicFile};
 use crate::plot;
+use crate::robot_io;
 
 /// Representative points of the paper's Table I.
 const TABLE_POINTS: usize = 6;
 
 /// The methods the paper proposes, whose claim is checked against `conventional`.
 const PROPOSED: [&str; 2] = ["least-squares", "geometric"];
+
+/// The files `--out` writes (trials.csv and histogram.png only with `--trials`).
+const OUTPUT_FILES: [&str; 7] = [
+    "path.csv",
+    "summary.csv",
+    "path.png",
+    "errors.png",
+    "report.md",
+    "trials.csv",
+    "histogram.png",
+];
 
 /// The validated settings of one `simulate` run.
 pub struct Settings {
@@ -50,7 +64,19 @@ pub fn parse_anchor_error(text: &str) -> Result<AnchorError> {
         (t.parse::<f64>(), AnchorError::Fraction as fn(f64) -> _)
     };
     match value {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(error(v)),
+        Ok(v) if v.is_finite() && v >= 0.0 => {
+            let plain = !t.ends_with('%') && !t.ends_with('m');
+            if plain && v > 1.0 {
+                // `5` meant as 5 % would be a 100 times larger error, silently.
+                eprintln!(
+                    "dscr: warning: --anchor-error {t} is read as a fraction, {} % of each \
+                     anchor's horizontal distance from the anchors' centre; values above 1 are \
+                     fractions too (write {t}% for {t} %, or {t}m for a bound in metres)",
+                    number::format(v * 100.0)
+                );
+            }
+            Ok(error(v))
+        }
         _ => bail!(
             "--anchor-error {text:?}: expected a fraction such as 5% or 0.05, or a bound in metres such as 0.2m, >= 0"
         ),
@@ -82,11 +108,13 @@ fn describe_error(error: &AnchorError) -> String {
 }
 
 pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
-    if !(settings.length_noise.is_finite() && settings.length_noise >= 0.0) {
-        bail!(
-            "--length-noise {} must be a finite standard deviation >= 0 (m)",
-            settings.length_noise
-        );
+    args::check(
+        "--length-noise",
+        settings.length_noise,
+        Rule::NonNegative("standard deviation"),
+    )?;
+    if let Some(n) = settings.trials {
+        args::check("--trials", n as f64, Rule::AtLeast(1.0))?;
     }
     let offsets = match settings.length_offset.as_slice() {
         [] => Vec::new(),
@@ -98,8 +126,21 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
             robot.cable_count()
         ),
     };
-    if let Some(o) = offsets.iter().find(|o| !o.is_finite()) {
-        bail!("--length-offset {o} is not finite");
+    for &o in &offsets {
+        args::check("--length-offset", o, Rule::Finite)?;
+    }
+    if let Some(dir) = &settings.out {
+        // Before the work: a run whose pictures cannot be written must not print a report
+        // first and fail after it.
+        output::writable_dir("--out", dir)?;
+        if let Some(file) = &settings.path {
+            for name in OUTPUT_FILES {
+                output::check_not_input(
+                    ("--path", Some(file.as_path())),
+                    ("--out", Some(dir.join(name).as_path())),
+                )?;
+            }
+        }
     }
     let path = load_path(robot, settings)?;
     let config = SimConfig {
@@ -151,12 +192,10 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
     if let Some(file) = &settings.path {
         let points = read_path(file)?;
         warn_outside(&points, &workspace, file);
-        return Ok(points);
+        return Ok(points.into_iter().map(|(p, _)| p).collect());
     }
     if let Some(step) = settings.grid {
-        if !(step.is_finite() && step > 0.0) {
-            bail!("--grid {step} must be a finite step > 0 (m)");
-        }
+        args::check("--grid", step, Rule::Positive("step"))?;
         let count =
             |k: usize| ((workspace.max[k] - workspace.min[k]) / step + 1e-9).floor() as usize + 1;
         let total = count(0) * count(1) * count(2);
@@ -174,66 +213,43 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
         }
         return Ok(points);
     }
-    if settings.points < 2 {
-        bail!("--points {} must be at least 2", settings.points);
-    }
+    args::check("--points", settings.points as f64, Rule::AtLeast(2.0))?;
     Ok(sim::spiral_path(&workspace, settings.points))
 }
 
 /// A warning on stderr when points of the path file lie outside the robot's workspace: they
 /// are simulated all the same (a path may leave it on purpose), but a wrong unit or sign is
 /// the likelier cause.
-fn warn_outside(points: &[Vector3<f64>], workspace: &dscr::Workspace, file: &Path) {
-    let outside: Vec<usize> = (0..points.len())
-        .filter(|&k| points.get(k).is_some_and(|p| !workspace.contains(p)))
-        .collect();
-    if let Some(first) = outside.first() {
+fn warn_outside(points: &[(Vector3<f64>, Place)], workspace: &dscr::Workspace, file: &Path) {
+    let mut outside = points.iter().filter(|(p, _)| !workspace.contains(p));
+    if let Some((_, place)) = outside.next() {
         eprintln!(
-            "dscr: warning: {} of the {} points of {} lie outside the robot's workspace {:?} .. {:?} (m), the first on row {}; they are simulated all the same",
-            outside.len(),
+            "dscr: warning: {} of the {} points of {} lie outside the robot's workspace {:?} .. {:?} (m), the first on {}; they are simulated all the same",
+            outside.count() + 1,
             points.len(),
             file.display(),
             <[f64; 3]>::from(workspace.min),
             <[f64; 3]>::from(workspace.max),
-            first + 1
+            place
         );
     }
 }
 
-fn read_path(file: &Path) -> Result<Vec<Vector3<f64>>> {
-    let source = file.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(file)
-        .with_context(|| format!("cannot open path file {source}"))?;
-    let header = reader
-        .headers()
-        .with_context(|| format!("cannot read {source}"))?
-        .clone();
-    let find = |name: &str| {
-        header
-            .iter()
-            .position(|h| {
-                h.trim()
-                    .trim_start_matches('\u{feff}')
-                    .eq_ignore_ascii_case(name)
-            })
-            .with_context(|| format!("{source} has no column `{name}`; a path needs x,y,z (m)"))
-    };
-    let columns = [find("x")?, find("y")?, find("z")?];
+/// The points of a path file, with the row and line of each.
+fn read_path(file: &Path) -> Result<Vec<(Vector3<f64>, Place)>> {
+    let needed = ["x", "y", "z"].map(str::to_owned);
+    let mut rows = FileRows::open(file, "path file", &needed)?;
+    let columns = rows.header.columns(&file.display().to_string(), &needed)?;
     let mut points = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{source}: row {}", k + 1))?;
+    while let Some(row) = rows.next_row()? {
         let mut p = Vector3::zeros();
-        for (axis, (&c, name)) in columns.iter().zip(["x", "y", "z"]).enumerate() {
-            let field = record.get(c).unwrap_or("");
-            p[axis] = crate::number::parse(name, field)
-                .map_err(|m| anyhow::anyhow!("{source}: row {} (line {}): {m}", k + 1, k + 2))?;
+        for (axis, (&k, name)) in columns.iter().zip(&needed).enumerate() {
+            p[axis] = row.value(k, name)?;
         }
-        points.push(p);
+        points.push((p, row.place()));
     }
     if points.is_empty() {
-        bail!("{source} has no path points");
+        bail!("{} has no path points", file.display());
     }
     Ok(points)
 }
@@ -308,9 +324,9 @@ fn report_text(
     let n = run.path.len();
     let _ = writeln!(
         t,
-        "dscr simulate: {}, {} path points, {}; geometric R = {} m; length noise {} m; seed {}",
-        robot.name(),
-        n,
+        "{}: {}, {}; geometric R = {} m; length noise {} m; seed {}",
+        robot_io::titled("dscr simulate", robot),
+        number::count(n, "path point"),
         describe_error(&settings.anchor_error),
         number::format(run.anchor_radius),
         number::format(settings.length_noise),
@@ -475,14 +491,9 @@ fn write_outputs(
     trials: Option<&TrialsSummary>,
     text: &str,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
-    let create = |name: &str| -> Result<BufWriter<File>> {
-        let p = dir.join(name);
-        Ok(BufWriter::new(File::create(&p).with_context(|| {
-            format!("cannot create {}", p.display())
-        })?))
-    };
+    // Each file is written atomically; the folder as a whole is not (a run that fails half
+    // way leaves the files it finished new and the others as they were).
+    let create = |name: &str| AtomicFile::create(&dir.join(name));
     // path.csv: every point, the truth, every estimate and its error.
     let mut out = create("path.csv")?;
     let mut header = vec!["point".to_owned(), "x".into(), "y".into(), "z".into()];
@@ -510,7 +521,7 @@ fn write_outputs(
         }
         writeln!(out, "{}", row.join(","))?;
     }
-    out.flush()?;
+    out.commit()?;
     let mut out = create("summary.csv")?;
     writeln!(out, "method,mean,rms,max,failures")?;
     for m in &run.methods {
@@ -525,7 +536,7 @@ fn write_outputs(
             s.failures
         )?;
     }
-    out.flush()?;
+    out.commit()?;
 
     let mut series = vec![plot::Path3dSeries {
         label: "true path".to_owned(),
@@ -546,7 +557,7 @@ fn write_outputs(
     plot::path3d(
         &dir.join("path.png"),
         &plot::Path3dFigure {
-            title: format!("True path and estimates, {}", robot.name()),
+            title: robot_io::titled("True path and estimates", robot),
             series,
             anchors: robot.anchors().map(|a| [a.x, a.y, a.z]).collect(),
         },
@@ -554,7 +565,7 @@ fn write_outputs(
     plot::line_plot(
         &dir.join("errors.png"),
         &plot::LineFigure {
-            title: format!("Estimation error along the path, {}", robot.name()),
+            title: robot_io::titled("Estimation error along the path", robot),
             x_label: "path point".to_owned(),
             y_label: "error (mm)".to_owned(),
             series: run
@@ -589,13 +600,13 @@ fn write_outputs(
                 .collect();
             writeln!(out, "{},{}", k + 1, row.join(","))?;
         }
-        out.flush()?;
+        out.commit()?;
         plot::histogram(
             &dir.join("histogram.png"),
             &plot::HistogramFigure {
-                title: format!(
-                    "Mean error per trial over {count} anchor-error draws, {}",
-                    robot.name()
+                title: robot_io::titled(
+                    &format!("Mean error per trial over {count} anchor-error draws"),
+                    robot,
                 ),
                 x_label: "mean error per trial (mm)".to_owned(),
                 series: names
@@ -611,7 +622,5 @@ fn write_outputs(
         )?;
         report += "\n## Trials\n\nPer-trial mean errors in `trials.csv`.\n\n![histogram](histogram.png)\n";
     }
-    std::fs::write(dir.join("report.md"), report)
-        .with_context(|| format!("cannot write {}", dir.join("report.md").display()))?;
-    Ok(())
+    output::write(&dir.join("report.md"), report.as_bytes())
 }
