@@ -48,7 +48,12 @@ fn check(case: &Case, dir: &Path) {
             case.name,
             case.says
         );
-        assert!(err.starts_with("dscr: error:"), "{}: {err}", case.name);
+        // A warning (a path point outside the workspace) may come first.
+        assert!(
+            err.lines().any(|l| l.starts_with("dscr: error:")),
+            "{}: {err}",
+            case.name
+        );
         return;
     }
     let (h, rows) = table(&stdout(&out));
@@ -70,12 +75,22 @@ fn check(case: &Case, dir: &Path) {
     }
 }
 
+/// Three anchors low and one high (a printer-style layout), without a workspace.
+const PRINTER: &str = "name = \"printer\"\n[[cables]]\nanchor = [-2.0, -1.5, 0.0]\n[[cables]]\nanchor = [-2.0, 1.5, 0.0]\n[[cables]]\nanchor = [2.0, 0.0, 0.0]\n[[cables]]\nanchor = [0.0, 0.0, 3.0]\n[uncertainty]\nanchor_radius = 0.01\n";
+
+/// The same with a workspace that reaches above the low anchors.
+const PRINTER_WITH_WORKSPACE: &str = "name = \"printer\"\n[[cables]]\nanchor = [-2.0, -1.5, 0.0]\n[[cables]]\nanchor = [-2.0, 1.5, 0.0]\n[[cables]]\nanchor = [2.0, 0.0, 0.0]\n[[cables]]\nanchor = [0.0, 0.0, 3.0]\n[uncertainty]\nanchor_radius = 0.01\n[workspace]\nmin = [-1.0, -1.0, -2.0]\nmax = [1.0, 1.0, 1.5]\n";
+
+/// Six anchors at heights from -0.3 m to 1.2 m.
+const HEXAGON: &str = "name = \"hexagon\"\n[[cables]]\nanchor = [2.0, 0.0, 1.2]\n[[cables]]\nanchor = [1.0, 1.7, -0.3]\n[[cables]]\nanchor = [-1.0, 1.7, 0.6]\n[[cables]]\nanchor = [-2.0, 0.0, 0.0]\n[[cables]]\nanchor = [-1.0, -1.7, 0.9]\n[[cables]]\nanchor = [1.0, -1.7, -0.2]\n[uncertainty]\nanchor_radius = 0.05\n";
+
 #[test]
 fn every_kind_of_bad_input_gets_its_answer() {
     let dir = tempfile::tempdir().expect("temp dir");
     // Files some cases name: an input, and a plain file no folder can be made under.
     std::fs::write(dir.path().join("same.csv"), "x,y,z\n0,0,-2\n").expect("write");
     std::fs::write(dir.path().join("plain-file"), "").expect("write");
+    std::fs::write(dir.path().join("above.csv"), "x,y,z\n0,0,-1\n0,0,1\n").expect("write");
     let cases = [
         // Files.
         Case {
@@ -193,6 +208,49 @@ fn every_kind_of_bad_input_gets_its_answer() {
             stdin: b"",
             status: 2,
             says: "lengths",
+            warning: false,
+        },
+        Case {
+            name: "robot file home far from its lengths",
+            // Readings of 1 m at a pose 1.41 m and more from every anchor (R = 0.25 m).
+            robot: Some(
+                "name = \"t\"\n[[cables]]\nanchor = [0.0, 0.0, 0.0]\n[[cables]]\nanchor = [2.0, 0.0, 0.0]\n[[cables]]\nanchor = [0.0, 2.0, 0.0]\n[uncertainty]\nanchor_radius = 0.25\n[home]\nposition = [0.5, 0.5, -1.0]\nlengths = [2.5, 2.5, 2.5]\n",
+            ),
+            args: &["robot"],
+            stdin: b"",
+            status: 2,
+            says: "fix home.position or home.lengths",
+            warning: false,
+        },
+        Case {
+            name: "robot file workspace above the anchors",
+            robot: Some(
+                "name = \"t\"\n[[cables]]\nanchor = [0.0, 0.0, 0.0]\n[[cables]]\nanchor = [2.0, 0.0, 0.0]\n[[cables]]\nanchor = [0.0, 2.0, 0.0]\n[workspace]\nmin = [0.2, 0.2, -2.0]\nmax = [1.0, 1.0, 0.5]\n",
+            ),
+            args: &["robot"],
+            stdin: b"",
+            status: 2,
+            says: "workspace.max z = 0.5 m is above the highest anchor",
+            warning: false,
+        },
+        Case {
+            name: "geometric on a printer-style robot",
+            robot: Some(PRINTER_WITH_WORKSPACE),
+            args: &["fk", "--method", "geometric"],
+            stdin: b"l1,l2,l3,l4
+2,2,2,2
+",
+            status: 2,
+            says: "printer-style",
+            warning: false,
+        },
+        Case {
+            name: "simulated path above the anchors",
+            robot: None,
+            args: &["simulate", "--path", "{dir}/above.csv"],
+            stdin: b"",
+            status: 2,
+            says: "simulation path point 2 (from 1) [0.0, 0.0, 1.0] is above the anchors",
             warning: false,
         },
         Case {
@@ -492,6 +550,46 @@ fn every_kind_of_bad_input_gets_its_answer() {
             stdin: b"l1,l2,l3,l4\n7.297259759663212,2.8722813232690143,3.640041209931558,8.261355820929152\n",
             status: 0,
             says: "near-singular",
+            warning: true,
+        },
+        Case {
+            name: "lengths no position has geometric",
+            robot: None,
+            args: &["fk", "--method", "geometric"],
+            stdin: b"l1,l2,l3,l4\n1,1,1,1\n",
+            status: 1,
+            says: "leaves cable 1 off by 4.000000 m, more than R",
+            warning: false,
+        },
+        Case {
+            name: "pose above some anchors geometric",
+            // The printer without a workspace: (0.2, 0.1, 0.8) is above the three low anchors.
+            robot: Some(PRINTER),
+            args: &["fk", "--method", "geometric"],
+            stdin: b"l1,l2,l3,l4\n2.8354893757515653,2.727636339397171,1.972308292331602,2.2113344387495983\n",
+            status: 1,
+            says: "above anchor 1",
+            warning: false,
+        },
+        Case {
+            name: "anchors in a vertical plane",
+            // Exact lengths of (0, 1, -2); its mirror (0, -1, -2) has the same.
+            robot: Some(
+                "name = \"wall\"\n[[cables]]\nanchor = [-2.0, 0.0, 0.0]\n[[cables]]\nanchor = [2.0, 0.0, 0.0]\n[[cables]]\nanchor = [0.0, 0.0, 1.0]\n[[cables]]\nanchor = [1.0, 0.0, 2.0]\n",
+            ),
+            args: &["fk"],
+            stdin: b"l1,l2,l3,l4\n3,3,3.1622776601683795,4.242640687119285\n",
+            status: 0,
+            says: "ambiguous-mirror",
+            warning: true,
+        },
+        Case {
+            name: "estimate above the anchors",
+            robot: Some(HEXAGON),
+            args: &["fk", "--method", "least-squares"],
+            stdin: b"l1,l2,l3,l4,l5,l6\n2.170,3.193,2.482,3.273,3.040,3.471\n",
+            status: 0,
+            says: "above-anchors",
             warning: true,
         },
         Case {

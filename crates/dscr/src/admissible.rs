@@ -195,10 +195,7 @@ impl AdmissibleRegion {
     /// Where `position` (m) lies with respect to the region and the workspace box. Faces
     /// count as inside, with a round-off allowance of 1e-10 of the robot's span.
     pub fn placement(&self, position: &Vector3<f64>) -> Placement {
-        let above_plane = self
-            .plane
-            .is_some_and(|(normal, top)| position.dot(&normal) > top + self.slack);
-        if position.z > self.ceiling + self.slack || above_plane {
+        if !self.supports(position) {
             return Placement::AboveAnchors;
         }
         match &self.workspace {
@@ -210,7 +207,10 @@ impl AdmissibleRegion {
     /// Whether the cables can hold the end effector at `position` (m), in the workspace box
     /// or not.
     pub fn supports(&self, position: &Vector3<f64>) -> bool {
-        self.placement(position).is_supported()
+        let above_plane = self
+            .plane
+            .is_some_and(|(normal, top)| position.dot(&normal) > top + self.slack);
+        !(position.z > self.ceiling + self.slack || above_plane)
     }
 
     /// The same region in coordinates relative to `origin` (m), as the solvers compute.

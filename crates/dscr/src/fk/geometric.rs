@@ -105,6 +105,8 @@ pub struct Geometric {
     vertical_plane: Option<AnchorPlane>,
     /// The least-squares fit that says why a region is empty.
     fit: Option<Nonlinear>,
+    /// See [`Shells::lowest_below_highest`].
+    lowest_below_highest: Option<f64>,
 }
 
 /// The home pose and, once first needed, the offset from its readings' centroid to its
@@ -154,8 +156,9 @@ struct Shells<'a> {
     scale: f64,
     /// The tilted anchor plane raised by `R`, a ceiling on the region's top.
     ceiling: Option<PlaneCeiling>,
-    /// Height of the highest anchor (m, relative to the origin), less a round-off allowance.
-    highest: f64,
+    /// Height of the lowest anchor (m, relative to the origin) when it is below the highest:
+    /// the lowest cut `z <= z_i` of the lower half-shells that may hide admissible points.
+    lowest_below_highest: Option<f64>,
 }
 
 /// Guaranteed bounds on the region over one (x, y) cell (m).
@@ -232,7 +235,12 @@ impl Geometric {
         }
         let plane = AnchorPlane::fit(&geometry.anchors);
         let vertical_plane = (plane.is_vertical() && plane.deviation <= radius).then_some(plane);
+        let heights = geometry.anchors.iter().map(|a| a.z);
+        let lowest = heights.clone().fold(f64::INFINITY, f64::min);
+        let highest = heights.fold(f64::NEG_INFINITY, f64::max);
+        let lowest_below_highest = (lowest < highest - 1e-9 * geometry.span()).then_some(lowest);
         Ok(Self {
+            lowest_below_highest,
             vertical_plane,
             fit: Nonlinear::with_options(robot, options).ok(),
             geometry,
@@ -381,8 +389,7 @@ impl Geometric {
             radius: self.radius,
             scale: 2.0 * (reach + longest + self.radius),
             ceiling: g.plane_ceiling(self.radius),
-            highest: g.anchors.iter().map(|a| a.z).fold(f64::NEG_INFINITY, f64::max)
-                - 1e-9 * g.span(),
+            lowest_below_highest: self.lowest_below_highest,
         }
     }
 
@@ -542,12 +549,9 @@ impl Shells<'_> {
         }
         // Every shell's top is at most its anchor's height, so a top bound that reaches an
         // anchor's height is that anchor's cut.
-        let reach = top + 2.0 * MARGIN * self.scale;
         let cut = self
-            .geometry
-            .anchors
-            .iter()
-            .any(|a| a.z < self.highest && reach >= a.z);
+            .lowest_below_highest
+            .is_some_and(|lowest| top + 2.0 * MARGIN * self.scale >= lowest);
         (top >= bottom).then_some(CellBounds { bottom, top, cut })
     }
 

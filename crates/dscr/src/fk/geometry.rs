@@ -133,7 +133,9 @@ impl CableGeometry {
     /// nominal ones has `n . P <= top + radius` (rule 2 of
     /// [`AdmissibleRegion`](crate::AdmissibleRegion)); `None` for a vertical plane.
     pub(crate) fn plane_ceiling(&self, radius: f64) -> Option<PlaneCeiling> {
-        self.region.plane().map(|(n, top)| {
+        // A horizontal plane's ceiling is the highest anchor raised by R, above every lower
+        // half-shell: no ceiling at all.
+        self.region.plane().filter(|(n, _)| n.z < 1.0).map(|(n, top)| {
             let c = (top + radius) / n.z;
             PlaneCeiling {
                 c,
