@@ -265,6 +265,10 @@ fn in_region(case: &Case, lengths: &[f64], r: f64, p: &Vector3<f64>) -> bool {
 struct Tally {
     poses: usize,
     within: usize,
+    /// More than 1 mm off, with a warning that says why.
+    explained: usize,
+    /// Geometric: the truth within the region's guaranteed bounds.
+    guaranteed: usize,
     errors: BTreeMap<String, usize>,
     warnings: BTreeMap<&'static str, usize>,
     failures: Vec<String>,
@@ -301,13 +305,29 @@ fn every_method_finds_the_right_root_or_says_why_on_every_geometry() {
         );
         failures.extend(t.failures.iter().take(5).cloned());
     }
+    println!("| method | poses | within 1 mm | off, flagged | errors | geometric: truth in its bounds | failures |");
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
     for method in Method::ALL {
-        let (poses, failed): (usize, usize) = tallies
-            .iter()
-            .filter(|((m, _), _)| *m == method.name())
-            .fold((0, 0), |(p, f), (_, t)| (p + t.poses, f + t.failures.len()));
-        println!("{method}: {poses} poses, {failed} failures");
-        assert!(poses >= 10_000, "{method}: only {poses} poses");
+        let mut sum = Tally::default();
+        for (_, t) in tallies.iter().filter(|((m, _), _)| *m == method.name()) {
+            sum.poses += t.poses;
+            sum.within += t.within;
+            sum.explained += t.explained;
+            sum.guaranteed += t.guaranteed;
+            let errors: usize = t.errors.values().sum();
+            sum.errors.entry(String::new()).and_modify(|e| *e += errors).or_insert(errors);
+            sum.failures.extend(t.failures.iter().cloned());
+        }
+        let errors = sum.errors.values().sum::<usize>();
+        println!(
+            "| {method} | {} | {} | {} | {errors} | {} | {} |",
+            sum.poses,
+            sum.within,
+            sum.explained,
+            if method == Method::Geometric { sum.guaranteed.to_string() } else { "-".to_owned() },
+            sum.failures.len()
+        );
+        assert!(sum.poses >= 10_000, "{method}: only {} poses", sum.poses);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -374,6 +394,7 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
                 let region = solution.region.expect("geometric has a region");
                 let in_box = (0..3).all(|k| region.min[k] <= truth[k] && truth[k] <= region.max[k]);
                 let guaranteed = in_box && error <= region.max_distance;
+                tally.guaranteed += usize::from(guaranteed);
                 if !guaranteed && !warned(Warning::TruncatedRegion) {
                     tally.failures.push(format!(
                         "{where_}: the truth is outside the guaranteed bounds without a warning: {solution:?}"
@@ -392,12 +413,15 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
                     ));
                 }
             } else {
-                if error > ACCURACY
-                    && !(warned(Warning::AmbiguousMirror)
-                        || warned(Warning::InconsistentLengths)
-                        || warned(Warning::NotConverged))
-                {
-                    tally.failures.push(format!("{where_}: {error:.3e} m off without a reason: {solution:?}"));
+                let reason = warned(Warning::AmbiguousMirror)
+                    || warned(Warning::InconsistentLengths)
+                    || warned(Warning::NotConverged);
+                if error > ACCURACY {
+                    if reason {
+                        tally.explained += 1;
+                    } else {
+                        tally.failures.push(format!("{where_}: {error:.3e} m off without a reason: {solution:?}"));
+                    }
                 }
                 if error <= ACCURACY && warned(Warning::AboveAnchors) {
                     tally.failures.push(format!("{where_}: exact but flagged above-anchors: {solution:?}"));
