@@ -116,7 +116,9 @@ pub enum Command {
     /// estimate (m); condition, the condition number of the cable directions (large near the
     /// anchor plane); iterations and converged (iterative methods); warning (codes joined by
     /// `;`: near-singular, inconsistent-lengths, outside-workspace, not-converged,
-    /// ambiguous-mirror); error. With --method geometric also volume (m^3) of the intersection
+    /// ambiguous-mirror (a mirror pose fits too), above-anchors (where no cable could hold
+    /// the end effector), truncated-region (geometric: the region reaches an anchor's height,
+    /// above which it does not look)); error. With --method geometric also volume (m^3) of the intersection
     /// of the shells, its guaranteed bounding box xmin, xmax, ymin, ymax, zmin, zmax (m), and
     /// max_error, the largest distance from the estimate to the region: the worst-case error
     /// when every anchor is within R (m). Other columns are carried through unchanged. A row that cannot

@@ -624,3 +624,35 @@ fn write_outputs(
     }
     output::write(&dir.join("report.md"), report.as_bytes())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A method that failed everywhere has a NaN mean: no ratio, no claim, never "NaNx".
+    #[test]
+    fn non_finite_means_give_no_ratio_and_no_claim() {
+        assert_eq!(ratio(f64::NAN, 0.2), "-");
+        assert_eq!(ratio(0.3, f64::NAN), "-");
+        assert_eq!(ratio(0.3, 0.2), "1.50x");
+        let nan = [
+            ("conventional", f64::NAN),
+            ("least-squares", 0.2),
+            ("geometric", 0.1),
+        ];
+        assert_eq!(
+            claim(&nan, "in this run"),
+            "the paper's claim cannot be checked: conventional failed everywhere"
+        );
+        let text = claim(
+            &[
+                ("conventional", 0.3),
+                ("least-squares", f64::NAN),
+                ("geometric", 0.1),
+            ],
+            "in this run",
+        );
+        assert!(text.contains("DOES NOT HOLD") && text.contains("least-squares failed"), "{text}");
+        assert!(!text.contains("NaN"), "{text}");
+    }
+}
