@@ -207,7 +207,13 @@ pub enum Command {
         /// Home pose of geometric+home x,y,z (m): where the robot is parked and its position
         /// is known, the paper's home mapping (default: the robot file's [home] position,
         /// else the centre of the workspace box).
-        #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true, value_name = "X,Y,Z")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            num_args = 1,
+            allow_hyphen_values = true,
+            value_name = "X,Y,Z"
+        )]
         home: Option<Vec<f64>>,
         /// Seed of the anchor errors and noise: the same seed gives the same numbers.
         #[arg(long, default_value_t = 1, allow_negative_numbers = true)]

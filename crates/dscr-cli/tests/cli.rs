@@ -4,9 +4,8 @@ mod common;
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
 
-use common::{column, dscr, run, stderr, stdout, table};
+use common::{column, dscr, run, spawn_piped, stderr, stdout, table};
 
 use nalgebra::Vector3;
 
@@ -366,14 +365,7 @@ fn a_closed_pipe_ends_quietly() {
     for k in 0..200_000 {
         input += &format!("{},0.5,-2\n", (k % 100) as f64 * 0.01);
     }
-    let mut child = dscr()
-        .arg("ik")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("starts");
-    let mut stdin = child.stdin.take().expect("stdin");
+    let (mut child, mut stdin) = spawn_piped(dscr().arg("ik"));
     let writer = std::thread::spawn(move || {
         let _ = stdin.write_all(input.as_bytes());
     });

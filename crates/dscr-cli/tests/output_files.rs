@@ -9,10 +9,10 @@ mod common;
 use std::fs;
 use std::io::Write;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use common::{dscr, stderr, stdout, table};
+use common::{dscr, spawn_piped, stderr, stdout, table};
 
 const OLD: &str = "an old output the user cares about\n";
 
@@ -180,15 +180,8 @@ fn a_killed_run_leaves_the_old_file_and_no_temporary() {
         let dir = tempfile::tempdir().expect("temp dir");
         let d = dir.path();
         fs::write(d.join("out.csv"), OLD).expect("write");
-        let mut child = dscr()
-            .current_dir(d)
-            .args(["fk", "--output", "out.csv"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("dscr starts");
-        let mut stdin = child.stdin.take().expect("stdin");
+        let (child, mut stdin) =
+            spawn_piped(dscr().current_dir(d).args(["fk", "--output", "out.csv"]));
         stdin.write_all(b"l1,l2,l3,l4\n").expect("write");
         for _ in 0..1000 {
             stdin.write_all(b"5,5,5,5\n").expect("write");
@@ -213,15 +206,11 @@ fn track_streams_into_its_output_file() {
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path();
     fs::write(d.join("live.csv"), OLD).expect("write");
-    let mut child = dscr()
-        .current_dir(d)
-        .args(["track", "--output", "live.csv"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dscr starts");
-    let mut stdin = child.stdin.take().expect("stdin");
+    let (child, mut stdin) = spawn_piped(
+        dscr()
+            .current_dir(d)
+            .args(["track", "--output", "live.csv"]),
+    );
     // Nothing written yet: the old file stands until the header has been read.
     std::thread::sleep(Duration::from_millis(200));
     assert_eq!(fs::read(d.join("live.csv")).expect("read"), OLD.as_bytes());

@@ -70,7 +70,9 @@ fn the_home_pose_is_reported_and_can_be_chosen() {
     );
     let text = String::from_utf8_lossy(&dscr(&["simulate", "--points", "20"]).stdout).to_string();
     assert!(
-        text.contains("geometric+home: home pose (0.0000, 0.0000, -1.9000) m (the centre of the workspace)"),
+        text.contains(
+            "geometric+home: home pose (0.0000, 0.0000, -1.9000) m (the centre of the workspace)"
+        ),
         "{text}"
     );
     let out = dscr(&["simulate", "--home", "1,2"]);

@@ -4,11 +4,10 @@
 mod common;
 
 use std::io::{BufRead, BufReader, Write};
-use std::process::Stdio;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use common::{column, dscr, run, stderr, stdout, table, value};
+use common::{column, dscr, run, spawn_piped, stderr, stdout, table, value};
 use dscr::robots;
 use nalgebra::Vector3;
 
@@ -161,14 +160,7 @@ fn each_line_is_flushed_before_the_next_arrives() {
     let poses = path(3);
     let text = readings_csv(&poses);
     let lines: Vec<&str> = text.lines().collect();
-    let mut child = dscr()
-        .arg("track")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dscr starts");
-    let mut stdin = child.stdin.take().expect("stdin");
+    let (mut child, mut stdin) = spawn_piped(dscr().arg("track"));
     let stdout = child.stdout.take().expect("stdout");
     let (send, receive) = mpsc::channel();
     std::thread::spawn(move || {
@@ -203,14 +195,7 @@ fn each_line_is_flushed_before_the_next_arrives() {
 #[test]
 fn a_closed_output_pipe_ends_the_stream_quietly() {
     let text = readings_csv(&path(200_000));
-    let mut child = dscr()
-        .arg("track")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dscr starts");
-    let mut stdin = child.stdin.take().expect("stdin");
+    let (mut child, mut stdin) = spawn_piped(dscr().arg("track"));
     let writer = std::thread::spawn(move || {
         // Fails once track has stopped reading: that is the point.
         let _ = stdin.write_all(text.as_bytes());

@@ -261,11 +261,10 @@ impl Robot {
     /// anchor makes the robot printer-style: the box then says where the end effector may be
     /// ([`AdmissibleRegion`]).
     pub fn with_workspace(self, workspace: Workspace) -> Result<Self> {
-        let (cable, highest) = self
-            .anchors()
-            .enumerate()
-            .map(|(i, a)| (i + 1, a.z))
-            .fold((1, f64::NEG_INFINITY), |best, c| if c.1 > best.1 { c } else { best });
+        let (cable, highest) = self.anchors().enumerate().map(|(i, a)| (i + 1, a.z)).fold(
+            (1, f64::NEG_INFINITY),
+            |best, c| if c.1 > best.1 { c } else { best },
+        );
         if workspace.max.z > highest + 1e-10 * self.span() {
             return Err(Error::WorkspaceAboveAnchors {
                 top: workspace.max.z,

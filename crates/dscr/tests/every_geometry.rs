@@ -85,7 +85,10 @@ fn best_fit_plane(anchors: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
         .map(|a| (a - centroid) * (a - centroid).transpose())
         .sum();
     let eigen = SymmetricEigen::new(scatter);
-    let mut normal = eigen.eigenvectors.column(eigen.eigenvalues.imin()).into_owned();
+    let mut normal = eigen
+        .eigenvectors
+        .column(eigen.eigenvalues.imin())
+        .into_owned();
     if normal.z < 0.0 {
         normal = -normal;
     }
@@ -180,20 +183,27 @@ fn robot_of(family: Family, seed: u64) -> Case {
             [c.x + 0.6 * rx, c.y + 0.6 * ry, lowest + 0.3 * span],
         )
         .expect("valid box");
-        robot = robot.with_workspace(workspace).expect("below the high anchor");
+        robot = robot
+            .with_workspace(workspace)
+            .expect("below the high anchor");
     }
     let plane = best_fit_plane(&anchors);
     let vertical = family == Family::Vertical;
     let region = robot.admissible_region();
     let (lo, hi) = anchors.iter().fold(
-        (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)),
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
         |(lo, hi), a| (lo.inf(a), hi.sup(a)),
     );
     let mut poses = Vec::with_capacity(POSES_PER_ROBOT);
     while poses.len() < POSES_PER_ROBOT {
         let p = if rng.random_bool(0.7) {
             // Below a random point of the convex hull, where the cables can hold it.
-            let weights: Vec<f64> = (0..n).map(|_| -rng.random_range(1e-9f64..1.0).ln()).collect();
+            let weights: Vec<f64> = (0..n)
+                .map(|_| -rng.random_range(1e-9f64..1.0).ln())
+                .collect();
             let total: f64 = weights.iter().sum();
             let on_hull = anchors
                 .iter()
@@ -236,7 +246,10 @@ fn above_anchors(
     vertical: bool,
     slack: f64,
 ) -> bool {
-    let highest = anchors.iter().map(|a| a.z).fold(f64::NEG_INFINITY, f64::max);
+    let highest = anchors
+        .iter()
+        .map(|a| a.z)
+        .fold(f64::NEG_INFINITY, f64::max);
     let top = anchors
         .iter()
         .map(|a| a.dot(normal))
@@ -305,7 +318,9 @@ fn every_method_finds_the_right_root_or_says_why_on_every_geometry() {
         );
         failures.extend(t.failures.iter().take(5).cloned());
     }
-    println!("| method | poses | within 1 mm | off, flagged | errors | geometric: truth in its bounds | failures |");
+    println!(
+        "| method | poses | within 1 mm | off, flagged | errors | geometric: truth in its bounds | failures |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     for method in Method::ALL {
         let mut sum = Tally::default();
@@ -315,7 +330,10 @@ fn every_method_finds_the_right_root_or_says_why_on_every_geometry() {
             sum.explained += t.explained;
             sum.guaranteed += t.guaranteed;
             let errors: usize = t.errors.values().sum();
-            sum.errors.entry(String::new()).and_modify(|e| *e += errors).or_insert(errors);
+            sum.errors
+                .entry(String::new())
+                .and_modify(|e| *e += errors)
+                .or_insert(errors);
             sum.failures.extend(t.failures.iter().cloned());
         }
         let errors = sum.errors.values().sum::<usize>();
@@ -324,7 +342,11 @@ fn every_method_finds_the_right_root_or_says_why_on_every_geometry() {
             sum.poses,
             sum.within,
             sum.explained,
-            if method == Method::Geometric { sum.guaranteed.to_string() } else { "-".to_owned() },
+            if method == Method::Geometric {
+                sum.guaranteed.to_string()
+            } else {
+                "-".to_owned()
+            },
             sum.failures.len()
         );
         assert!(sum.poses >= 10_000, "{method}: only {} poses", sum.poses);
@@ -350,8 +372,10 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
             Ok(s) => s,
             Err(e) => {
                 tally.poses += case.poses.len();
-                *tally.errors.entry(format!("robot: {}", error_kind(&e))).or_default() +=
-                    case.poses.len();
+                *tally
+                    .errors
+                    .entry(format!("robot: {}", error_kind(&e)))
+                    .or_default() += case.poses.len();
                 continue;
             }
         };
@@ -388,7 +412,9 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
                 1e-9 * span,
             );
             if above && !warned(Warning::AboveAnchors) {
-                tally.failures.push(format!("{where_}: estimate above the anchors, not flagged: {solution:?}"));
+                tally.failures.push(format!(
+                    "{where_}: estimate above the anchors, not flagged: {solution:?}"
+                ));
             }
             if method == Method::Geometric {
                 let region = solution.region.expect("geometric has a region");
@@ -420,11 +446,15 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
                     if reason {
                         tally.explained += 1;
                     } else {
-                        tally.failures.push(format!("{where_}: {error:.3e} m off without a reason: {solution:?}"));
+                        tally.failures.push(format!(
+                            "{where_}: {error:.3e} m off without a reason: {solution:?}"
+                        ));
                     }
                 }
                 if error <= ACCURACY && warned(Warning::AboveAnchors) {
-                    tally.failures.push(format!("{where_}: exact but flagged above-anchors: {solution:?}"));
+                    tally.failures.push(format!(
+                        "{where_}: exact but flagged above-anchors: {solution:?}"
+                    ));
                 }
             }
         }
@@ -436,7 +466,12 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
 /// Every method now returns one of the two and says `ambiguous-mirror`.
 #[test]
 fn every_method_flags_the_mirror_of_a_vertical_plane() {
-    let anchors = [[-2.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 2.0]];
+    let anchors = [
+        [-2.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 2.0],
+    ];
     let robot = Robot::from_anchors("wall", &anchors)
         .unwrap()
         .with_anchor_radius(0.05)
@@ -489,7 +524,12 @@ fn method_solve(method: Method, robot: &Robot, lengths: &[f64]) -> dscr::fk::FkS
 /// pose with only `inconsistent-lengths`. Cable 4 tells the roots apart: exact now.
 #[test]
 fn conventional_uses_the_high_anchor_of_a_printer_to_choose_the_root() {
-    let anchors = [[-2.0, -1.5, 0.0], [-2.0, 1.5, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 3.0]];
+    let anchors = [
+        [-2.0, -1.5, 0.0],
+        [-2.0, 1.5, 0.0],
+        [2.0, 0.0, 0.0],
+        [0.0, 0.0, 3.0],
+    ];
     let robot = Robot::from_anchors("printer", &anchors).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..300 {
@@ -502,10 +542,20 @@ fn conventional_uses_the_high_anchor_of_a_printer_to_choose_the_root() {
             height,
         );
         let lengths = robot.inverse_kinematics(&truth).unwrap();
-        for method in [Method::Conventional, Method::LeastSquares, Method::Nonlinear] {
+        for method in [
+            Method::Conventional,
+            Method::LeastSquares,
+            Method::Nonlinear,
+        ] {
             let solution = method_solve(method, &robot, &lengths);
-            assert!((solution.position - truth).norm() < 1e-9, "{method}: {truth:?} {solution:?}");
-            assert!(!solution.warnings.contains(Warning::AmbiguousMirror), "{method}: {solution:?}");
+            assert!(
+                (solution.position - truth).norm() < 1e-9,
+                "{method}: {truth:?} {solution:?}"
+            );
+            assert!(
+                !solution.warnings.contains(Warning::AmbiguousMirror),
+                "{method}: {solution:?}"
+            );
         }
     }
 }
@@ -556,7 +606,11 @@ fn no_estimate_above_the_stadium_masts_goes_unflagged() {
             );
             let lengths = truth_robot.inverse_kinematics(&truth).unwrap();
             poses += 1;
-            for method in [Method::Conventional, Method::LeastSquares, Method::Nonlinear] {
+            for method in [
+                Method::Conventional,
+                Method::LeastSquares,
+                Method::Nonlinear,
+            ] {
                 let Ok(solution) = robot_solve(method, &robot, &lengths) else {
                     continue;
                 };
@@ -566,7 +620,10 @@ fn no_estimate_above_the_stadium_masts_goes_unflagged() {
                     solution.warnings.contains(Warning::AboveAnchors),
                     "{method}: {solution:?}"
                 );
-                assert!(solution.position.z <= 32.0 || above, "{method}: {solution:?}");
+                assert!(
+                    solution.position.z <= 32.0 || above,
+                    "{method}: {solution:?}"
+                );
                 flagged += usize::from(above);
             }
         }

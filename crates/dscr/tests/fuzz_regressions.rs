@@ -91,9 +91,7 @@ fn huge_radius_and_home_lengths_are_out_of_range() {
     ));
     // Home readings that far from the home position's distances are refused with the home
     // pose itself now, before any solver sees them.
-    let home = robot
-        .clone()
-        .with_home([0.0, 0.0, -2.0], vec![1e300; 4]);
+    let home = robot.clone().with_home([0.0, 0.0, -2.0], vec![1e300; 4]);
     assert!(
         matches!(home, Err(dscr::Error::InconsistentHome { cable: 1, .. })),
         "{home:?}"

@@ -375,7 +375,9 @@ fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
         .unwrap()
         .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
         .unwrap();
-    let options = FkOptions::for_robot(&robot).with_anchor_radius(0.25).unwrap();
+    let options = FkOptions::for_robot(&robot)
+        .with_anchor_radius(0.25)
+        .unwrap();
     let expected = Error::EmptyHomeIntersection {
         position: [0.0, 0.0, -2.0],
         anchor_radius: 0.25,
@@ -468,7 +470,10 @@ fn a_pose_above_some_anchors_is_diagnosed_not_blamed_on_r() {
     else {
         panic!("{error}");
     };
-    assert!((Vector3::from(position) - truth).norm() < 1e-9, "{position:?}");
+    assert!(
+        (Vector3::from(position) - truth).norm() < 1e-9,
+        "{position:?}"
+    );
     assert_eq!(cable, 1);
     assert!(error.to_string().contains("above anchor 1"), "{error}");
 
@@ -769,7 +774,12 @@ fn a_mirror_pose_above_a_tilted_plane_of_anchors_is_cut_off() {
 /// across the plane the lengths change only to second order.)
 #[test]
 fn a_region_holding_both_mirror_poses_is_flagged() {
-    let anchors = [[-2.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 2.0]];
+    let anchors = [
+        [-2.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 2.0],
+    ];
     let robot = Robot::from_anchors("wall", &anchors)
         .unwrap()
         .with_anchor_radius(0.01)

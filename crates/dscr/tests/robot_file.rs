@@ -227,7 +227,10 @@ fn random_robot() -> impl Strategy<Value = Robot> {
                     // A box above the highest anchor is refused; this test is about the text.
                     if let Some((min, size)) = workspace {
                         let max = [0, 1, 2].map(|k| min[k] + size[k]);
-                        if let Ok(with_box) = robot.clone().with_workspace(Workspace::new(min, max).unwrap()) {
+                        if let Ok(with_box) = robot
+                            .clone()
+                            .with_workspace(Workspace::new(min, max).unwrap())
+                        {
                             robot = with_box;
                         }
                     }

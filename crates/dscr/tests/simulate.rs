@@ -195,7 +195,10 @@ fn the_default_home_is_the_workspace_centre_or_the_robots_home() {
         .unwrap();
     let run = simulate(&parked, &path, &SimConfig::default(), 3).expect("runs");
     assert_eq!(run.home, home);
-    assert_eq!(SimConfig::default().home_origin(&parked), "the robot's [home]");
+    assert_eq!(
+        SimConfig::default().home_origin(&parked),
+        "the robot's [home]"
+    );
 }
 
 #[test]

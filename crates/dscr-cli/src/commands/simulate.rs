@@ -160,7 +160,13 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
             Some(summary)
         }
     };
-    let text = report_text(robot, settings, &run, trials.as_ref(), config.home_origin(robot));
+    let text = report_text(
+        robot,
+        settings,
+        &run,
+        trials.as_ref(),
+        config.home_origin(robot),
+    );
     if settings.json {
         let mut out = std::io::stdout().lock();
         writeln!(
@@ -652,7 +658,10 @@ mod tests {
             ],
             "in this run",
         );
-        assert!(text.contains("DOES NOT HOLD") && text.contains("least-squares failed"), "{text}");
+        assert!(
+            text.contains("DOES NOT HOLD") && text.contains("least-squares failed"),
+            "{text}"
+        );
         assert!(!text.contains("NaN"), "{text}");
     }
 }

@@ -13,6 +13,19 @@ pub fn dscr() -> Command {
     Command::new(env!("CARGO_BIN_EXE_dscr"))
 }
 
+/// Starts `command` with piped standard streams, and takes its standard input: for tests
+/// that feed a running `dscr` (a live stream, a signal while it works).
+pub fn spawn_piped(command: &mut Command) -> (std::process::Child, std::process::ChildStdin) {
+    let mut child = command
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("dscr starts");
+    let stdin = child.stdin.take().expect("stdin");
+    (child, stdin)
+}
+
 /// Runs `dscr args` with `stdin` as standard input.
 pub fn run(args: &[&str], stdin: &str) -> Output {
     run_command(dscr().args(args), stdin.as_bytes())

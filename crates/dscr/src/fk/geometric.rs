@@ -222,11 +222,10 @@ impl Geometric {
         if let Some(workspace) = robot.workspace()
             && geometry.region.is_printer_style()
         {
-            let (cable, lowest) = robot
-                .anchors()
-                .enumerate()
-                .map(|(i, a)| (i + 1, a.z))
-                .fold((1, f64::INFINITY), |low, c| if c.1 < low.1 { c } else { low });
+            let (cable, lowest) = robot.anchors().enumerate().map(|(i, a)| (i + 1, a.z)).fold(
+                (1, f64::INFINITY),
+                |low, c| if c.1 < low.1 { c } else { low },
+            );
             return Err(Error::GeometricAboveAnchors {
                 top: workspace.max.z,
                 lowest,
@@ -869,10 +868,7 @@ fn for_each_bounded_cell(grid: &Grid, cells: &FineCells, mut f: impl FnMut([f64;
 fn height_range(grid: &Grid, cells: &FineCells, plane: &AnchorPlane) -> (f64, f64) {
     let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
     for_each_bounded_cell(grid, cells, |[x0, x1, y0, y1], b| {
-        let corners = [
-            Vector3::new(x0, y0, b.bottom),
-            Vector3::new(x1, y1, b.top),
-        ];
+        let corners = [Vector3::new(x0, y0, b.bottom), Vector3::new(x1, y1, b.top)];
         // The extremes of a linear function over a box, one axis at a time.
         let [lo, hi] = corners.map(|c| c - plane.centroid);
         let (mut l, mut h) = (0.0, 0.0);

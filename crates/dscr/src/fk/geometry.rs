@@ -4,11 +4,11 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::admissible::{AdmissibleRegion, Placement};
 use crate::error::{Error, Result};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
-use crate::admissible::{AdmissibleRegion, Placement};
 use crate::robot::{MAX_MAGNITUDE, Robot, Workspace};
 
 /// Anchors, offsets and limits of one robot, prepared once per solver.
@@ -135,14 +135,17 @@ impl CableGeometry {
     pub(crate) fn plane_ceiling(&self, radius: f64) -> Option<PlaneCeiling> {
         // A horizontal plane's ceiling is the highest anchor raised by R, above every lower
         // half-shell: no ceiling at all.
-        self.region.plane().filter(|(n, _)| n.z < 1.0).map(|(n, top)| {
-            let c = (top + radius) / n.z;
-            PlaneCeiling {
-                c,
-                gx: -n.x / n.z,
-                gy: -n.y / n.z,
-            }
-        })
+        self.region
+            .plane()
+            .filter(|(n, _)| n.z < 1.0)
+            .map(|(n, top)| {
+                let c = (top + radius) / n.z;
+                PlaneCeiling {
+                    c,
+                    gx: -n.x / n.z,
+                    gy: -n.y / n.z,
+                }
+            })
     }
 
     /// Whether `p` (relative to the origin) lies in every cable's lower half-shell for

@@ -2,11 +2,11 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::admissible::AnchorPlane;
 use crate::error::{Error, Result};
 use crate::fk::difference::{ClosedForm, Estimate};
 use crate::fk::method::{ForwardKinematics, Method};
 use crate::fk::options::FkOptions;
-use crate::admissible::AnchorPlane;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::cholesky_solve;
 use crate::robot::Robot;
@@ -211,7 +211,10 @@ impl Nonlinear {
         let (q, more, q_converged) = self.iterate(readings, mirror);
         let iterations = iterations + more;
         if (q - p).norm() <= SAME_MINIMUM * self.step_tolerance {
-            return Descent { iterations, ..first };
+            return Descent {
+                iterations,
+                ..first
+            };
         }
         let second = Descent {
             p: q,
@@ -219,7 +222,10 @@ impl Nonlinear {
             converged: q_converged,
             warnings: Warnings::NONE,
         };
-        let first = Descent { iterations, ..first };
+        let first = Descent {
+            iterations,
+            ..first
+        };
         match (admissible, region.supports(&q)) {
             (true, false) => first,
             (false, true) => second,
@@ -250,12 +256,12 @@ impl Nonlinear {
         let n = geometry.cable_count();
         let (p, _, _) = self.iterate(readings, self.cold_start(readings));
         let (q, _, _) = self.iterate(readings, self.plane.mirror(&p));
-        let best = if geometry.evaluate(&q, readings, n).cost < geometry.evaluate(&p, readings, n).cost
-        {
-            q
-        } else {
-            p
-        };
+        let best =
+            if geometry.evaluate(&q, readings, n).cost < geometry.evaluate(&p, readings, n).cost {
+                q
+            } else {
+                p
+            };
         let (cable, residual) = geometry
             .anchors
             .iter()

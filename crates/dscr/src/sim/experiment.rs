@@ -365,8 +365,7 @@ impl<'a> Estimators<'a> {
         // The home pose's readings last, so that every other method sees the same numbers
         // whatever the home.
         let home_readings = self.readings(&true_robot, &self.home, &mut rng)?;
-        let home_offset = match position(self.geometric.solve(&home_readings).map(|s| s.position))
-        {
+        let home_offset = match position(self.geometric.solve(&home_readings).map(|s| s.position)) {
             Ok(centroid) => Ok(self.home - centroid),
             Err(e) => Err(format!(
                 "no home correction: the geometric method failed at the home pose {:?}: {e}",
@@ -398,11 +397,16 @@ impl<'a> Estimators<'a> {
 
     /// The readings at `p` (m): the true robot's inverse kinematics plus the unknown offsets
     /// and a draw of noise per cable, cable 1 first.
-    fn readings(&self, true_robot: &Robot, p: &Vector3<f64>, rng: &mut ChaCha8Rng) -> Result<Vec<f64>> {
+    fn readings(
+        &self,
+        true_robot: &Robot,
+        p: &Vector3<f64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Vec<f64>> {
         let mut l = true_robot.inverse_kinematics(p)?;
         for (i, reading) in l.iter_mut().enumerate() {
-            *reading += self.config.length_offsets.get(i).copied().unwrap_or(0.0)
-                + rng.sample(self.noise);
+            *reading +=
+                self.config.length_offsets.get(i).copied().unwrap_or(0.0) + rng.sample(self.noise);
         }
         Ok(l)
     }
