@@ -5,8 +5,10 @@
 
 mod alternation;
 mod calibrate;
+mod chi_square;
 mod frame;
 mod options;
+mod parameters;
 mod plan;
 mod problem;
 mod report;
@@ -14,6 +16,7 @@ mod schur;
 
 pub use calibrate::calibrate;
 pub use options::{CalibrationOptions, Loss, Measurement};
+pub use parameters::{Parameter, describe};
 pub use plan::{CalibrationPlan, plan_calibration, plan_poses, predicted_fk_ratio};
 pub use report::Calibration;
 

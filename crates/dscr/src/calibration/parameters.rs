@@ -1,0 +1,179 @@
+//! The robot's parameters in a calibration (anchor coordinates, length offsets) by name, and
+//! a direction in them in words.
+
+/// One parameter of the calibrated robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Parameter {
+    /// A coordinate of an anchor (m).
+    Anchor {
+        /// Cable number, from 1.
+        cable: usize,
+        /// Coordinate: 0 for x, 1 for y, 2 for z.
+        axis: usize,
+    },
+    /// A cable's length offset (m).
+    Offset {
+        /// Cable number, from 1.
+        cable: usize,
+    },
+}
+
+/// Share of the largest component at which a direction's component names its parameter.
+pub(crate) const NAMED_SHARE: f64 = 0.3;
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// A parameter's kind in words: singular, plural, and its coordinate (empty for an offset).
+type Kind = (&'static str, &'static str, &'static str);
+
+impl Parameter {
+    /// The parameter at `index` in the order anchors (x, y, z of cable 1, then cable 2, ...)
+    /// then offsets, for `n` cables.
+    pub(crate) fn at(index: usize, n: usize) -> Self {
+        if index < 3 * n {
+            Parameter::Anchor {
+                cable: index / 3 + 1,
+                axis: index % 3,
+            }
+        } else {
+            Parameter::Offset {
+                cable: index - 3 * n + 1,
+            }
+        }
+    }
+
+    /// The word for its kind, singular and plural, and its coordinate (empty for an offset).
+    fn kind(&self) -> Kind {
+        match self {
+            Parameter::Anchor { axis, .. } => {
+                ("anchor", "anchors", AXES.get(*axis).copied().unwrap_or("?"))
+            }
+            Parameter::Offset { .. } => ("offset", "offsets", ""),
+        }
+    }
+
+    fn cable(&self) -> usize {
+        match self {
+            Parameter::Anchor { cable, .. } | Parameter::Offset { cable } => *cable,
+        }
+    }
+}
+
+impl std::fmt::Display for Parameter {
+    /// `anchor 3 z`, `offset 2`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (word, _, axis) = self.kind();
+        if axis.is_empty() {
+            write!(f, "{word} {}", self.cable())
+        } else {
+            write!(f, "{word} {} {axis}", self.cable())
+        }
+    }
+}
+
+/// The parameters that `direction` (over the parameters of `n` cables, in [`Parameter::at`]'s
+/// order) moves most: components of at least [`NAMED_SHARE`] times the largest.
+pub(crate) fn named_parameters(direction: &[f64], n: usize) -> Vec<Parameter> {
+    let largest = direction.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    direction
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| largest > 0.0 && v.abs() >= NAMED_SHARE * largest)
+        .map(|(j, _)| Parameter::at(j, n))
+        .collect()
+}
+
+/// `parameters` in words, grouped by coordinate: "anchor 3 z", "anchors 1-3 z together with
+/// offsets 1-3", "anchors 1, 2, 4 x".
+pub fn describe(parameters: &[Parameter]) -> String {
+    let mut groups: Vec<(Kind, Vec<usize>)> = Vec::new();
+    for p in parameters {
+        let kind = p.kind();
+        match groups.iter_mut().find(|(k, _)| *k == kind) {
+            Some((_, cables)) => cables.push(p.cable()),
+            None => groups.push((kind, vec![p.cable()])),
+        }
+    }
+    // Offsets after anchors, anchors by coordinate.
+    groups.sort_by_key(|((word, _, axis), _)| (*word == "offset", *axis));
+    let words: Vec<String> = groups
+        .into_iter()
+        .map(|((singular, plural, axis), mut cables)| {
+            cables.sort_unstable();
+            cables.dedup();
+            let word = if cables.len() == 1 { singular } else { plural };
+            let numbers = number_list(&cables);
+            if axis.is_empty() {
+                format!("{word} {numbers}")
+            } else {
+                format!("{word} {numbers} {axis}")
+            }
+        })
+        .collect();
+    if words.is_empty() {
+        "no parameter".to_owned()
+    } else {
+        words.join(" together with ")
+    }
+}
+
+/// Sorted numbers as "1-3" when consecutive (three or more), else "1, 2, 4".
+fn number_list(numbers: &[usize]) -> String {
+    let consecutive = numbers
+        .windows(2)
+        .all(|w| matches!(w, [a, b] if *b == a + 1));
+    match (numbers.first(), numbers.last()) {
+        (Some(first), Some(last)) if consecutive && numbers.len() >= 3 => {
+            format!("{first}-{last}")
+        }
+        _ => numbers
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_and_groups_read_as_words() {
+        let n = 4;
+        assert_eq!(Parameter::at(8, n).to_string(), "anchor 3 z");
+        assert_eq!(Parameter::at(13, n).to_string(), "offset 2");
+        let heights_and_offsets: Vec<Parameter> = [2, 5, 8, 12, 13, 14]
+            .iter()
+            .map(|&j| Parameter::at(j, n))
+            .collect();
+        assert_eq!(
+            describe(&heights_and_offsets),
+            "anchors 1-3 z together with offsets 1-3"
+        );
+        let scattered: Vec<Parameter> =
+            [0, 3, 9, 11].iter().map(|&j| Parameter::at(j, n)).collect();
+        assert_eq!(
+            describe(&scattered),
+            "anchors 1, 2, 4 x together with anchor 4 z"
+        );
+        let pair: Vec<Parameter> = [15, 2].iter().map(|&j| Parameter::at(j, n)).collect();
+        assert_eq!(describe(&pair), "anchor 1 z together with offset 4");
+        assert_eq!(describe(&[]), "no parameter");
+    }
+
+    #[test]
+    fn a_direction_names_its_large_components() {
+        // Components 0.5, -0.5, 0.1 and 0.2 of 0.5: the 0.1 (0.2 of the largest) is left out.
+        let direction = [0.5, 0.0, 0.0, -0.5, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0];
+        assert_eq!(
+            named_parameters(&direction, 3),
+            [
+                Parameter::at(0, 3),
+                Parameter::at(3, 3),
+                Parameter::Offset { cable: 2 }
+            ]
+        );
+        assert!(named_parameters(&[0.0; 9], 3).is_empty());
+    }
+}
