@@ -212,8 +212,14 @@ fn print_fit(c: &Calibration) {
         },
         c.outliers
     );
-    if c.frame_from_prior {
-        println!("no known positions: the frame is only as good as the nominal anchors");
+    println!(
+        "model fit: {} (p = {:.2e}); frame from the nominal anchors: {}",
+        c.model_fit.verdict.name(),
+        c.model_fit.p_value,
+        c.frame_prior
+    );
+    for w in &c.weak_directions {
+        println!("weakly determined: {w} (std {:.2} mm)", 1e3 * w.std);
     }
 }
 

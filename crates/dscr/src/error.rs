@@ -2,7 +2,9 @@
 //!
 //! Every variant carries the numbers a user needs to fix the problem: the cable (numbered from 1,
 //! as in the robot file, the CSV columns `l1..ln` and the paper), the offending value, the limit
-//! it broke.
+//! it broke. Calibration measurements and poses are numbered from 1 in the messages
+//! ("measurement 1" is the first of the slice given) and from 0 in the fields, which index
+//! that slice ([`Error::measurement`]).
 
 use thiserror::Error;
 
@@ -360,7 +362,7 @@ pub enum Error {
         height: f64,
     },
     /// A calibration measurement has a different number of readings than the robot has cables.
-    #[error("measurement {pose}: {found} readings but the robot has {expected} cables")]
+    #[error("measurement {}: {found} readings but the robot has {expected} cables", .pose + 1)]
     ReadingCount {
         /// Measurement number, from 0.
         pose: usize,
@@ -370,7 +372,7 @@ pub enum Error {
         found: usize,
     },
     /// A calibration reading is NaN or infinite.
-    #[error("measurement {pose}, cable {cable}: reading {value} is not finite")]
+    #[error("measurement {}: cable {cable} reading {value} is not finite", .pose + 1)]
     NonFiniteReading {
         /// Measurement number, from 0.
         pose: usize,
@@ -380,12 +382,26 @@ pub enum Error {
         value: f64,
     },
     /// A measurement's known position is NaN or infinite.
-    #[error("measurement {pose}: known position {position:?} is not finite")]
+    #[error("measurement {}: known position {position:?} is not finite", .pose + 1)]
     NonFiniteKnownPosition {
         /// Measurement number, from 0.
         pose: usize,
         /// The position as given (m).
         position: [f64; 3],
+    },
+    /// A calibration reading or known-position coordinate beyond
+    /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE).
+    #[error(
+        "measurement {}: {what} = {value:e} m is too large: dscr computes with coordinates and lengths up to 1e9 m",
+        .pose + 1
+    )]
+    MeasurementOutOfRange {
+        /// Measurement number, from 0.
+        pose: usize,
+        /// What the value is (`cable 3 reading`, `known position`).
+        what: String,
+        /// The value (m).
+        value: f64,
     },
     /// A number of reference marks that the poses cannot provide.
     #[error(
@@ -399,7 +415,8 @@ pub enum Error {
     },
     /// A calibration pose coincides with an anchor, where its cable has no direction.
     #[error(
-        "pose {pose} {position:?} is at the anchor of cable {cable}; a pose must hang below the anchors"
+        "pose {} {position:?} is at the anchor of cable {cable}; a pose must hang below the anchors",
+        .pose + 1
     )]
     PoseAtAnchor {
         /// Pose number, from 0.
@@ -436,24 +453,36 @@ pub enum Error {
         /// anchors from a pose of unknown position).
         need_known: bool,
     },
-    /// The poses do not fix the anchors (all at one point, on one line, or otherwise
-    /// degenerate).
+    /// The readings do not fix some of the robot's parameters: the poses are degenerate (all
+    /// at one point, on one line) or the parameters trade against each other (anchors in one
+    /// plane with poses in it; heights against estimated offsets).
     #[error(
-        "the poses do not fix the anchors: the smallest scaled singular value is {smallest_singular_value:.3e} (poses all at one point or on one line?); spread the poses through the workspace"
+        "the poses do not fix {parameters} (smallest scaled singular value {smallest_singular_value:.3e}); {advice}"
     )]
     DegeneratePoses {
         /// Smallest singular value of the scaled Jacobian in the robot's parameters (no unit).
         smallest_singular_value: f64,
+        /// The parameters the undetermined directions move, in words ("anchors 1-3 z
+        /// together with offsets 1-3").
+        parameters: String,
+        /// What would fix them, from the layout of the poses.
+        advice: String,
     },
     /// The best calibration found leaves residuals far larger than the stated reading noise.
-    #[error(
-        "calibration failed: chi-square per degree of freedom is {chi_square_per_dof:.3} (expected about 1) with {outliers} outlier poses; check length_noise, the readings and the known positions, or use a Huber loss"
-    )]
+    #[error("{}", calibration_failed(*chi_square_per_dof, outliers.len(), *poses, *robust))]
     CalibrationFailed {
-        /// Chi-square divided by the degrees of freedom of the best fit (no unit).
+        /// Chi-square per degree of freedom of the readings at the best fit (no unit; the
+        /// statistic of [`ModelFit`](crate::calibration::ModelFit)); for a Huber loss that of
+        /// the poses that are not outliers (of all poses when too many are), the Huber
+        /// objective divided by its Gaussian expectation: finite.
         chi_square_per_dof: f64,
-        /// Number of poses whose residual RMS exceeds 3 standard deviations.
-        outliers: usize,
+        /// Indices (from 0) of the measurements whose residual RMS exceeds 3 standard
+        /// deviations.
+        outliers: Vec<usize>,
+        /// Number of measurements.
+        poses: usize,
+        /// Whether the fit used a Huber loss.
+        robust: bool,
     },
     /// The calibration's objective became infinite or NaN.
     #[error("calibration diverged after {iterations} iterations")]
@@ -461,6 +490,49 @@ pub enum Error {
         /// Iterations done.
         iterations: u32,
     },
+}
+
+impl Error {
+    /// The index (from 0) of the calibration measurement an error is about, for the errors
+    /// whose message starts with `measurement N: ` (N = index + 1).
+    pub fn measurement(&self) -> Option<usize> {
+        match self {
+            Error::ReadingCount { pose, .. }
+            | Error::NonFiniteReading { pose, .. }
+            | Error::NonFiniteKnownPosition { pose, .. }
+            | Error::MeasurementOutOfRange { pose, .. } => Some(*pose),
+            _ => None,
+        }
+    }
+}
+
+/// The message of [`Error::CalibrationFailed`]: a Huber loss is advised only where it can
+/// help, after a least-squares fit with a few outlier poses.
+fn calibration_failed(
+    chi_square_per_dof: f64,
+    outliers: usize,
+    poses: usize,
+    robust: bool,
+) -> String {
+    let check = "check length_noise, the readings and the known positions";
+    if robust && 2 * outliers >= poses {
+        format!(
+            "calibration failed: {outliers} of {poses} poses are outliers (residual RMS above 3 standard deviations), too many for the Huber loss to set aside; chi-square per degree of freedom over all poses is {chi_square_per_dof:.3} (Huber, expected about 1); {check}"
+        )
+    } else if robust {
+        format!(
+            "calibration failed: chi-square per degree of freedom of the {} poses that are not outliers is {chi_square_per_dof:.3} (Huber, expected about 1, at most 3), with {outliers} outlier poses; {check}",
+            poses - outliers
+        )
+    } else if outliers > 0 && 2 * outliers < poses {
+        format!(
+            "calibration failed: chi-square per degree of freedom is {chi_square_per_dof:.3} (expected about 1, at most 3) with {outliers} outlier poses; {check}, or use a Huber loss"
+        )
+    } else {
+        format!(
+            "calibration failed: chi-square per degree of freedom is {chi_square_per_dof:.3} (expected about 1, at most 3) with {outliers} outlier poses; {check}"
+        )
+    }
 }
 
 /// The library's result type.

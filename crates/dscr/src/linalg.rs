@@ -1,7 +1,7 @@
 //! Small dense linear algebra on fixed-size 3x3 matrices, without allocation, and
 //! eigen-decompositions that cannot hang.
 
-use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, U3, Vector3};
+use nalgebra::{DMatrix, Dyn, Matrix3, SymmetricEigen, U3, Vector3};
 
 /// Iterations after which a symmetric eigen-decomposition counts as failed; a finite matrix
 /// needs a handful per dimension.
@@ -17,13 +17,13 @@ pub(crate) fn symmetric_eigen(matrix: Matrix3<f64>) -> Option<SymmetricEigen<f64
     SymmetricEigen::try_new(matrix, f64::EPSILON, EIGEN_ITERATIONS)
 }
 
-/// The eigenvalues of a symmetric matrix of any size, `None` when the decomposition does not
+/// The eigen-decomposition of a symmetric matrix of any size, `None` when it does not
 /// converge (only for a matrix that is not finite), as [`symmetric_eigen`].
-pub(crate) fn symmetric_eigenvalues(matrix: DMatrix<f64>) -> Option<DVector<f64>> {
+pub(crate) fn symmetric_eigen_dynamic(matrix: DMatrix<f64>) -> Option<SymmetricEigen<f64, Dyn>> {
     if !matrix.iter().all(|v| v.is_finite()) {
         return None;
     }
-    SymmetricEigen::try_new(matrix, f64::EPSILON, EIGEN_ITERATIONS).map(|e| e.eigenvalues)
+    SymmetricEigen::try_new(matrix, f64::EPSILON, EIGEN_ITERATIONS)
 }
 
 /// Condition number of a matrix `J` (n x 3) from its Gram matrix `H = J^T J`:

@@ -4,13 +4,13 @@
 mod common;
 
 use dscr::calibration::{
-    Calibration, CalibrationOptions, Loss, Measurement, calibrate, plan_calibration, plan_poses,
-    predicted_fk_ratio,
+    Calibration, CalibrationOptions, FitVerdict, FramePrior, Loss, Measurement, Parameter,
+    calibrate, plan_calibration, plan_poses, predicted_fk_ratio,
 };
 use dscr::fk::{ForwardKinematics, LeastSquares, Nonlinear};
 use dscr::sim::{AnchorError, spiral_path};
 use dscr::{Error, Robot};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -323,13 +323,13 @@ fn bad_measurements_are_errors_naming_the_pose() {
     let error = calibrate(&nominal, &measurements, &CalibrationOptions::default()).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "measurement 5: 3 readings but the robot has 4 cables"
+        "measurement 6: 3 readings but the robot has 4 cables"
     );
     measurements[5].readings.push(f64::NAN);
     let error = calibrate(&nominal, &measurements, &CalibrationOptions::default()).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "measurement 5, cable 4: reading NaN is not finite"
+        "measurement 6: cable 4 reading NaN is not finite"
     );
     measurements[5].readings[3] = 5.0;
     let options = CalibrationOptions {
@@ -491,6 +491,112 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// On random robots (4 to 6 cables, heights spread over 30 % of the span, 2 m to 100 m),
+    /// anchors installed up to 3 % of the span off, exact readings at 30 poses of which the
+    /// first 0, 1 or 2 are known: the report says which degrees of freedom of the frame came
+    /// from the prior (6, 3, 1), and the calibrated anchors are the true ones moved by just
+    /// such a motion (a rigid motion; a rotation about the known pose; a rotation about the
+    /// line through the two), computed here.
+    #[test]
+    fn the_frame_from_the_prior_is_the_motion_between_calibration_and_truth(
+        (layout, poses, errors, known) in common::layout_with(4..=6, common::Heights::Spread(0.3)).prop_flat_map(|l| {
+            let n = l.anchors.len();
+            let poses = proptest::collection::vec(common::position_below(&l, 0.1..0.8), 30);
+            let errors = proptest::collection::vec(proptest::array::uniform3(-0.03f64..0.03), n);
+            (Just(l), poses, errors, 0usize..3)
+        })
+    ) {
+        let span = layout.span();
+        let nominal = layout.robot().with_anchor_radius(0.05 * span)?;
+        let anchors: Vec<[f64; 3]> = layout
+            .anchors
+            .iter()
+            .zip(&errors)
+            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2] + e[2] * span])
+            .collect();
+        let truth = Robot::from_anchors("installed", &anchors)?;
+        let true_anchors: Vec<Vector3<f64>> = truth.anchors().collect();
+        let options = CalibrationOptions {
+            length_noise: 1e-9 * span,
+            ..CalibrationOptions::default()
+        };
+        match calibrate(&nominal, &measure(&truth, &poses, known, 0.0, 0), &options) {
+            Ok(calibration) => {
+                let frame = calibration.frame_prior;
+                prop_assert_eq!(frame.degrees_of_freedom(), [6, 3, 1][known]);
+                prop_assert!(calibration.frame_from_prior);
+                let found = &calibration.anchors;
+                let shape = match frame {
+                    FramePrior::RigidMotion => {
+                        let centroid = |v: &[Vector3<f64>]| v.iter().sum::<Vector3<f64>>() / v.len() as f64;
+                        let (from, to) = (centroid(found), centroid(&true_anchors));
+                        let moved: Vec<Vector3<f64>> = found.iter().map(|a| a - from + to).collect();
+                        let rotation = best_rotation_about(&to, None, &moved, &true_anchors);
+                        error_after(&rotation, &to, &moved, &true_anchors)
+                    }
+                    FramePrior::RotationsAboutPoint { at } => {
+                        prop_assert_eq!(at, 0);
+                        let rotation = best_rotation_about(&poses[0], None, found, &true_anchors);
+                        error_after(&rotation, &poses[0], found, &true_anchors)
+                    }
+                    FramePrior::RotationAboutLine { through, axis } => {
+                        prop_assert_eq!(through, [0, 1]);
+                        let rotation = best_rotation_about(&poses[0], Some(&axis), found, &true_anchors);
+                        error_after(&rotation, &poses[0], found, &true_anchors)
+                    }
+                    FramePrior::None => f64::INFINITY,
+                };
+                prop_assert!(shape < 1e-6 * span, "{} m on a {} m robot ({:?})", shape, span, frame);
+            }
+            Err(Error::DegeneratePoses { .. }) => {}
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Anchors in one plane and no known position: the squared lengths are bilinear in the
+    /// in-plane coordinates of poses and anchors, so an affine map of the anchors' layout in
+    /// their plane (the poses' heights taking up the rest) leaves every reading as it is, for
+    /// 4 or 5 anchors (every 5 points lie on a conic). On random flat robots the error names
+    /// in-plane coordinates only, and says what fixes them.
+    #[test]
+    fn flat_robots_without_known_positions_leave_their_layout_free(
+        (layout, poses, errors) in common::layout_with(4..=5, common::Heights::Flat).prop_flat_map(|l| {
+            let n = l.anchors.len();
+            let poses = proptest::collection::vec(common::position_below(&l, 0.1..0.8), 30);
+            let errors = proptest::collection::vec(proptest::array::uniform2(-0.03f64..0.03), n);
+            (Just(l), poses, errors)
+        })
+    ) {
+        let span = layout.span();
+        let nominal = layout.robot().with_anchor_radius(0.05 * span)?;
+        let anchors: Vec<[f64; 3]> = layout
+            .anchors
+            .iter()
+            .zip(&errors)
+            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2]])
+            .collect();
+        let truth = Robot::from_anchors("installed", &anchors)?;
+        let options = CalibrationOptions {
+            length_noise: 1e-9 * span,
+            ..CalibrationOptions::default()
+        };
+        let result = calibrate(&nominal, &measure(&truth, &poses, 0, 0.0, 0), &options);
+        let Err(Error::DegeneratePoses { parameters, advice, .. }) = &result else {
+            return Err(TestCaseError::fail(format!("{:?}", result.map(|c| c.smallest_singular_value))));
+        };
+        prop_assert!(parameters.contains(" x") || parameters.contains(" y"), "{}", parameters);
+        prop_assert!(!parameters.contains(" z") && !parameters.contains("offset"), "{}", parameters);
+        prop_assert!(advice.contains("anchors lie in one plane"), "{}", advice);
+    }
+}
+
 /// The README's calibration figures: `cargo test --release -p dscr --test calibration --
 /// --ignored --nocapture`. Per data model, over 200 trials: the largest anchor error (m) and
 /// FK along the spiral over the noise floor, as median and maximum, and how many trials miss
@@ -629,7 +735,7 @@ fn settings_and_readings_out_of_range_are_errors() {
     huge[5].readings[2] = 1e300;
     let result = calibrate(&nominal, &huge, &CalibrationOptions::default());
     assert!(
-        matches!(&result, Err(Error::OutOfRange { what, .. }) if what == "measurement 5, cable 3 reading"),
+        matches!(&result, Err(Error::MeasurementOutOfRange { pose: 5, what, .. }) if what == "cable 3 reading"),
         "{:?}",
         result.map(|c| c.residual_rms)
     );
@@ -637,7 +743,7 @@ fn settings_and_readings_out_of_range_are_errors() {
     far[0].known_position = Some(Vector3::new(1e300, 0.0, -1.0));
     assert!(matches!(
         calibrate(&nominal, &far, &CalibrationOptions::default()),
-        Err(Error::OutOfRange { .. })
+        Err(Error::MeasurementOutOfRange { pose: 0, .. })
     ));
 }
 
@@ -674,4 +780,538 @@ fn a_huber_fit_that_rejects_every_pose_fails() {
         "{:?}",
         result.map(|c| (c.residual_rms, c.outliers))
     );
+}
+
+/// The upper tail of chi-square with `dof` degrees of freedom at `chi2`, computed here by the
+/// Wilson-Hilferty normal approximation (relative error a few percent at these tails), with
+/// `erfc` from Numerical Recipes' Chebyshev fit (`erfcc`, relative error below 1.2e-7): an
+/// independent check of the library's incomplete gamma function.
+fn wilson_hilferty_tail(chi2: f64, dof: usize) -> f64 {
+    let k = dof as f64;
+    let z = ((chi2 / k).cbrt() - (1.0 - 2.0 / (9.0 * k))) / (2.0 / (9.0 * k)).sqrt();
+    let x = z / 2f64.sqrt();
+    let t = 1.0 / (1.0 + 0.5 * x.abs());
+    let poly = -x * x - 1.26551223
+        + t * (1.00002368
+            + t * (0.37409196
+                + t * (0.09678418
+                    + t * (-0.18628806
+                        + t * (0.27886807
+                            + t * (-1.13520398
+                                + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
+    let erfc = t * poly.exp();
+    0.5 * if x >= 0.0 { erfc } else { 2.0 - erfc }
+}
+
+/// Stretch coefficient of the unmodelled error (1/m): `STRETCH l^2` is 1 to 2 mm over
+/// ARAS-CAM's cables of 5 to 7 m.
+const STRETCH: f64 = 4e-5;
+
+/// Readings with an error the model lacks: every cable stretches by `k l^2` (m, `l` its
+/// length).
+fn stretched(measurements: &[Measurement], k: f64) -> Vec<Measurement> {
+    measurements
+        .iter()
+        .map(|m| Measurement {
+            readings: m.readings.iter().map(|l| l + k * l * l).collect(),
+            known_position: m.known_position,
+        })
+        .collect()
+}
+
+/// Issue 11, section 5: a fit far above its degrees of freedom (there chi-square 79.7 for 34)
+/// passed without saying the model does not fit. Cable stretch the model lacks, on the
+/// planned run, leaves chi-square per degree of freedom near 2.3: below the failure limit of
+/// 3, but a p-value far below 0.001. The fit is poor, and its standard deviations are widened
+/// by sqrt(chi2 / dof): as if the noise had been stated that much larger, which a second
+/// calibration with that noise confirms.
+#[test]
+fn unmodelled_stretch_makes_a_poor_fit_with_widened_standard_deviations() {
+    let nominal = dscr::robots::aras_cam();
+    let poses = planned(&nominal, 30, false);
+    let truth = true_robot(&nominal, 3);
+    let exact = measure(&truth, &poses, 3, NOISE, 3);
+    let options = CalibrationOptions::default();
+    let control = calibrate(&nominal, &exact, &options).expect("calibration");
+    assert_eq!(control.model_fit.verdict, FitVerdict::Good);
+    assert_eq!(control.model_fit.std_scale, 1.0);
+
+    let poor = calibrate(&nominal, &stretched(&exact, STRETCH), &options).expect("calibration");
+    let fit = poor.model_fit;
+    let per_dof = fit.chi_square_per_dof();
+    assert!(per_dof > 1.8 && per_dof < 2.8, "chi2/dof {per_dof}");
+    // The statistic is the readings' chi-square, recomputed here from the poses' residuals,
+    // over 120 readings less 3 per unknown pose (27) less the 12 anchor coordinates.
+    let readings: f64 = poor
+        .pose_residuals
+        .iter()
+        .map(|r| 4.0 * (r / NOISE).powi(2))
+        .sum();
+    assert!(
+        (fit.chi_square / readings - 1.0).abs() < 1e-9,
+        "{} vs {readings}",
+        fit.chi_square
+    );
+    assert_eq!(fit.degrees_of_freedom, 120 - 3 * 27 - 12);
+    assert_eq!(fit.verdict, FitVerdict::Poor);
+    let independent = wilson_hilferty_tail(fit.chi_square, fit.degrees_of_freedom);
+    assert!(fit.p_value < 1e-3, "p {}", fit.p_value);
+    assert!(
+        (fit.p_value / independent - 1.0).abs() < 0.25,
+        "p {} vs Wilson-Hilferty {independent}",
+        fit.p_value
+    );
+    assert!((fit.std_scale - per_dof.sqrt()).abs() < 1e-12);
+
+    let restated = CalibrationOptions {
+        length_noise: NOISE * fit.std_scale,
+        ..options
+    };
+    let honest = calibrate(&nominal, &stretched(&exact, STRETCH), &restated).expect("calibration");
+    assert_eq!(honest.model_fit.verdict, FitVerdict::Good);
+    for (widened, restated) in poor.anchor_std.iter().zip(&honest.anchor_std) {
+        for c in 0..3 {
+            assert!(
+                (widened[c] / restated[c] - 1.0).abs() < 0.05,
+                "{widened} vs {restated}"
+            );
+        }
+    }
+    let largest = |c: &Calibration| c.anchor_std.iter().map(|s| s.amax()).fold(0.0, f64::max);
+    assert!((poor.robot.anchor_radius().unwrap_or(0.0) - 3.0 * largest(&poor)).abs() < 1e-12);
+}
+
+/// When the noise model holds, the p-values are spread over [0, 1] and a poor verdict (p
+/// below 0.001) is rare: over 40 planned runs with the stated noise, at most one, and about
+/// half the p-values below 0.5.
+#[test]
+fn the_model_fit_test_rarely_calls_a_correct_model_poor() {
+    let nominal = dscr::robots::aras_cam();
+    let poses = planned(&nominal, 30, false);
+    let mut poor = 0;
+    let mut below_half = 0;
+    let trials = 40;
+    for trial in 0..trials {
+        let truth = true_robot(&nominal, 500 + trial);
+        let measurements = measure(&truth, &poses, 3, NOISE, 500 + trial);
+        let calibration = calibrate(&nominal, &measurements, &CalibrationOptions::default())
+            .expect("calibration");
+        let p = calibration.model_fit.p_value;
+        assert!((0.0..=1.0).contains(&p), "{p}");
+        poor += usize::from(calibration.model_fit.verdict == FitVerdict::Poor);
+        below_half += usize::from(p < 0.5);
+    }
+    println!("{poor} poor verdicts, {below_half} of {trials} p-values below 0.5");
+    assert!(poor <= 1, "{poor} poor verdicts");
+    assert!(
+        (10..=30).contains(&below_half),
+        "{below_half} of {trials} p-values below 0.5"
+    );
+}
+
+/// Issue 11, section 5: coplanar anchors with estimated offsets were reported as "poses all at
+/// one point or on one line?" for poses spread in 3-D. On a tall, narrow robot with its
+/// anchors in one plane the cables hang nearly vertical, so raising every anchor changes every
+/// reading by nearly the same amount, which the offsets take up: the error names the anchors'
+/// heights and the offsets, and gives no guess about the poses' layout.
+#[test]
+fn coplanar_anchors_with_offsets_name_the_heights_and_offsets() {
+    let workspace = dscr::Workspace {
+        min: Vector3::new(-0.1, -0.1, -3.0),
+        max: Vector3::new(0.1, 0.1, -1.0),
+    };
+    let corners = [
+        [-0.2, -0.2, 0.0],
+        [-0.2, 0.2, 0.0],
+        [0.2, 0.2, 0.0],
+        [0.2, -0.2, 0.0],
+    ];
+    let nominal = Robot::from_anchors("tall printer", &corners)
+        .expect("valid")
+        .with_anchor_radius(0.02)
+        .expect("valid")
+        .with_workspace(workspace);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let cables = corners
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            dscr::Cable::new([
+                a[0] + rng.random_range(-0.01..0.01),
+                a[1] + rng.random_range(-0.01..0.01),
+                0.0,
+            ])
+            .with_length_offset(0.01 * i as f64)
+        })
+        .collect();
+    let truth = Robot::new("installed", cables)
+        .expect("valid")
+        .with_workspace(workspace);
+    let mut poses = vec![
+        Vector3::new(-0.1, -0.1, -1.5),
+        Vector3::new(0.1, -0.1, -1.0),
+        Vector3::new(0.0, 0.1, -3.0),
+    ];
+    poses.extend(random_poses(&truth, 37, 4));
+    let options = CalibrationOptions {
+        estimate_offsets: true,
+        length_noise: 1e-4,
+        ..CalibrationOptions::default()
+    };
+    let result = calibrate(&nominal, &measure(&truth, &poses, 3, 1e-4, 1), &options);
+    let Err(Error::DegeneratePoses {
+        parameters, advice, ..
+    }) = &result
+    else {
+        panic!("{:?}", result.map(|c| c.smallest_singular_value));
+    };
+    assert_eq!(parameters, "anchors 1-4 z together with offsets 1-4");
+    assert!(advice.contains("give the length offsets"), "{advice}");
+    let message = result.unwrap_err().to_string();
+    assert!(
+        !message.contains("line") && !message.contains("one point"),
+        "{message}"
+    );
+    // Without offsets the same poses fix every parameter.
+    let fixed = calibrate(
+        &nominal,
+        &measure(
+            &Robot::from_anchors(
+                "installed",
+                &truth.anchors().map(Into::into).collect::<Vec<[f64; 3]>>(),
+            )
+            .expect("valid")
+            .with_workspace(workspace),
+            &poses,
+            3,
+            1e-4,
+            1,
+        ),
+        &CalibrationOptions {
+            length_noise: 1e-4,
+            ..CalibrationOptions::default()
+        },
+    );
+    assert!(
+        fixed.is_ok(),
+        "{:?}",
+        fixed.map(|c| c.smallest_singular_value)
+    );
+}
+
+/// The poses' layout is named only when it is true: at one point, on one line.
+#[test]
+fn degenerate_poses_say_how_they_lie() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 1);
+    let point = vec![Vector3::new(0.3, -0.2, -2.0); 30];
+    let line: Vec<Vector3<f64>> = (0..30)
+        .map(|k| {
+            Vector3::new(
+                0.1 * k as f64 - 1.5,
+                0.05 * k as f64,
+                -1.0 - 0.05 * k as f64,
+            )
+        })
+        .collect();
+    for (poses, says) in [(point, "at one point"), (line, "on one line")] {
+        let measurements = measure(&truth, &poses, 0, NOISE, 1);
+        let error = calibrate(&nominal, &measurements, &CalibrationOptions::default())
+            .expect_err("degenerate");
+        assert!(
+            matches!(&error, Error::DegeneratePoses { advice, .. } if advice.contains(says)),
+            "{error}"
+        );
+    }
+}
+
+/// The rotation about `centre` that best maps `from` onto `to` (least squares), computed
+/// here: about the unit `axis` through `centre` when given (the angle in closed form, from
+/// the components perpendicular to the axis), else any rotation (Kabsch, by SVD).
+fn best_rotation_about(
+    centre: &Vector3<f64>,
+    axis: Option<&Vector3<f64>>,
+    from: &[Vector3<f64>],
+    to: &[Vector3<f64>],
+) -> Matrix3<f64> {
+    match axis {
+        Some(axis) => {
+            let (mut sine, mut cosine) = (0.0, 0.0);
+            for (f, t) in from.iter().zip(to) {
+                let u = (f - centre) - axis * axis.dot(&(f - centre));
+                let v = (t - centre) - axis * axis.dot(&(t - centre));
+                sine += axis.dot(&u.cross(&v));
+                cosine += u.dot(&v);
+            }
+            *Rotation3::from_axis_angle(&Unit::new_normalize(*axis), sine.atan2(cosine)).matrix()
+        }
+        None => {
+            let h: Matrix3<f64> = from
+                .iter()
+                .zip(to)
+                .map(|(f, t)| (f - centre) * (t - centre).transpose())
+                .sum();
+            let svd = h.svd(true, true);
+            let (u, v_t) = (svd.u.expect("u"), svd.v_t.expect("v_t"));
+            let d = (v_t.transpose() * u.transpose()).determinant().signum();
+            v_t.transpose() * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose()
+        }
+    }
+}
+
+/// Largest distance (m) between `to` and `from` turned by `rotation` about `centre`.
+fn error_after(
+    rotation: &Matrix3<f64>,
+    centre: &Vector3<f64>,
+    from: &[Vector3<f64>],
+    to: &[Vector3<f64>],
+) -> f64 {
+    from.iter()
+        .zip(to)
+        .map(|(f, t)| (rotation * (f - centre) + centre - t).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 11, section 5: with 1 or 2 known poses the report said `frame_from_prior: false`
+/// while the frame's rotation still came from the prior (29.5 mm absolute error against
+/// 0.23 mm shape error on exact lengths). Now it names what the prior fixed: with one known
+/// position the three rotations about it, with two the rotation about the line through
+/// them. On exact lengths the calibrated anchors are then off the truth by just such a
+/// rotation: undone, the error is below a micrometre, while a rotation of another kind
+/// cannot undo it.
+#[test]
+fn one_or_two_known_positions_leave_rotations_to_the_prior() {
+    let nominal = dscr::robots::aras_cam();
+    let options = CalibrationOptions {
+        length_noise: 1e-9,
+        ..CalibrationOptions::default()
+    };
+    for trial in 0..3 {
+        let truth = true_robot(&nominal, 600 + trial);
+        let true_anchors: Vec<Vector3<f64>> = truth.anchors().collect();
+        let poses = random_poses(&nominal, 30, 600 + trial);
+        for known in [1, 2] {
+            let calibration =
+                calibrate(&nominal, &measure(&truth, &poses, known, 0.0, 0), &options)
+                    .expect("calibration");
+            assert!(calibration.frame_from_prior);
+            let frame = calibration.frame_prior;
+            assert_eq!(frame.degrees_of_freedom(), if known == 1 { 3 } else { 1 });
+            assert_eq!(frame.translations(), 0);
+            let centre = poses[0];
+            let axis = match frame {
+                FramePrior::RotationsAboutPoint { at } => {
+                    assert_eq!(at, 0);
+                    None
+                }
+                FramePrior::RotationAboutLine { through, axis } => {
+                    assert_eq!(through, [0, 1]);
+                    let line = (poses[1] - poses[0]).normalize();
+                    assert!(axis.cross(&line).norm() < 1e-12, "{axis} vs {line}");
+                    Some(axis)
+                }
+                other => panic!("{other:?}"),
+            };
+            let anchors = &calibration.anchors;
+            let absolute = anchor_error(anchors, &truth);
+            assert!(
+                absolute > 1e-3,
+                "trial {trial}, {known} known: {absolute} m"
+            );
+            let rotation = best_rotation_about(&centre, axis.as_ref(), anchors, &true_anchors);
+            let shape = error_after(&rotation, &centre, anchors, &true_anchors);
+            assert!(
+                shape < 1e-6,
+                "trial {trial}, {known} known: {shape} m after the rotation"
+            );
+            if let Some(axis) = axis {
+                let across = axis.cross(&Vector3::z()).normalize();
+                let other = best_rotation_about(&centre, Some(&across), anchors, &true_anchors);
+                let left = error_after(&other, &centre, anchors, &true_anchors);
+                assert!(left > 1e-3, "trial {trial}: {left} m about another axis");
+            }
+            let words = calibration.frame_prior.to_string();
+            assert!(
+                words.contains(if known == 1 {
+                    "measurement 1 "
+                } else {
+                    "measurements 1 and 2 "
+                }),
+                "{words}"
+            );
+        }
+    }
+}
+
+/// Issue 11, section 5: three coplanar anchors with poses in their plane gave anchor heights
+/// with standard deviations of 15 to 90 mm that the observability summary did not flag. A
+/// printer-style robot (three anchors low, one high) with every pose in the plane of the low
+/// three: their cables run in that plane, so the readings barely see those anchors' heights.
+/// The report names them among its weak directions (standard deviation above 10 times the
+/// reading noise), and the heights' standard deviations cover their errors. With poses 20 cm
+/// off the plane the heights are fixed.
+#[test]
+fn anchors_in_one_plane_with_poses_in_it_have_their_heights_named() {
+    let corners = [
+        [0.0, -0.9, 0.0],
+        [0.8, 0.45, 0.0],
+        [-0.8, 0.45, 0.0],
+        [0.0, 0.0, 2.0],
+    ];
+    let nominal = Robot::from_anchors("printer", &corners)
+        .expect("valid")
+        .with_anchor_radius(0.05)
+        .expect("valid");
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let installed: Vec<[f64; 3]> = corners
+        .iter()
+        .map(|a| a.map(|c| c + rng.random_range(-0.02..0.02)))
+        .collect();
+    let truth = Robot::from_anchors("installed", &installed).expect("valid");
+    let low: Vec<Vector3<f64>> = truth.anchors().take(3).collect();
+    let normal = (low[1] - low[0]).cross(&(low[2] - low[0])).normalize();
+    let noise = 1e-4;
+    let options = CalibrationOptions {
+        length_noise: noise,
+        ..CalibrationOptions::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let in_plane: Vec<Vector3<f64>> = (0..40)
+        .map(|_| {
+            let p = Vector3::new(
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.3..0.3),
+                0.0,
+            );
+            p - normal * (p - low[0]).dot(&normal)
+        })
+        .collect();
+    let calibration = calibrate(&nominal, &measure(&truth, &in_plane, 3, noise, 1), &options)
+        .expect("calibration");
+    let mut named: Vec<Parameter> = calibration
+        .weak_directions
+        .iter()
+        .flat_map(|w| w.parameters.clone())
+        .collect();
+    named.sort();
+    named.dedup();
+    for cable in 1..=3 {
+        assert!(
+            named.contains(&Parameter::Anchor { cable, axis: 2 }),
+            "anchor {cable} z not named: {:?}",
+            calibration.weak_directions
+        );
+    }
+    assert!(
+        calibration
+            .weak_directions
+            .iter()
+            .all(|w| w.std > 10.0 * noise)
+    );
+    let heights = calibration
+        .weak_directions
+        .iter()
+        .find(|w| {
+            w.parameters == [Parameter::Anchor { cable: 3, axis: 2 }]
+                || w.parameters.len() <= 3
+                    && w.parameters
+                        .iter()
+                        .all(|p| matches!(p, Parameter::Anchor { axis: 2, .. }))
+        })
+        .expect("a direction of heights alone");
+    assert!(
+        heights.std > 5e-3 && heights.std <= heights.prior_std,
+        "{heights:?}"
+    );
+    for (i, (a, t)) in calibration
+        .anchors
+        .iter()
+        .zip(truth.anchors())
+        .take(3)
+        .enumerate()
+    {
+        let s = calibration.anchor_std[i];
+        assert!(
+            s.z > 5e-3 && s.x < 1e-3 && s.y < 1e-3,
+            "anchor {}: std {s}",
+            i + 1
+        );
+        assert!(
+            (a.z - t.z).abs() < 4.0 * s.z,
+            "anchor {}: {} vs std {}",
+            i + 1,
+            a.z - t.z,
+            s.z
+        );
+    }
+
+    let off_plane: Vec<Vector3<f64>> = in_plane
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p + normal * (0.2 * (k % 3) as f64 - 0.2))
+        .collect();
+    let fixed = calibrate(
+        &nominal,
+        &measure(&truth, &off_plane, 3, noise, 1),
+        &options,
+    )
+    .expect("calibration");
+    for s in fixed.anchor_std.iter().take(3) {
+        assert!(s.z < 2e-3, "std {s}");
+    }
+}
+
+/// Issue 11, section 5: a Huber fit printed "chi-square per degree of freedom is inf" for
+/// thresholds 1 to 10, and a failed one advised "or use a Huber loss". With one slipped
+/// cable every threshold gives a finite chi-square of the inlier poses, the outlier flagged
+/// and a good verdict; with the noise stated 5 times too small every threshold fails with a
+/// finite chi-square and no advice to use the loss it used.
+#[test]
+fn huber_fits_test_a_finite_chi_square_at_every_threshold() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 3);
+    let poses = marks_and_random(&nominal, 30, 3);
+    let mut measurements = measure(&truth, &poses, 3, NOISE, 3);
+    measurements[10].readings[1] += 0.05;
+    for k in 1..=10 {
+        let options = CalibrationOptions {
+            loss: Loss::Huber(k as f64),
+            ..CalibrationOptions::default()
+        };
+        let robust = calibrate(&nominal, &measurements, &options).expect("robust calibration");
+        assert_eq!(robust.outliers, vec![10], "huber {k}");
+        let fit = robust.model_fit;
+        // 120 readings less 3 per unknown pose, less 12 anchor coordinates, less the
+        // outlier's 4 readings (of unknown position, so 1 degree of freedom).
+        assert_eq!(fit.degrees_of_freedom, 120 - 3 * 27 - 12 - 1, "huber {k}");
+        assert!(fit.chi_square.is_finite(), "huber {k}: {fit:?}");
+        assert!((0.0..=1.0).contains(&fit.p_value), "huber {k}: {fit:?}");
+        // A small threshold bounds the slipped cable's pull; a large one lets it pull up to
+        // k standard deviations' worth, which the other poses' residuals show.
+        if k <= 3 {
+            assert_eq!(fit.verdict, FitVerdict::Good, "huber {k}: {fit:?}");
+        }
+        println!(
+            "huber {k}: chi2 {:.1} for {} dof, p {:.2e}, {}",
+            fit.chi_square,
+            fit.degrees_of_freedom,
+            fit.p_value,
+            fit.verdict.name()
+        );
+        let understated = CalibrationOptions {
+            length_noise: NOISE / 5.0,
+            ..options
+        };
+        let error = calibrate(&nominal, &measurements, &understated).expect_err("fails");
+        let message = error.to_string();
+        assert!(
+            matches!(error, Error::CalibrationFailed { chi_square_per_dof, robust: true, .. } if chi_square_per_dof.is_finite() && chi_square_per_dof > 3.0),
+            "huber {k}: {message}"
+        );
+        assert!(
+            !message.contains("inf") && !message.contains("NaN"),
+            "{message}"
+        );
+        assert!(!message.contains("Huber loss"), "{message}");
+    }
 }

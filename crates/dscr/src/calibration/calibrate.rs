@@ -1,6 +1,6 @@
 //! The calibration driver: checks, starts, restarts, and the report.
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::Vector3;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -9,13 +9,16 @@ use crate::calibration::alternation::{
     alternate, anchors_from_marks, initial_state, poses_from_anchors, refine_poses, rescue_poses,
 };
 use crate::calibration::frame::shape_then_frame;
+use crate::calibration::model_fit::{explained, model_fit};
+use crate::calibration::observability::{Spectrum, spectrum, weak_direction, weak_directions};
 use crate::calibration::options::{CalibrationOptions, Loss, Measurement};
+use crate::calibration::parameters::{Parameter, describe};
 use crate::calibration::problem::{Problem, State};
 use crate::calibration::report::Calibration;
 use crate::calibration::schur::{Normal, Solved, levenberg_marquardt};
 use crate::error::{Error, Result};
-use crate::linalg::symmetric_eigenvalues;
-use crate::robot::{Cable, MAX_MAGNITUDE, Robot, check_position, length_setting};
+use crate::linalg::symmetric_eigen;
+use crate::robot::{Cable, MAX_MAGNITUDE, Robot, length_setting};
 
 /// Prior radius of the anchors (m) when the nominal robot has none.
 const DEFAULT_PRIOR_RADIUS: f64 = 0.25;
@@ -26,11 +29,17 @@ const MIN_LENGTH_NOISE: f64 = 1e-12;
 /// Rounds of alternation before the joint solve.
 const ALTERNATION_ROUNDS: u32 = 8;
 
-/// Chi-square per degree of freedom above which the fit is reported as failed.
-const CHI_SQUARE_LIMIT: f64 = 3.0;
-
 /// Smallest scaled singular value (no unit) below which the poses do not fix the anchors.
 const DEGENERACY_LIMIT: f64 = 1e-3;
+
+/// Distance (as a share of the workspace's diagonal) within which known positions count as at
+/// one point or on one line for the frame's degrees of freedom: closer than that, the
+/// readings fix the rotation about them too weakly to matter.
+const FRAME_TOLERANCE: f64 = 1e-3;
+
+/// Spread of the poses (as a share of their largest spread) below which they count as on a
+/// line or in a plane, in the advice of a degenerate calibration.
+const LAYOUT_SHARE: f64 = 1e-2;
 
 /// Smallest anchor radius given to the calibrated robot (m).
 const ANCHOR_RADIUS_FLOOR: f64 = 1e-6;
@@ -62,14 +71,22 @@ const RESTART_SEED: u64 = 0x5eed;
 /// poses solved afresh with those anchors) and the lowest end is kept; then seeded random
 /// restarts while the check still fails.
 ///
-/// Without any known position the readings fix the anchors only up to a rigid motion, which
-/// the prior then fixes ([`Calibration::frame_from_prior`]).
+/// Without three known positions off one line the readings fix the anchors only up to a
+/// rigid motion (all six degrees of freedom without known positions, the three rotations
+/// about one, the rotation about the line through two), which the prior then fixes
+/// ([`Calibration::frame_prior`]).
 ///
-/// Fails on a reading count other than n, a non-finite reading or known position, an invalid
-/// option, too few poses ([`Error::TooFewPoses`] says how many more), poses that do not fix
-/// the anchors ([`Error::DegeneratePoses`]), a diverged solve, and a best fit whose
-/// chi-square per degree of freedom exceeds 3 ([`Error::CalibrationFailed`]): it never
-/// returns a confident wrong answer for readings its noise model cannot explain.
+/// The report tests the fit against the noise model ([`Calibration::model_fit`]): a fit that
+/// the stated noise explains with a p-value below 0.001 is poor, and its standard deviations
+/// are widened by `sqrt(chi2 / dof)`. It names the directions in the parameters that the
+/// readings determine poorly ([`Calibration::weak_directions`]).
+///
+/// Fails on a reading count other than n, a non-finite or too large reading or known
+/// position, an invalid option, too few poses ([`Error::TooFewPoses`] says how many more),
+/// poses that do not fix some parameters ([`Error::DegeneratePoses`] names them), a diverged
+/// solve, and a best fit whose chi-square per degree of freedom exceeds 3
+/// ([`Error::CalibrationFailed`]): it never returns a confident wrong answer for readings its
+/// noise model cannot explain.
 ///
 /// # Example
 ///
@@ -110,7 +127,7 @@ pub fn calibrate(
     let mut best = levenberg_marquardt(&problem, alternated, options.max_iterations)?;
     // A fit the noise model explains needs no restart; otherwise try the nominal start and
     // the shape-then-frame start, and keep the lowest.
-    if best.cost > CHI_SQUARE_LIMIT * problem.degrees_of_freedom().max(1) as f64 {
+    if !explained(&problem, &best.state, best.cost) {
         let mut restarts = vec![start.clone()];
         if problem.known.iter().any(Option::is_some) {
             restarts.push(shape_then_frame(
@@ -147,8 +164,7 @@ pub fn calibrate(
             best = solved;
         }
     }
-    let limit = CHI_SQUARE_LIMIT * problem.degrees_of_freedom().max(1) as f64;
-    if best.cost > limit {
+    if !explained(&problem, &best.state, best.cost) {
         let mut rng = ChaCha8Rng::seed_from_u64(RESTART_SEED);
         for _ in 0..RANDOM_RESTARTS {
             let mut state = start.clone();
@@ -162,7 +178,7 @@ pub fn calibrate(
             {
                 best = solved;
             }
-            if best.cost <= limit {
+            if explained(&problem, &best.state, best.cost) {
                 break;
             }
         }
@@ -229,8 +245,9 @@ pub(super) fn problem(
             .enumerate()
             .find(|(_, r)| r.abs() > MAX_MAGNITUDE)
         {
-            return Err(Error::OutOfRange {
-                what: format!("measurement {pose}, cable {} reading", i + 1),
+            return Err(Error::MeasurementOutOfRange {
+                pose,
+                what: format!("cable {} reading", i + 1),
                 value,
             });
         }
@@ -241,7 +258,13 @@ pub(super) fn problem(
                     position: p.into(),
                 });
             }
-            check_position("known position", &p)?;
+            if let Some(&value) = p.iter().find(|c| c.abs() > MAX_MAGNITUDE) {
+                return Err(Error::MeasurementOutOfRange {
+                    pose,
+                    what: "known position".to_owned(),
+                    value,
+                });
+            }
         }
         readings.extend_from_slice(&m.readings);
     }
@@ -259,6 +282,10 @@ pub(super) fn problem(
             .filter(|r| *r > 0.0)
             .unwrap_or(DEFAULT_PRIOR_RADIUS),
         span: nominal.span(),
+        workspace_size: {
+            let w = nominal.workspace_or_default();
+            (w.max - w.min).norm()
+        },
     })
 }
 
@@ -288,74 +315,89 @@ fn check_count(problem: &Problem) -> Result<()> {
     })
 }
 
-/// Observability of the parameters: the smallest and largest singular values of the
-/// Jacobi-scaled Jacobian of the readings after the poses are eliminated, ignoring the
-/// smallest `gauge` (the free rigid motions). `prior_diagonal` scales the columns.
-fn observability(
-    problem: &Problem,
-    state: &State,
-    prior_schur: &DMatrix<f64>,
-) -> Result<(f64, f64)> {
-    let mut normal = Normal::new(problem);
-    normal.linearise(problem, state, false);
-    let degenerate = Error::DegeneratePoses {
-        smallest_singular_value: 0.0,
-    };
-    let (data, _) = normal.schur_complement(0.0).ok_or(degenerate.clone())?;
-    let scale: Vec<f64> = prior_schur
-        .diagonal()
+/// The error of a calibration whose readings leave some directions undetermined: the
+/// parameters those directions move, and advice from the layout of the poses.
+fn degenerate(problem: &Problem, state: &State, spectrum: &Spectrum) -> Error {
+    let undetermined: Vec<&nalgebra::DVector<f64>> = spectrum
+        .scaled
         .iter()
-        .map(|d| 1.0 / d.max(f64::MIN_POSITIVE).sqrt())
+        .take_while(|(s, _)| !(*s > DEGENERACY_LIMIT))
+        .map(|(_, d)| d)
         .collect();
-    let mut scaled = data;
-    for (mut column, scale_c) in scaled.column_iter_mut().zip(&scale) {
-        for (value, scale_r) in column.iter_mut().zip(&scale) {
-            *value = *value * scale_r * scale_c;
+    let parameters = match undetermined.as_slice() {
+        [] => "the anchors".to_owned(),
+        // One direction: its parameters, and the frame motion it is.
+        [one] => weak_direction(problem, one, 0.0, &state.anchors).to_string(),
+        // Several: any basis of their span is as good as another, so the union is named.
+        several => {
+            let mut named: Vec<Parameter> = several
+                .iter()
+                .flat_map(|d| {
+                    crate::calibration::parameters::named_parameters(d.as_slice(), problem.n)
+                })
+                .collect();
+            named.sort();
+            named.dedup();
+            describe(&named)
         }
+    };
+    let offsets_named = parameters.contains("offset");
+    Error::DegeneratePoses {
+        smallest_singular_value: spectrum.smallest,
+        parameters,
+        advice: advice(problem, &state.poses, &state.anchors, offsets_named),
     }
-    // A decomposition that does not converge (non-finite data) counts as no information.
-    let mut eigenvalues: Vec<f64> = symmetric_eigenvalues(scaled)
-        .map(|e| e.iter().copied().collect())
-        .unwrap_or_default();
-    eigenvalues.sort_by(f64::total_cmp);
-    let smallest = eigenvalues
-        .get(problem.gauge_dimension())
-        .copied()
-        .unwrap_or(0.0)
-        .max(0.0)
-        .sqrt();
-    let largest = eigenvalues.last().copied().unwrap_or(0.0).max(0.0).sqrt();
-    Ok((smallest, largest / smallest))
 }
 
-/// Chi-square per degree of freedom of the fit. A robust loss has already bounded the pull of
-/// the outlier poses, which are reported, so their readings are left out of this test of the
-/// noise model; least squares has not, so with it they count. A robust fit that calls half
-/// the poses or more outliers, or leaves no degree of freedom among the rest, explains
-/// nothing: infinite.
-fn inlier_chi_square_per_dof(
-    problem: &Problem,
-    state: &State,
-    cost: f64,
-    outliers: &[usize],
-) -> f64 {
-    let dof = problem.degrees_of_freedom();
-    if problem.huber.is_infinite() {
-        return cost / dof.max(1) as f64;
-    }
-    let mut removed_cost = 0.0;
-    let mut removed_dof = 0;
-    for &k in outliers {
-        if let Some(pose) = state.poses.get(k) {
-            removed_cost += problem.pose_cost(state, k, pose);
-            let known = problem.known.get(k).is_some_and(Option::is_some);
-            removed_dof += if known { problem.n } else { problem.n - 3 };
+/// RMS spreads (m) of `points` along their principal axes, widest first.
+fn spreads(points: &[Vector3<f64>]) -> [f64; 3] {
+    let count = points.len().max(1) as f64;
+    let centre = points.iter().sum::<Vector3<f64>>() / count;
+    let scatter: nalgebra::Matrix3<f64> = points
+        .iter()
+        .map(|p| (p - centre) * (p - centre).transpose())
+        .sum::<nalgebra::Matrix3<f64>>()
+        / count;
+    let mut spread = [0.0; 3];
+    if let Some(eigen) = symmetric_eigen(scatter) {
+        for (s, value) in spread.iter_mut().zip(eigen.eigenvalues.iter()) {
+            *s = value.max(0.0).sqrt();
         }
     }
-    if removed_dof >= dof || 2 * outliers.len() >= problem.pose_count() {
-        return f64::INFINITY;
+    spread.sort_by(|a, b| b.total_cmp(a));
+    spread
+}
+
+/// What would fix a degenerate calibration, from the layout of `poses` and `anchors` (m):
+/// spread poses that lie at one point, on one line or in one plane; known positions for
+/// anchors in one plane (whose layout in it the readings of poses of unknown position leave
+/// free: the squared lengths are bilinear in the poses' and anchors' in-plane coordinates);
+/// otherwise poses where the parameters act differently, or known offsets when the offsets
+/// are among them.
+fn advice(
+    problem: &Problem,
+    poses: &[Vector3<f64>],
+    anchors: &[Vector3<f64>],
+    offsets_named: bool,
+) -> String {
+    let [widest, middle, thinnest] = spreads(poses);
+    let [anchors_widest, _, anchors_thinnest] = spreads(anchors);
+    let known = problem.known.iter().flatten().count();
+    if !(widest > FRAME_TOLERANCE * problem.workspace_size) {
+        "the poses are all at one point: spread them through the workspace".to_owned()
+    } else if !(middle > LAYOUT_SHARE * widest) {
+        "the poses lie on one line: spread them through the workspace".to_owned()
+    } else if !(thinnest > LAYOUT_SHARE * widest) {
+        "the poses lie in one plane: add poses off it".to_owned()
+    } else if known < 3 && !(anchors_thinnest > LAYOUT_SHARE * anchors_widest) {
+        format!(
+            "the anchors lie in one plane, and with {known} known positions the readings leave their layout in it free: give at least 3 poses of known position, spread through the workspace"
+        )
+    } else if offsets_named && problem.estimate_offsets {
+        "at these poses they trade against each other: add poses where they change the readings differently, or give the length offsets rather than estimate them".to_owned()
+    } else {
+        "at these poses they trade against each other: add poses where they change the readings differently, or poses of known position".to_owned()
     }
-    (cost - removed_cost) / (dof - removed_dof) as f64
 }
 
 /// The report of the best solve, or the error that it is not good enough.
@@ -366,35 +408,17 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
     normal.linearise(problem, &state, true);
     let singular = Error::DegeneratePoses {
         smallest_singular_value: 0.0,
+        parameters: "the anchors".to_owned(),
+        advice: "a pose's readings do not fix its position: spread the poses through the workspace"
+            .to_owned(),
     };
-    let (schur, _) = normal.schur_complement(0.0).ok_or(singular.clone())?;
-    let (smallest_singular_value, condition_number) = observability(problem, &state, &schur)?;
-    if !(smallest_singular_value > DEGENERACY_LIMIT) {
-        return Err(Error::DegeneratePoses {
-            smallest_singular_value,
-        });
+    let (information, _) = normal.schur_complement(0.0).ok_or(singular.clone())?;
+    let frame_prior = problem.frame_prior(FRAME_TOLERANCE * problem.workspace_size);
+    let spectrum = spectrum(problem, &state, &information, &frame_prior).ok_or(singular.clone())?;
+    if !(spectrum.smallest > DEGENERACY_LIMIT) {
+        return Err(degenerate(problem, &state, &spectrum));
     }
-    let covariance = schur.cholesky().ok_or(singular)?.inverse();
-    let std = |d: usize| {
-        covariance
-            .get((d, d))
-            .copied()
-            .unwrap_or(0.0)
-            .max(0.0)
-            .sqrt()
-    };
-    let anchor_std: Vec<Vector3<f64>> = (0..n)
-        .map(|i| Vector3::from_fn(|c, _| std(3 * i + c)))
-        .collect();
-    let offset_std: Vec<f64> = (0..n)
-        .map(|i| {
-            if problem.estimate_offsets {
-                std(3 * n + i)
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let covariance = information.cholesky().ok_or(singular)?.inverse();
 
     let sigma = problem.sigma;
     let pose_residuals: Vec<f64> = state
@@ -417,14 +441,36 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
         .filter(|(_, r)| **r > OUTLIER_LIMIT * sigma)
         .map(|(k, _)| k)
         .collect();
-    let dof = problem.degrees_of_freedom();
-    let chi_square_per_dof = inlier_chi_square_per_dof(problem, &state, best.cost, &outliers);
-    if !(chi_square_per_dof <= CHI_SQUARE_LIMIT) {
-        return Err(Error::CalibrationFailed {
-            chi_square_per_dof,
-            outliers: outliers.len(),
-        });
-    }
+    let model_fit = model_fit(problem, &state, best.cost, &outliers)?;
+
+    let std = |d: usize| {
+        covariance
+            .get((d, d))
+            .copied()
+            .unwrap_or(0.0)
+            .max(0.0)
+            .sqrt()
+            * model_fit.std_scale
+    };
+    let anchor_std: Vec<Vector3<f64>> = (0..n)
+        .map(|i| Vector3::from_fn(|c, _| std(3 * i + c)))
+        .collect();
+    let offset_std: Vec<f64> = (0..n)
+        .map(|i| {
+            if problem.estimate_offsets {
+                std(3 * n + i)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let weak_directions = weak_directions(
+        problem,
+        &state,
+        &covariance,
+        model_fit.std_scale,
+        &frame_prior,
+    );
 
     let largest_std = anchor_std.iter().map(|s| s.amax()).fold(0.0, f64::max);
     let cables: Vec<Cable> = nominal
@@ -456,11 +502,14 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
         pose_residuals,
         outliers,
         chi_square: best.cost,
-        degrees_of_freedom: dof,
-        smallest_singular_value,
-        condition_number,
+        degrees_of_freedom: problem.degrees_of_freedom(),
+        model_fit,
+        smallest_singular_value: spectrum.smallest,
+        condition_number: spectrum.condition_number,
+        weak_directions,
         iterations: best.iterations,
         converged: best.converged,
-        frame_from_prior: problem.known.iter().all(|k| k.is_none()),
+        frame_from_prior: frame_prior != crate::calibration::report::FramePrior::None,
+        frame_prior,
     })
 }

@@ -7,6 +7,8 @@ mod alternation;
 mod calibrate;
 mod chi_square;
 mod frame;
+mod model_fit;
+mod observability;
 mod options;
 mod parameters;
 mod plan;
@@ -18,7 +20,7 @@ pub use calibrate::calibrate;
 pub use options::{CalibrationOptions, Loss, Measurement};
 pub use parameters::{Parameter, describe};
 pub use plan::{CalibrationPlan, plan_calibration, plan_poses, predicted_fk_ratio};
-pub use report::Calibration;
+pub use report::{Calibration, FitVerdict, FrameMotion, FramePrior, ModelFit, WeakDirection};
 
 #[cfg(test)]
 mod tests;

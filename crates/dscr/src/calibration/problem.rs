@@ -3,6 +3,8 @@
 
 use nalgebra::Vector3;
 
+use crate::calibration::report::FramePrior;
+
 /// Prior standard deviation of a length offset around its nominal value (m): weak.
 pub(crate) const OFFSET_PRIOR: f64 = 1.0;
 
@@ -29,6 +31,8 @@ pub(crate) struct Problem {
     pub prior_radius: f64,
     /// The robot's span (m): the scale of the step tolerances.
     pub span: f64,
+    /// Diagonal of the robot's workspace (m): the scale of the known positions' layout.
+    pub workspace_size: f64,
 }
 
 /// Values of every unknown (and of the known poses, which never move).
@@ -147,27 +151,46 @@ impl Problem {
     }
 
     /// Dimension of the rigid motions the known positions leave free, which the readings
-    /// cannot see: 6 without known positions, 3 with one point, 1 with points on one line.
+    /// cannot see: 6 without known positions, 3 with one point, 1 with points on one line
+    /// (to 1e-9 of the span: exactly, as far as the fit can tell).
     pub fn gauge_dimension(&self) -> usize {
-        let known: Vec<Vector3<f64>> = self.known.iter().flatten().copied().collect();
-        let Some(&first) = known.first() else {
-            return 6;
-        };
-        let tiny = 1e-9 * self.span;
-        let Some(&far) = known
+        self.frame_prior(1e-9 * self.span).degrees_of_freedom()
+    }
+
+    /// The rigid motions the known positions leave free, known positions within `tolerance`
+    /// (m) of one point or one line counting as at it.
+    pub fn frame_prior(&self, tolerance: f64) -> FramePrior {
+        let known: Vec<(usize, Vector3<f64>)> = self
+            .known
             .iter()
-            .max_by(|a, b| (*a - first).norm().total_cmp(&(*b - first).norm()))
-        else {
-            return 6;
+            .enumerate()
+            .filter_map(|(k, p)| p.map(|p| (k, p)))
+            .collect();
+        let Some(&(first, origin)) = known.first() else {
+            return FramePrior::RigidMotion;
         };
-        let axis = far - first;
-        if !(axis.norm() > tiny) {
-            return 3;
+        let Some(&(far, end)) = known
+            .iter()
+            .max_by(|a, b| (a.1 - origin).norm().total_cmp(&(b.1 - origin).norm()))
+        else {
+            return FramePrior::RigidMotion;
+        };
+        let axis = end - origin;
+        if !(axis.norm() > tolerance) {
+            return FramePrior::RotationsAboutPoint { at: first };
         }
+        let axis = axis.normalize();
         let off_line = known
             .iter()
-            .map(|p| (p - first).cross(&axis).norm() / axis.norm())
+            .map(|(_, p)| (p - origin).cross(&axis).norm())
             .fold(0.0, f64::max);
-        if off_line > tiny { 0 } else { 1 }
+        if off_line > tolerance {
+            FramePrior::None
+        } else {
+            FramePrior::RotationAboutLine {
+                through: [first, far],
+                axis,
+            }
+        }
     }
 }

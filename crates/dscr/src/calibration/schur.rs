@@ -15,6 +15,11 @@ type Coupling = OMatrix<f64, U3, Dyn>;
 /// Relative ridge added to a pose block before inverting it, against round-off singularity.
 const POSE_RIDGE: f64 = 1e-12;
 
+/// Relative ridge of the pose blocks in the analysis of what the readings determine: at
+/// round-off. [`POSE_RIDGE`] there would lift a direction that moves a pose near the anchors'
+/// plane a long way (its height, which such a pose's readings barely see) off zero.
+pub(crate) const ANALYSIS_RIDGE: f64 = 4.0 * f64::EPSILON;
+
 /// The pose block of one pose of unknown position.
 #[derive(Debug, Clone)]
 struct PoseBlock {
@@ -134,12 +139,22 @@ impl Normal {
     /// (every diagonal scaled by `1 + lambda`) and its right-hand side; `None` when a pose
     /// block is singular.
     pub fn schur_complement(&mut self, lambda: f64) -> Option<(DMatrix<f64>, DVector<f64>)> {
+        self.schur_complement_with_ridge(lambda, POSE_RIDGE)
+    }
+
+    /// [`Normal::schur_complement`] with `ridge` times its trace added to each pose block's
+    /// diagonal.
+    pub fn schur_complement_with_ridge(
+        &mut self,
+        lambda: f64,
+        ridge: f64,
+    ) -> Option<(DMatrix<f64>, DVector<f64>)> {
         let mut s = self.hcc.clone();
         s.set_diagonal(&(s.diagonal() * (1.0 + lambda)));
         let mut rhs = -&self.gc;
         for b in self.poses.iter_mut().flatten() {
             let mut h = b.h;
-            let ridge = POSE_RIDGE * h.trace();
+            let ridge = ridge * h.trace();
             h.set_diagonal(&h.diagonal().map(|d| d * (1.0 + lambda) + ridge));
             let inverse = h.cholesky()?.inverse();
             b.t.gemm(1.0, &inverse, &b.coupling, 0.0);

@@ -158,3 +158,49 @@ fn anchors_from_the_marks_rescue_a_trial_every_other_start_lost() {
         assert!(*e < 1e-6, "{e} m");
     }
 }
+
+/// The frame's degrees of freedom the known positions leave to the prior, with the tolerance
+/// the report uses (1e-3 of the workspace's diagonal, 9.2 mm on ARAS-CAM): known positions
+/// within it of one point or one line count as at it.
+#[test]
+fn known_positions_leave_the_frame_free_by_their_layout() {
+    use crate::calibration::FramePrior;
+    let nominal = crate::robots::aras_cam();
+    let readings = vec![5.0; 4];
+    let frame = |known: &[Vector3<f64>]| {
+        let mut measurements: Vec<Measurement> = known
+            .iter()
+            .map(|p| Measurement::at(*p, readings.clone()))
+            .collect();
+        measurements.push(Measurement::new(readings.clone()));
+        let problem =
+            problem(&nominal, &measurements, &CalibrationOptions::default()).expect("valid");
+        problem.frame_prior(1e-3 * problem.workspace_size)
+    };
+    let a = Vector3::new(-1.0, -1.0, -2.0);
+    let b = Vector3::new(2.0, 1.0, -1.0);
+    let on_line = a + (b - a) * 0.4 + Vector3::new(0.0, 0.0, 0.005);
+    let off_line = a + (b - a) * 0.4 + Vector3::new(0.0, 0.0, 0.02);
+    assert_eq!(frame(&[]), FramePrior::RigidMotion);
+    assert_eq!(frame(&[a]), FramePrior::RotationsAboutPoint { at: 0 });
+    assert_eq!(
+        frame(&[a, a + Vector3::new(0.004, 0.0, 0.0)]),
+        FramePrior::RotationsAboutPoint { at: 0 }
+    );
+    let line = frame(&[a, on_line, b]);
+    let FramePrior::RotationAboutLine { through, axis } = line else {
+        panic!("{line:?}");
+    };
+    assert_eq!(through, [0, 2]);
+    assert!((axis - (b - a).normalize()).norm() < 1e-12);
+    assert_eq!(frame(&[a, off_line, b]), FramePrior::None);
+    // The exact count the solver uses sees through the tolerance.
+    let mut measurements = vec![
+        Measurement::at(a, readings.clone()),
+        Measurement::at(on_line, readings.clone()),
+        Measurement::at(b, readings.clone()),
+    ];
+    measurements.push(Measurement::new(readings));
+    let exact = problem(&nominal, &measurements, &CalibrationOptions::default()).expect("valid");
+    assert_eq!(exact.gauge_dimension(), 0);
+}
