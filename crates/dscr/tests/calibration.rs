@@ -593,7 +593,7 @@ proptest! {
         };
         prop_assert!(parameters.contains(" x") || parameters.contains(" y"), "{}", parameters);
         prop_assert!(!parameters.contains(" z") && !parameters.contains("offset"), "{}", parameters);
-        prop_assert!(advice.contains("anchors lie in one plane"), "{}", advice);
+        prop_assert!(advice.contains("anchors lie (nearly) in one plane"), "{}", advice);
     }
 }
 
@@ -1014,7 +1014,10 @@ fn degenerate_poses_say_how_they_lie() {
             )
         })
         .collect();
-    for (poses, says) in [(point, "at one point"), (line, "on one line")] {
+    for (poses, says) in [
+        (point, "(nearly) all at one point"),
+        (line, "(nearly) on one line"),
+    ] {
         let measurements = measure(&truth, &poses, 0, NOISE, 1);
         let error = calibrate(&nominal, &measurements, &CalibrationOptions::default())
             .expect_err("degenerate");

@@ -384,14 +384,19 @@ fn advice(
     let [anchors_widest, _, anchors_thinnest] = spreads(anchors);
     let known = problem.known.iter().flatten().count();
     if !(widest > FRAME_TOLERANCE * problem.workspace_size) {
-        "the poses are all at one point: spread them through the workspace".to_owned()
+        "the poses are (nearly) all at one point: spread them through the workspace".to_owned()
     } else if !(middle > LAYOUT_SHARE * widest) {
-        "the poses lie on one line: spread them through the workspace".to_owned()
+        "the poses lie (nearly) on one line: spread them through the workspace".to_owned()
     } else if !(thinnest > LAYOUT_SHARE * widest) {
-        "the poses lie in one plane: add poses off it".to_owned()
+        "the poses lie (nearly) in one plane: add poses off it".to_owned()
     } else if known < 3 && !(anchors_thinnest > LAYOUT_SHARE * anchors_widest) {
+        let known = match known {
+            0 => "no known position".to_owned(),
+            1 => "1 known position".to_owned(),
+            k => format!("{k} known positions"),
+        };
         format!(
-            "the anchors lie in one plane, and with {known} known positions the readings leave their layout in it free: give at least 3 poses of known position, spread through the workspace"
+            "the anchors lie (nearly) in one plane, and with {known} the readings leave their layout in it free: give at least 3 poses of known position, spread through the workspace"
         )
     } else if offsets_named && problem.estimate_offsets {
         "at these poses they trade against each other: add poses where they change the readings differently, or give the length offsets rather than estimate them".to_owned()
