@@ -442,3 +442,105 @@ fn subnormal_positions_are_computed() {
     let l1: f64 = rows[0][column(&h, "l1")].parse().unwrap();
     assert!((l1 - 29f64.sqrt()).abs() < 1e-12, "{l1}");
 }
+
+/// The rows of the README table for `dscr calibrate`: logs written to the scratch folder,
+/// each a case run against the real binary like the others.
+#[test]
+fn every_kind_of_bad_calibration_log_gets_its_answer() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let nominal = dscr::robots::aras_cam();
+    let readings = |p: [f64; 3]| {
+        let l = nominal.inverse_kinematics(&p.into()).expect("ik");
+        format!("{},{},{},{}", l[0], l[1], l[2], l[3])
+    };
+    let point = readings([0.3, -0.2, -2.0]);
+    let one_point: String = std::iter::once("l1,l2,l3,l4\n".to_owned())
+        .chain((0..30).map(|_| format!("{point}\n")))
+        .collect();
+    // The built-in plan's poses, exact readings of the nominal robot but for a cable that
+    // slipped 5 cm at row 11: least squares cannot explain it.
+    let plan = dscr::calibration::plan_calibration(&nominal, 30, 3, false).expect("plan");
+    let planned: String = std::iter::once("x,y,z,l1,l2,l3,l4\n".to_owned())
+        .chain(plan.poses.iter().enumerate().map(|(k, p)| {
+            let known = if plan.marks.contains(&k) {
+                format!("{},{},{}", p.x, p.y, p.z)
+            } else {
+                ",,".to_owned()
+            };
+            let slipped = if k == 10 { 0.05 } else { 0.0 };
+            let l = nominal.inverse_kinematics(p).expect("ik");
+            format!("{known},{},{},{},{}\n", l[0], l[1] + slipped, l[2], l[3])
+        }))
+        .collect();
+    let files: [(&str, String); 5] = [
+        ("nan.csv", "l1,l2,l3,l4\n5,5,5,5\n\n5,5,NaN,5\n".to_owned()),
+        (
+            "far.csv",
+            "x,y,z,l1,l2,l3,l4\n,,,5,5,5,5\n1e300,0,-1,5,5,5,5\n".to_owned(),
+        ),
+        ("two.csv", "l1,l2,l3,l4\n5,5,5,5\n5.1,5,5,5\n".to_owned()),
+        ("point.csv", one_point),
+        ("planned.csv", planned),
+    ];
+    for (name, text) in &files {
+        std::fs::write(dir.path().join(name), text).expect("write log");
+    }
+    let cases = [
+        Case {
+            name: "calibration reading not finite",
+            robot: None,
+            args: &["calibrate", "--input", "{dir}/nan.csv"],
+            stdin: b"",
+            status: 2,
+            says: "row 2 (line 4): cable 3 reading NaN is not finite",
+            warning: false,
+        },
+        Case {
+            name: "calibration known position too large",
+            robot: None,
+            args: &["calibrate", "--input", "{dir}/far.csv"],
+            stdin: b"",
+            status: 2,
+            says: "row 2 (line 3): known position = 1e300 m is too large",
+            warning: false,
+        },
+        Case {
+            name: "calibration too few poses",
+            robot: None,
+            args: &["calibrate", "--input", "{dir}/two.csv"],
+            stdin: b"",
+            status: 2,
+            says: "2 poses give 2 equations for 6 robot parameters: at least 4 more poses are needed",
+            warning: false,
+        },
+        Case {
+            name: "calibration poses at one point",
+            robot: None,
+            args: &["calibrate", "--input", "{dir}/point.csv"],
+            stdin: b"",
+            status: 2,
+            says: "the poses are (nearly) all at one point",
+            warning: false,
+        },
+        Case {
+            name: "calibration readings the noise does not explain",
+            robot: None,
+            args: &["calibrate", "--input", "{dir}/planned.csv"],
+            stdin: b"",
+            status: 2,
+            says: "outlier poses: row 11 (line 12)",
+            warning: false,
+        },
+    ];
+    let mut failures = Vec::new();
+    for case in &cases {
+        if let Err(e) = std::panic::catch_unwind(|| check(case, dir.path())) {
+            let message = e
+                .downcast_ref::<String>()
+                .cloned()
+                .unwrap_or_else(|| "panic".to_owned());
+            failures.push(message);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -155,3 +155,325 @@ fn a_plan_has_the_marks_asked_for_and_refuses_more_marks_than_poses() {
     let out = run(&["calibrate", "--marks", "3", "--input", "log.csv"], "");
     assert_eq!(out.status.code(), Some(2), "--marks needs --plan");
 }
+
+/// A calibration log of `truth`'s readings at `poses` with Gaussian noise `noise` (m,
+/// seeded by `seed`), `x,y,z` filled on the rows (from 0) in `known`, every reading `l` of
+/// cable `i` at pose `k` replaced by `change(k, i, l)`, and a blank line before pose `blank`.
+fn log_text(
+    truth: &dscr::Robot,
+    poses: &[Vector3<f64>],
+    known: &[usize],
+    noise: f64,
+    seed: u64,
+    change: impl Fn(usize, usize, f64) -> f64,
+    blank: Option<usize>,
+) -> String {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let normal = Normal::new(0.0, noise).expect("normal");
+    let n = truth.cable_count();
+    let names: Vec<String> = (1..=n).map(|i| format!("l{i}")).collect();
+    let mut text = format!("x,y,z,{}\n", names.join(","));
+    for (k, p) in poses.iter().enumerate() {
+        let readings: Vec<String> = truth
+            .inverse_kinematics(p)
+            .expect("ik")
+            .iter()
+            .enumerate()
+            .map(|(i, l)| change(k, i, l + normal.sample(&mut rng)).to_string())
+            .collect();
+        let position = if known.contains(&k) {
+            format!("{},{},{}", p.x, p.y, p.z)
+        } else {
+            ",,".to_owned()
+        };
+        if blank == Some(k) {
+            text.push('\n');
+        }
+        text += &format!("{position},{}\n", readings.join(","));
+    }
+    text
+}
+
+/// `count` poses drawn uniformly from `robot`'s workspace (m).
+fn random_poses(robot: &dscr::Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
+    use rand::RngExt;
+    let w = robot.workspace_or_default();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k])))
+        .collect()
+}
+
+/// The true robot of trial `seed`: ARAS-CAM installed with the paper's 5 % error.
+fn installed(seed: u64) -> dscr::Robot {
+    dscr::sim::AnchorError::Fraction(0.05)
+        .draw(
+            &dscr::robots::aras_cam(),
+            &mut ChaCha8Rng::seed_from_u64(seed),
+        )
+        .expect("true robot")
+}
+
+/// Runs `dscr calibrate --input LOG` with `extra` arguments on the log text `log`.
+fn calibrate(dir: &std::path::Path, log: &str, extra: &[&str]) -> std::process::Output {
+    let path = dir.join("log.csv");
+    std::fs::write(&path, log).expect("write log");
+    let mut args = vec!["calibrate", "--input", path.to_str().expect("utf-8")];
+    args.extend_from_slice(extra);
+    run(&args, "")
+}
+
+/// Issue 11, section 5: a fit far above its degrees of freedom passed without a word. Cable
+/// stretch the model lacks (`4e-5 l^2`, 1 to 2 mm) on the planned run: the binary warns on
+/// stderr that the model does not fit, and `--json` carries `model_fit` with the verdict
+/// `poor`, the p-value and the factor that widened the standard deviations. The same run
+/// without the stretch fits well and warns of nothing.
+#[test]
+fn a_poor_fit_is_a_warning_and_a_model_fit_field() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let nominal = dscr::robots::aras_cam();
+    let plan = dscr::calibration::plan_calibration(&nominal, 30, 3, false).expect("plan");
+    let truth = installed(3);
+    let exact = |_: usize, _: usize, l: f64| l;
+    let stretched = |_: usize, _: usize, l: f64| l + 4e-5 * l * l;
+    let good = calibrate(
+        dir.path(),
+        &log_text(&truth, &plan.poses, &plan.marks, 0.5e-3, 3, exact, None),
+        &["--json"],
+    );
+    assert!(good.status.success(), "{}", stderr(&good));
+    assert!(!stderr(&good).contains("warning"), "{}", stderr(&good));
+    let v: serde_json::Value = serde_json::from_slice(&good.stdout).expect("json");
+    assert_eq!(v["model_fit"]["verdict"], "good");
+    assert_eq!(v["model_fit"]["std_scale"], 1.0);
+
+    let log = log_text(&truth, &plan.poses, &plan.marks, 0.5e-3, 3, stretched, None);
+    let poor = calibrate(dir.path(), &log, &["--json"]);
+    assert!(poor.status.success(), "{}", stderr(&poor));
+    let err = stderr(&poor);
+    assert!(
+        err.starts_with("dscr: warning:") && err.contains("the model does not fit the readings"),
+        "{err}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&poor.stdout).expect("json");
+    let fit = &v["model_fit"];
+    assert_eq!(fit["verdict"], "poor");
+    let per_dof = fit["chi_square_per_dof"].as_f64().expect("finite");
+    assert!(per_dof > 1.8 && per_dof < 3.0, "{per_dof}");
+    let dof = fit["degrees_of_freedom"].as_f64().expect("dof");
+    assert!((fit["chi_square"].as_f64().expect("finite") / dof - per_dof).abs() < 1e-12);
+    assert!(fit["p_value"].as_f64().is_some_and(|p| p < 1e-3), "{fit}");
+    let scale = fit["std_scale"].as_f64().expect("finite");
+    assert!((scale - per_dof.sqrt()).abs() < 1e-12, "{scale}");
+    assert!(err.contains(&format!("widened by {scale:.2}")), "{err}");
+
+    let text = calibrate(dir.path(), &log, &[]);
+    assert!(
+        stdout(&text).contains("model fit: poor"),
+        "{}",
+        stdout(&text)
+    );
+    assert!(stdout(&text).contains("the standard deviations are widened by"));
+}
+
+/// Issue 11, section 5: `--huber 1` to `--huber 10` printed "chi-square per degree of freedom
+/// is inf", and a failed Huber fit advised "or use a Huber loss". One slipped cable at row 11
+/// (line 13: a blank line comes before row 3): every threshold calibrates, with finite
+/// numbers and the outlier named by row and line; with the noise stated 5 times too small
+/// every threshold fails with a finite chi-square and no advice to use the loss it used.
+#[test]
+fn huber_thresholds_1_to_10_give_finite_numbers_and_fitting_advice() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let truth = installed(3);
+    let mut poses = vec![
+        Vector3::new(-3.5, -2.5, -1.9),
+        Vector3::new(3.5, -2.5, -0.3),
+        Vector3::new(0.0, 2.5, -3.5),
+    ];
+    poses.extend(random_poses(&truth, 27, 3));
+    let slipped = |k: usize, i: usize, l: f64| if (k, i) == (10, 1) { l + 0.05 } else { l };
+    let log = log_text(&truth, &poses, &[0, 1, 2], 0.5e-3, 3, slipped, Some(2));
+    for k in 1..=10 {
+        let threshold = k.to_string();
+        let out = calibrate(dir.path(), &log, &["--huber", &threshold, "--json"]);
+        assert!(out.status.success(), "--huber {k}: {}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        // serde_json writes NaN and infinity as null: every number must be one.
+        for key in ["chi_square", "chi_square_per_dof", "p_value", "std_scale"] {
+            assert!(
+                v["model_fit"][key].as_f64().is_some(),
+                "--huber {k}: {key} in {v}"
+            );
+        }
+        assert_eq!(v["outliers"], serde_json::json!([11]), "--huber {k}");
+        assert_eq!(v["outlier_lines"], serde_json::json!([13]), "--huber {k}");
+        let text = calibrate(dir.path(), &log, &["--huber", &threshold]);
+        let report = stdout(&text);
+        assert!(
+            report.contains("outlier poses: row 11 (line 13)"),
+            "{report}"
+        );
+        assert!(report.contains("Huber, outlier poses left out"), "{report}");
+        assert!(
+            !report.contains("inf") && !report.contains("NaN"),
+            "{report}"
+        );
+
+        let understated = calibrate(
+            dir.path(),
+            &log,
+            &["--huber", &threshold, "--length-noise", "0.0001"],
+        );
+        assert_eq!(understated.status.code(), Some(2), "--huber {k}");
+        let err = stderr(&understated);
+        assert!(err.contains("calibration failed"), "{err}");
+        assert!(
+            !err.contains("inf") && !err.contains("NaN"),
+            "--huber {k}: {err}"
+        );
+        assert!(!err.contains("Huber loss"), "--huber {k}: {err}");
+        assert!(err.contains("outlier poses: row"), "--huber {k}: {err}");
+    }
+    // Least squares on the same log fails, and there a Huber loss is the advice.
+    let squared = calibrate(dir.path(), &log, &[]);
+    assert_eq!(squared.status.code(), Some(2));
+    let err = stderr(&squared);
+    assert!(err.contains("or use a Huber loss"), "{err}");
+    assert!(err.contains("outlier poses: row 11 (line 13)"), "{err}");
+}
+
+/// Issue 11, section 5: with 1 or 2 known poses the report said `frame_from_prior: false`.
+/// The report and `--json` say which degrees of freedom of the frame the nominal anchors
+/// fixed, naming the known poses by row and line.
+#[test]
+fn the_report_says_which_degrees_of_freedom_of_the_frame_the_prior_fixed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let truth = installed(600);
+    let poses = random_poses(&truth, 30, 600);
+    let exact = |_: usize, _: usize, l: f64| l;
+    for (known, dof, rows, says) in [
+        (
+            &[][..],
+            6,
+            &[][..],
+            "no pose has a known position: the whole frame (3 translations and 3 rotations)",
+        ),
+        (
+            &[0][..],
+            3,
+            &[1][..],
+            "one known position (row 1 (line 2)): the 3 rotations about it come from the nominal anchors",
+        ),
+        (
+            &[0, 1][..],
+            1,
+            &[1, 2][..],
+            "the known positions lie on one line (through row 1 (line 2) and row 2 (line 3)): the rotation about it (1 degree of freedom)",
+        ),
+        (
+            &[0, 1, 2][..],
+            0,
+            &[][..],
+            "the known positions fix the frame",
+        ),
+    ] {
+        let log = log_text(&truth, &poses, known, 0.5e-3, 1, exact, None);
+        let out = calibrate(dir.path(), &log, &["--json"]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        let frame = &v["frame_prior"];
+        assert_eq!(frame["degrees_of_freedom"], dof, "{frame}");
+        assert_eq!(
+            frame["translations"],
+            if dof == 6 { 3 } else { 0 },
+            "{frame}"
+        );
+        assert_eq!(frame["known_rows"], serde_json::json!(rows), "{frame}");
+        assert_eq!(v["frame_from_prior"], dof > 0);
+        assert!(
+            frame["description"]
+                .as_str()
+                .is_some_and(|d| d.contains(says)),
+            "{frame}"
+        );
+        let text = calibrate(dir.path(), &log, &[]);
+        assert!(
+            stdout(&text).contains(&format!("frame: {says}")),
+            "{}",
+            stdout(&text)
+        );
+    }
+}
+
+/// Issue 11, section 5: three coplanar anchors with poses in their plane gave heights with
+/// standard deviations of 15 to 90 mm that the observability line did not flag. A
+/// printer-style robot (three anchors low, one high), every pose in the plane of the low
+/// three: the report names their heights as weakly determined, and `--json` lists them.
+#[test]
+fn weakly_determined_heights_are_named_in_the_report() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let corners = [
+        [0.0, -0.9, 0.0],
+        [0.8, 0.45, 0.0],
+        [-0.8, 0.45, 0.0],
+        [0.0, 0.0, 2.0],
+    ];
+    let nominal = dscr::Robot::from_anchors("printer", &corners)
+        .expect("valid")
+        .with_anchor_radius(0.05)
+        .expect("valid");
+    let robot_file = dir.path().join("printer.toml");
+    std::fs::write(&robot_file, nominal.to_toml_string()).expect("write robot");
+    let shifted = [
+        [0.012, -0.9, 0.015],
+        [0.8, 0.44, -0.018],
+        [-0.79, 0.45, 0.01],
+        [0.01, 0.0, 2.01],
+    ];
+    let truth = dscr::Robot::from_anchors("installed", &shifted).expect("valid");
+    let low: Vec<Vector3<f64>> = truth.anchors().take(3).collect();
+    let normal = (low[1] - low[0]).cross(&(low[2] - low[0])).normalize();
+    let poses: Vec<Vector3<f64>> = (0..40)
+        .map(|k| {
+            let t = k as f64;
+            let p = Vector3::new(0.3 * (0.7 * t).sin(), 0.3 * (1.3 * t).cos(), 0.0);
+            p - normal * (p - low[0]).dot(&normal)
+        })
+        .collect();
+    let exact = |_: usize, _: usize, l: f64| l;
+    let log = log_text(&truth, &poses, &[0, 1, 2], 1e-4, 5, exact, None);
+    let robot = robot_file.to_str().expect("utf-8");
+    let out = calibrate(
+        dir.path(),
+        &log,
+        &["--robot", robot, "--length-noise", "0.0001"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = stdout(&out);
+    assert!(
+        report.contains("uncertain beyond 10 times the reading noise:"),
+        "{report}"
+    );
+    for cable in 1..=3 {
+        assert!(
+            report.contains(&format!("anchor {cable} z")) || report.contains("anchors 1-3 z"),
+            "anchor {cable} z: {report}"
+        );
+    }
+    let json = calibrate(
+        dir.path(),
+        &log,
+        &["--robot", robot, "--length-noise", "0.0001", "--json"],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).expect("json");
+    let weak = v["weak_directions"].as_array().expect("weak directions");
+    assert!(!weak.is_empty());
+    for w in weak {
+        assert!(w["std"].as_f64().is_some_and(|s| s > 1e-3), "{w}");
+        assert!(
+            w["parameters"].as_array().is_some_and(|p| !p.is_empty()),
+            "{w}"
+        );
+        assert!(w["description"].as_str().is_some(), "{w}");
+    }
+}
