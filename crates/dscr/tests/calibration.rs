@@ -803,9 +803,9 @@ fn wilson_hilferty_tail(chi2: f64, dof: usize) -> f64 {
     0.5 * if x >= 0.0 { erfc } else { 2.0 - erfc }
 }
 
-/// Stretch coefficient of the unmodelled error (1/m): `STRETCH l^2` is 1 to 2 mm over
-/// ARAS-CAM's cables of 5 to 7 m.
-const STRETCH: f64 = 4e-5;
+/// Stretch coefficient of the unmodelled error (1/m): `STRETCH l^2` is 0.9 mm at 5 m and
+/// 3.4 mm on ARAS-CAM's longest cable (9.9 m).
+const STRETCH: f64 = 3.5e-5;
 
 /// Readings with an error the model lacks: every cable stretches by `k l^2` (m, `l` its
 /// length).
@@ -862,6 +862,17 @@ fn unmodelled_stretch_makes_a_poor_fit_with_widened_standard_deviations() {
         fit.p_value
     );
     assert!((fit.std_scale - per_dof.sqrt()).abs() < 1e-12);
+    println!(
+        "stretch {STRETCH} l^2: chi-square {:.1} for {} degrees of freedom, p = {:.1e}, standard deviations widened by {:.2}; anchor error {:.1} mm, largest std {:.1} mm (unwidened {:.1} mm); without the stretch p = {:.2}",
+        fit.chi_square,
+        fit.degrees_of_freedom,
+        fit.p_value,
+        fit.std_scale,
+        1e3 * anchor_error(&poor.anchors, &truth),
+        1e3 * largest_std(&poor),
+        1e3 * largest_std(&poor) / fit.std_scale,
+        control.model_fit.p_value
+    );
 
     let restated = CalibrationOptions {
         length_noise: NOISE * fit.std_scale,
@@ -1127,6 +1138,10 @@ fn one_or_two_known_positions_leave_rotations_to_the_prior() {
                 shape < 1e-6,
                 "trial {trial}, {known} known: {shape} m after the rotation"
             );
+            println!(
+                "trial {trial}, {known} known: anchors {:.1} mm off the truth, {shape:.1e} m after the rotation the prior fixed",
+                1e3 * absolute
+            );
             if let Some(axis) = axis {
                 let across = axis.cross(&Vector3::z()).normalize();
                 let other = best_rotation_about(&centre, Some(&across), anchors, &true_anchors);
@@ -1222,6 +1237,12 @@ fn anchors_in_one_plane_with_poses_in_it_have_their_heights_named() {
                         .all(|p| matches!(p, Parameter::Anchor { axis: 2, .. }))
         })
         .expect("a direction of heights alone");
+    for w in &calibration.weak_directions {
+        println!(
+            "in the plane: weakly determined {w}, std {:.1} mm",
+            1e3 * w.std
+        );
+    }
     assert!(
         heights.std > 5e-3 && heights.std <= heights.prior_std,
         "{heights:?}"

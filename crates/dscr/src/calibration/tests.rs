@@ -90,8 +90,8 @@ fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
 
 /// The hardest of 100 trials with all 30 poses random (the 3 known ones too), by anchor
 /// error: 55, 40, 39 and 17 mm. That is what the data allows, not a local minimum:
-/// `calibrate` ends where a solve started at the true anchors and poses ends, and its
-/// reported standard deviations cover the error.
+/// `calibrate` ends where a solve started at the true anchors and poses ends, its reported
+/// standard deviations cover the error, and its weakest direction is of the error's size.
 #[test]
 fn random_marks_reach_the_optimum_the_truth_leads_to() {
     let nominal = crate::robots::aras_cam();
@@ -132,6 +132,13 @@ fn random_marks_reach_the_optimum_the_truth_leads_to() {
         assert!(
             worst > 0.010,
             "seed {seed}: {worst} m is not one of the hard trials"
+        );
+        // The report flags what the data leave open: its weakest direction's standard
+        // deviation is of the size of the error.
+        let weakest = calibration.weak_directions.first().map_or(0.0, |w| w.std);
+        assert!(
+            weakest > worst / 2.0,
+            "seed {seed}: {worst} m off, weakest direction {weakest} m"
         );
     }
 }
