@@ -341,6 +341,55 @@ fn bad_measurements_are_errors_naming_the_pose() {
         error.to_string(),
         "length_noise = 0 must be a finite number > 0"
     );
+    assert_eq!(error.measurement(), None);
+}
+
+/// Messages number measurements and poses from 1, fields and `Error::measurement` from 0,
+/// and every message about a measurement starts with `measurement N: ` (which the CLI turns
+/// into `row N (line M): `).
+#[test]
+fn measurements_are_numbered_from_1_in_words_and_from_0_in_fields() {
+    let nominal = dscr::robots::aras_cam();
+    let truth = true_robot(&nominal, 1);
+    let good = measure(&truth, &random_poses(&nominal, 30, 1), 0, NOISE, 1);
+    type Breaking = Box<dyn Fn(&mut Measurement)>;
+    let broken: [(usize, Breaking); 4] = [
+        (0, Box::new(|m| m.readings.truncate(2))),
+        (7, Box::new(|m| m.readings[1] = f64::INFINITY)),
+        (
+            12,
+            Box::new(|m| m.known_position = Some(Vector3::new(f64::NAN, 0.0, 0.0))),
+        ),
+        (
+            29,
+            Box::new(|m| m.known_position = Some(Vector3::new(0.0, -2e9, -1.0))),
+        ),
+    ];
+    for (k, breaking) in &broken {
+        let mut measurements = good.clone();
+        breaking(&mut measurements[*k]);
+        let error = calibrate(&nominal, &measurements, &CalibrationOptions::default())
+            .expect_err("a bad measurement");
+        assert_eq!(error.measurement(), Some(*k), "{error}");
+        assert!(
+            error
+                .to_string()
+                .starts_with(&format!("measurement {}: ", k + 1)),
+            "{error}"
+        );
+    }
+    let anchor = Vector3::new(-4.0, -3.0, 0.0);
+    assert_eq!(
+        predicted_fk_ratio(
+            &nominal,
+            &[Vector3::new(0.0, 0.0, -2.0), anchor],
+            &[0],
+            false
+        )
+        .unwrap_err()
+        .to_string(),
+        "pose 2 [-4.0, -3.0, 0.0] is at the anchor of cable 1; a pose must hang below the anchors"
+    );
 }
 
 /// The plan against 30 random poses of which 3 are known (the data model) and
