@@ -5,8 +5,12 @@
 
 mod alternation;
 mod calibrate;
+mod chi_square;
 mod frame;
+mod model_fit;
+mod observability;
 mod options;
+mod parameters;
 mod plan;
 mod problem;
 mod report;
@@ -14,8 +18,9 @@ mod schur;
 
 pub use calibrate::calibrate;
 pub use options::{CalibrationOptions, Loss, Measurement};
+pub use parameters::{Parameter, describe};
 pub use plan::{CalibrationPlan, plan_calibration, plan_poses, predicted_fk_ratio};
-pub use report::Calibration;
+pub use report::{Calibration, FitVerdict, FrameMotion, FramePrior, ModelFit, WeakDirection};
 
 #[cfg(test)]
 mod tests;

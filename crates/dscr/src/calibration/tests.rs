@@ -90,8 +90,8 @@ fn plain_levenberg_marquardt_fails_where_calibrate_succeeds() {
 
 /// The hardest of 100 trials with all 30 poses random (the 3 known ones too), by anchor
 /// error: 55, 40, 39 and 17 mm. That is what the data allows, not a local minimum:
-/// `calibrate` ends where a solve started at the true anchors and poses ends, and its
-/// reported standard deviations cover the error.
+/// `calibrate` ends where a solve started at the true anchors and poses ends, its reported
+/// standard deviations cover the error, and its weakest direction is of the error's size.
 #[test]
 fn random_marks_reach_the_optimum_the_truth_leads_to() {
     let nominal = crate::robots::aras_cam();
@@ -133,6 +133,13 @@ fn random_marks_reach_the_optimum_the_truth_leads_to() {
             worst > 0.010,
             "seed {seed}: {worst} m is not one of the hard trials"
         );
+        // The report flags what the data leave open: its weakest direction's standard
+        // deviation is of the size of the error.
+        let weakest = calibration.weak_directions.first().map_or(0.0, |w| w.std);
+        assert!(
+            weakest > worst / 2.0,
+            "seed {seed}: {worst} m off, weakest direction {weakest} m"
+        );
     }
 }
 
@@ -157,4 +164,50 @@ fn anchors_from_the_marks_rescue_a_trial_every_other_start_lost() {
     for e in &calibrated.errors {
         assert!(*e < 1e-6, "{e} m");
     }
+}
+
+/// The frame's degrees of freedom the known positions leave to the prior, with the tolerance
+/// the report uses (1e-3 of the workspace's diagonal, 9.2 mm on ARAS-CAM): known positions
+/// within it of one point or one line count as at it.
+#[test]
+fn known_positions_leave_the_frame_free_by_their_layout() {
+    use crate::calibration::FramePrior;
+    let nominal = crate::robots::aras_cam();
+    let readings = vec![5.0; 4];
+    let frame = |known: &[Vector3<f64>]| {
+        let mut measurements: Vec<Measurement> = known
+            .iter()
+            .map(|p| Measurement::at(*p, readings.clone()))
+            .collect();
+        measurements.push(Measurement::new(readings.clone()));
+        let problem =
+            problem(&nominal, &measurements, &CalibrationOptions::default()).expect("valid");
+        problem.frame_prior(1e-3 * problem.workspace_size)
+    };
+    let a = Vector3::new(-1.0, -1.0, -2.0);
+    let b = Vector3::new(2.0, 1.0, -1.0);
+    let on_line = a + (b - a) * 0.4 + Vector3::new(0.0, 0.0, 0.005);
+    let off_line = a + (b - a) * 0.4 + Vector3::new(0.0, 0.0, 0.02);
+    assert_eq!(frame(&[]), FramePrior::RigidMotion);
+    assert_eq!(frame(&[a]), FramePrior::RotationsAboutPoint { at: 0 });
+    assert_eq!(
+        frame(&[a, a + Vector3::new(0.004, 0.0, 0.0)]),
+        FramePrior::RotationsAboutPoint { at: 0 }
+    );
+    let line = frame(&[a, on_line, b]);
+    let FramePrior::RotationAboutLine { through, axis } = line else {
+        panic!("{line:?}");
+    };
+    assert_eq!(through, [0, 2]);
+    assert!((axis - (b - a).normalize()).norm() < 1e-12);
+    assert_eq!(frame(&[a, off_line, b]), FramePrior::None);
+    // The exact count the solver uses sees through the tolerance.
+    let mut measurements = vec![
+        Measurement::at(a, readings.clone()),
+        Measurement::at(on_line, readings.clone()),
+        Measurement::at(b, readings.clone()),
+    ];
+    measurements.push(Measurement::new(readings));
+    let exact = problem(&nominal, &measurements, &CalibrationOptions::default()).expect("valid");
+    assert_eq!(exact.gauge_dimension(), 0);
 }
