@@ -161,7 +161,7 @@ impl Robot {
         name: &str,
         anchors: &[[f64; 3]],
         anchor_radius: f64,
-        workspace: Workspace,
+        workspace: Option<Workspace>,
     ) -> Self {
         Self {
             name: name.to_owned(),
@@ -169,7 +169,7 @@ impl Robot {
             anchor_radius: Some(anchor_radius),
             length_tolerance: None,
             home: None,
-            workspace: Some(workspace),
+            workspace,
         }
     }
 

@@ -26,7 +26,7 @@ pub fn aras_cam() -> Robot {
         "ARAS-CAM",
         &rectangle_anchors(8.0, 6.0, 0.0),
         ARAS_CAM_ANCHOR_RADIUS,
-        rectangle_workspace(8.0, 6.0, 0.0),
+        Some(rectangle_workspace(8.0, 6.0, 0.0)),
     )
 }
 
@@ -71,10 +71,10 @@ pub fn stadium() -> Robot {
             [100.0, 0.0, 32.0],
         ],
         0.5,
-        Workspace {
+        Some(Workspace {
             min: [10.0, 10.0, 2.0].into(),
             max: [90.0, 60.0, 25.0].into(),
-        },
+        }),
     )
 }
 
@@ -84,10 +84,45 @@ pub fn tripod() -> Robot {
         "tripod",
         &[[0.0, 0.0, 1.5], [2.0, 0.0, 1.5], [1.0, 1.8, 1.5]],
         0.02,
-        Workspace {
+        Some(Workspace {
             min: [0.5, 0.4, 0.2].into(),
             max: [1.5, 1.2, 1.3].into(),
-        },
+        }),
+    )
+}
+
+/// A printer-style layout: three anchors low (z = 0) around a 4 m x 3 m footprint and one 3 m
+/// above its middle, anchors known within 1 cm, no workspace. The end effector may hang
+/// above the low anchors, held by the high one; the root below their plane has the same
+/// lengths to them, and only cable 4 tells the two apart.
+pub fn printer() -> Robot {
+    Robot::from_valid_constants(
+        "printer",
+        &[
+            [-2.0, -1.5, 0.0],
+            [-2.0, 1.5, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 0.0, 3.0],
+        ],
+        0.01,
+        None,
+    )
+}
+
+/// Four anchors in the vertical plane y = 0 (a wall), 4 m wide and 2 m high, known within
+/// 5 cm, no workspace: a pose and its mirror image across the wall have the same lengths, and
+/// no reading tells them apart.
+pub fn wall() -> Robot {
+    Robot::from_valid_constants(
+        "wall",
+        &[
+            [-2.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 2.0],
+        ],
+        0.05,
+        None,
     )
 }
 
@@ -99,16 +134,16 @@ mod tests {
     /// constructors proves they are valid.
     #[test]
     fn canonical_robots_pass_validation() {
-        for robot in [aras_cam(), stadium(), tripod()] {
+        for robot in [aras_cam(), stadium(), tripod(), printer(), wall()] {
             let anchors: Vec<[f64; 3]> = robot.anchors().map(Into::into).collect();
             let rebuilt = Robot::from_anchors(robot.name(), &anchors)
                 .and_then(|r| r.with_anchor_radius(robot.anchor_radius().unwrap_or(0.0)));
-            assert!(rebuilt.is_ok(), "{}: {rebuilt:?}", robot.name());
-            let ws = robot.workspace().copied().unwrap_or(Workspace {
-                min: [0.0; 3].into(),
-                max: [0.0; 3].into(),
-            });
-            assert!(Workspace::new(ws.min.into(), ws.max.into()).is_ok());
+            let rebuilt = match robot.workspace() {
+                Some(ws) => rebuilt
+                    .and_then(|r| r.with_workspace(Workspace::new(ws.min.into(), ws.max.into())?)),
+                None => rebuilt,
+            };
+            assert_eq!(rebuilt.as_ref(), Ok(&robot), "{}", robot.name());
         }
     }
 

@@ -466,16 +466,7 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
 /// Every method now returns one of the two and says `ambiguous-mirror`.
 #[test]
 fn every_method_flags_the_mirror_of_a_vertical_plane() {
-    let anchors = [
-        [-2.0, 0.0, 0.0],
-        [2.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [1.0, 0.0, 2.0],
-    ];
-    let robot = Robot::from_anchors("wall", &anchors)
-        .unwrap()
-        .with_anchor_radius(0.05)
-        .unwrap();
+    let robot = dscr::robots::wall();
     let truth = Vector3::new(0.0, 1.0, -2.0);
     let mirror = Vector3::new(0.0, -1.0, -2.0);
     let lengths = robot.inverse_kinematics(&truth).unwrap();
@@ -524,12 +515,8 @@ fn method_solve(method: Method, robot: &Robot, lengths: &[f64]) -> dscr::fk::FkS
 /// pose with only `inconsistent-lengths`. Cable 4 tells the roots apart: exact now.
 #[test]
 fn conventional_uses_the_high_anchor_of_a_printer_to_choose_the_root() {
-    let anchors = [
-        [-2.0, -1.5, 0.0],
-        [-2.0, 1.5, 0.0],
-        [2.0, 0.0, 0.0],
-        [0.0, 0.0, 3.0],
-    ];
+    // Without an anchor radius: a mirror then fits only within the length tolerance.
+    let anchors: Vec<[f64; 3]> = dscr::robots::printer().anchors().map(Into::into).collect();
     let robot = Robot::from_anchors("printer", &anchors).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..300 {

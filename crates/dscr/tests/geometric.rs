@@ -451,16 +451,7 @@ fn lengths_no_position_has_are_an_empty_intersection() {
 /// above the low anchors the robot is refused up front.
 #[test]
 fn a_pose_above_some_anchors_is_diagnosed_not_blamed_on_r() {
-    let anchors = [
-        [-2.0, -1.5, 0.0],
-        [-2.0, 1.5, 0.0],
-        [2.0, 0.0, 0.0],
-        [0.0, 0.0, 3.0],
-    ];
-    let robot = Robot::from_anchors("printer", &anchors)
-        .unwrap()
-        .with_anchor_radius(0.01)
-        .unwrap();
+    let robot = robots::printer();
     let truth = Vector3::new(0.2, 0.1, 0.8);
     let lengths = robot.inverse_kinematics(&truth).unwrap();
     let error = Geometric::new(&robot).unwrap().solve(&lengths).unwrap_err();
@@ -774,16 +765,7 @@ fn a_mirror_pose_above_a_tilted_plane_of_anchors_is_cut_off() {
 /// across the plane the lengths change only to second order.)
 #[test]
 fn a_region_holding_both_mirror_poses_is_flagged() {
-    let anchors = [
-        [-2.0, 0.0, 0.0],
-        [2.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [1.0, 0.0, 2.0],
-    ];
-    let robot = Robot::from_anchors("wall", &anchors)
-        .unwrap()
-        .with_anchor_radius(0.01)
-        .unwrap();
+    let robot = robots::wall().with_anchor_radius(0.01).unwrap();
     let s = Geometric::new(&robot).unwrap();
     let truth = Vector3::new(0.0, 1.0, -2.0);
     let lengths = robot.inverse_kinematics(&truth).unwrap();

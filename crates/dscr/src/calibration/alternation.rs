@@ -8,9 +8,10 @@
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use rayon::prelude::*;
 
+use crate::admissible::AnchorPlane;
 use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
 use crate::fk::{FkOptions, ForwardKinematics, Nonlinear};
-use crate::linalg::{cholesky_solve, symmetric_eigen};
+use crate::linalg::cholesky_solve;
 use crate::robot::{Cable, Robot, Workspace};
 
 /// Iteration limit of each small Gauss-Newton problem.
@@ -101,19 +102,17 @@ pub(crate) fn refine_poses(problem: &Problem, state: &mut State) {
         poses: Vec::new(),
         ..state.clone()
     };
-    let (centre, normal) = best_fit_plane(&state.anchors);
+    let plane = AnchorPlane::fit(&state.anchors);
     let refine = |(k, pose): (usize, &mut Vector3<f64>)| {
         if problem.known.get(k).is_some_and(Option::is_some) {
             return;
         }
         let (mut best, cost) = refine_pose(problem, &fixed, k, *pose);
-        let height = (best - centre).dot(&normal);
-        if height > 0.0 {
-            let (mirror, mirror_cost) =
-                refine_pose(problem, &fixed, k, best - normal * (2.0 * height));
+        if plane.height(&best) > 0.0 {
+            let (mirror, mirror_cost) = refine_pose(problem, &fixed, k, plane.mirror(&best));
             // While the anchors are still off, the physical (lower) side may fit a little
             // worse than its mirror: it is kept unless it fits much worse.
-            let below = (mirror - centre).dot(&normal) < 0.0;
+            let below = plane.height(&mirror) < 0.0;
             if mirror_cost < cost || below && mirror_cost <= MIRROR_PREFERENCE * cost {
                 best = mirror;
             }
@@ -164,26 +163,6 @@ pub(crate) fn rescue_poses(
         }
     }
     moved
-}
-
-/// Centroid of the anchors (m) and the unit normal of their best-fit plane, pointing up.
-fn best_fit_plane(anchors: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
-    let centre = anchors.iter().sum::<Vector3<f64>>() / anchors.len().max(1) as f64;
-    let scatter: Matrix3<f64> = anchors
-        .iter()
-        .map(|a| (a - centre) * (a - centre).transpose())
-        .sum();
-    // Non-finite anchors (a diverged state) have no plane; vertical is as good as any.
-    let mut normal = symmetric_eigen(scatter).map_or(Vector3::z(), |eigen| {
-        eigen
-            .eigenvectors
-            .column(eigen.eigenvalues.imin())
-            .into_owned()
-    });
-    if normal.z < 0.0 {
-        normal = -normal;
-    }
-    (centre, normal)
 }
 
 /// Levenberg-Marquardt on pose `k` alone from `pose` (m): the end and twice its loss.
