@@ -1,26 +1,5 @@
-//! Where a suspended end effector can be: the admissible region, the one definition every
-//! forward-kinematics method uses to choose between the two roots of a sphere intersection and
-//! to flag its estimates.
-//!
-//! A suspended robot's end effector hangs below the anchors that hold it: the cables pull, and
-//! together they must hold up its weight. For a point mass held by cables in tension that
-//! means, for every upward direction `n` (`n_z > 0`), `n . P <= max_i n . A_i`: were the end
-//! effector beyond every anchor along `n`, every cable would pull it back along `-n` and none
-//! could balance the weight's component along `n`. Two such directions make the region
-//! ([`AdmissibleRegion`]):
-//!
-//! 1. **Not above the highest anchor** (`n = z`): no cable pulls up there.
-//! 2. **Not above the anchors' tilted plane** (`n` the upward normal of their best-fit plane,
-//!    unless it is vertical): this rules out the mirror image of a pose across a tilted plane
-//!    of anchors, the second root of every closed form. A vertical plane has no side below it:
-//!    both sides stay admissible, and a pose and its mirror image fit the same readings.
-//!
-//! These are statics, not conventions: a printer-style layout (three anchors low and one high,
-//! the end effector above the low ones) is admissible where its cables can hold it. The
-//! robot file's `[workspace]` says where the end effector is meant to be; an estimate outside
-//! it is flagged ([`Placement::OutsideWorkspace`]), but the box never chooses a root (a pose
-//! just outside it would then silently get its mirror image inside). The geometric method
-//! searches a smaller region, below every anchor (see [`crate::fk::Geometric`]).
+//! Where a suspended end effector can be: [`AdmissibleRegion`], the one definition every
+//! forward-kinematics method uses to choose between roots and to flag its estimates.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -124,11 +103,29 @@ impl Placement {
     }
 }
 
-/// The region where a robot's end effector can hang (m): see the [module docs](self) for the
-/// rules. Every forward-kinematics method uses it to choose between the two roots of a
-/// sphere intersection, and flags an estimate outside it
-/// ([`Warning::AboveAnchors`](crate::fk::Warning::AboveAnchors)) or outside the workspace
+/// The region where a robot's end effector can hang (m). Every forward-kinematics method uses
+/// it to choose between the two roots of a sphere intersection, and flags an estimate outside
+/// it ([`Warning::AboveAnchors`](crate::fk::Warning::AboveAnchors)) or outside the workspace
 /// box ([`Warning::OutsideWorkspace`](crate::fk::Warning::OutsideWorkspace)).
+///
+/// A suspended robot's end effector hangs below the anchors that hold it: the cables pull, and
+/// together they must hold up its weight. For a point mass held by cables in tension that
+/// means, for every upward direction `n` (`n_z > 0`), `n . P <= max_i n . A_i`: were the end
+/// effector beyond every anchor along `n`, every cable would pull it back along `-n` and none
+/// could balance the weight's component along `n`. Two such directions make the region:
+///
+/// 1. **Not above the highest anchor** (`n = z`): no cable pulls up there.
+/// 2. **Not above the anchors' tilted plane** (`n` the upward normal of their best-fit plane,
+///    unless it is vertical): this rules out the mirror image of a pose across a tilted plane
+///    of anchors, the second root of every closed form. A vertical plane has no side below it:
+///    both sides stay admissible, and a pose and its mirror image fit the same readings.
+///
+/// These are statics, not conventions: a printer-style layout (three anchors low and one high,
+/// the end effector above the low ones) is admissible where its cables can hold it. The
+/// robot file's `[workspace]` says where the end effector is meant to be; an estimate outside
+/// it is flagged ([`Placement::OutsideWorkspace`]), but the box never chooses a root (a pose
+/// just outside it would then silently get its mirror image inside). The geometric method
+/// searches a smaller region, below every anchor (see [`crate::fk::Geometric`]).
 ///
 /// # Example
 ///

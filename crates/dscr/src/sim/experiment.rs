@@ -86,7 +86,7 @@ impl SimConfig {
     }
 
     /// Where [`SimConfig::home_for`] takes the home from, in words: "given", "the robot's
-    /// [home]" or "the centre of the workspace".
+    /// \[home\]" or "the centre of the workspace".
     pub fn home_origin(&self, robot: &Robot) -> &'static str {
         match (self.home, robot.home()) {
             (Some(_), _) => "given",
