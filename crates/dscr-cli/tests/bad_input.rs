@@ -250,7 +250,7 @@ fn every_kind_of_bad_input_gets_its_answer() {
             args: &["simulate", "--path", "{dir}/above.csv"],
             stdin: b"",
             status: 2,
-            says: "simulation path point 2 (from 1) [0.0, 0.0, 1.0] is above the anchors",
+            says: "above.csv: row 2 (line 3): the path point [0.0, 0.0, 1.0] is above the anchors",
             warning: false,
         },
         Case {

@@ -423,11 +423,12 @@ pub enum Error {
     /// A point of a simulation path, or its home pose, lies where no suspended end effector
     /// can hang: the errors of the methods there would mean nothing.
     #[error(
-        "{what} {position:?} is above the anchors, where no suspended end effector can hang (above the highest anchor or above the anchors' tilted plane): the methods' errors there would mean nothing; give points below the anchors"
+        "{} {position:?} is above the anchors, where no suspended end effector can hang (above the highest anchor or above the anchors' tilted plane): the methods' errors there would mean nothing; give points below the anchors",
+        match .index { Some(k) => format!("simulation path point {}", k + 1), None => "simulation home pose".to_owned() }
     )]
     SimulatedPoseAboveAnchors {
-        /// Which pose: "simulation path point 3 (from 1)", "simulation home pose".
-        what: String,
+        /// The path point, from 0; `None` for the home pose.
+        index: Option<usize>,
         /// The pose (m).
         position: [f64; 3],
     },

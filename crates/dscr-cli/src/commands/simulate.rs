@@ -142,7 +142,7 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
             }
         }
     }
-    let path = load_path(robot, settings)?;
+    let (path, places) = load_path(robot, settings)?;
     let config = SimConfig {
         anchor_error: settings.anchor_error,
         length_noise: settings.length_noise,
@@ -150,7 +150,22 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
         seed: settings.seed,
         home: settings.home,
     };
-    let run = sim::simulate(robot, &path, &config, 0)?;
+    let run = sim::simulate(robot, &path, &config, 0).map_err(|e| match (&e, &settings.path) {
+        // A point of the path file is named by its row and line, as every command does.
+        (dscr::Error::SimulatedPoseAboveAnchors { index: Some(k), .. }, Some(file)) => {
+            let message = e.to_string();
+            let prefix = format!("simulation path point {} ", k + 1);
+            let place = places
+                .get(*k)
+                .map_or_else(|| format!("point {}", k + 1), Place::to_string);
+            anyhow::anyhow!(
+                "{}: {place}: the path point {}",
+                file.display(),
+                message.strip_prefix(&prefix).unwrap_or(&message)
+            )
+        }
+        _ => e.into(),
+    })?;
     let trials = match settings.trials {
         None => None,
         Some(n) => {
@@ -192,14 +207,19 @@ pub fn run(robot: &dscr::Robot, settings: &Settings) -> Result<Outcome> {
     Ok(Outcome::Success)
 }
 
-/// The path: a CSV, a grid, or the spiral.
-fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64>>> {
+/// The path: a CSV (with each point's row and line), a grid, or the spiral.
+fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<(Vec<Vector3<f64>>, Vec<Place>)> {
     let workspace = robot.workspace_or_default();
     if let Some(file) = &settings.path {
         let points = read_path(file)?;
         warn_outside(&points, &workspace, file);
-        return Ok(points.into_iter().map(|(p, _)| p).collect());
+        return Ok(points.into_iter().unzip());
     }
+    Ok((generated_path(&workspace, settings)?, Vec::new()))
+}
+
+/// A grid over `workspace` or the spiral.
+fn generated_path(workspace: &dscr::Workspace, settings: &Settings) -> Result<Vec<Vector3<f64>>> {
     if let Some(step) = settings.grid {
         args::check("--grid", step, Rule::Positive("step"))?;
         let count =
@@ -220,7 +240,7 @@ fn load_path(robot: &dscr::Robot, settings: &Settings) -> Result<Vec<Vector3<f64
         return Ok(points);
     }
     args::check("--points", settings.points as f64, Rule::AtLeast(2.0))?;
-    Ok(sim::spiral_path(&workspace, settings.points))
+    Ok(sim::spiral_path(workspace, settings.points))
 }
 
 /// A warning on stderr when points of the path file lie outside the robot's workspace: they

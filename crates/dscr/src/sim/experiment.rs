@@ -276,12 +276,12 @@ impl<'a> Estimators<'a> {
         let above = path
             .iter()
             .enumerate()
-            .map(|(k, p)| (format!("simulation path point {} (from 1)", k + 1), p))
-            .chain(std::iter::once(("simulation home pose".to_owned(), &home)))
+            .map(|(k, p)| (Some(k), p))
+            .chain(std::iter::once((None, &home)))
             .find(|(_, p)| !region.supports(p));
-        if let Some((what, p)) = above {
+        if let Some((index, p)) = above {
             return Err(Error::SimulatedPoseAboveAnchors {
-                what,
+                index,
                 position: (*p).into(),
             });
         }
