@@ -114,19 +114,22 @@ fn ring(dir: &Path, n: usize) -> (String, String) {
 fn geometric_plot_says_its_limit_in_cables() {
     let dir = tempfile::tempdir().expect("temp dir");
     let png = dir.path().join("region.png");
-    let (robot, lengths) = ring(dir.path(), 401);
-    let out = dscr()
-        .args([
-            "--robot",
-            &robot,
-            "geometric-plot",
-            "--lengths",
-            &lengths,
-            "--out",
-        ])
-        .arg(&png)
-        .output()
-        .expect("dscr runs");
+    let plot = |cables: usize| {
+        let (robot, lengths) = ring(dir.path(), cables);
+        dscr()
+            .args([
+                "--robot",
+                &robot,
+                "geometric-plot",
+                "--lengths",
+                &lengths,
+                "--out",
+            ])
+            .arg(&png)
+            .output()
+            .expect("dscr runs")
+    };
+    let out = plot(401);
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(
         stderr(&out),
@@ -135,19 +138,7 @@ fn geometric_plot_says_its_limit_in_cables() {
     );
     assert!(!png.exists());
     // At the limit the picture is drawn.
-    let (robot, lengths) = ring(dir.path(), 400);
-    let out = dscr()
-        .args([
-            "--robot",
-            &robot,
-            "geometric-plot",
-            "--lengths",
-            &lengths,
-            "--out",
-        ])
-        .arg(&png)
-        .output()
-        .expect("dscr runs");
+    let out = plot(400);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(fs::read(&png).expect("png").starts_with(b"\x89PNG"));
 }

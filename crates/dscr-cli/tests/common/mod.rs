@@ -33,14 +33,10 @@ pub fn run(args: &[&str], stdin: &str) -> Output {
 
 /// Runs `command` with the bytes `stdin` as standard input.
 pub fn run_command(command: &mut Command, stdin: &[u8]) -> Output {
-    let mut child = command
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dscr starts");
+    let (child, mut input) = spawn_piped(command);
     // dscr may stop before reading its input (a bad argument): then the pipe is closed.
-    let _ = child.stdin.take().expect("stdin").write_all(stdin);
+    let _ = input.write_all(stdin);
+    drop(input);
     child.wait_with_output().expect("dscr runs")
 }
 
