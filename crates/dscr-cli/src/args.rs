@@ -22,8 +22,8 @@ use clap::{Parser, Subcommand};
                   temporary file is left behind)."
 )]
 pub struct Args {
-    /// Robot file (TOML; see the README or `dscr robot` for the format). May stand before or
-    /// after the subcommand.
+    /// Robot file (TOML; see docs/robot-file.md or `dscr robot` for the format). May stand
+    /// before or after the subcommand.
     #[arg(long, global = true, value_name = "FILE")]
     pub robot: Option<PathBuf>,
 

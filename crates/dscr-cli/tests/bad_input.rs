@@ -1,4 +1,4 @@
-//! Every row of the README's table of bad input, as a case: what the user feeds in, and the
+//! Every row of the bad-input table of `docs/cli.md`, as a case: what the user feeds in, and the
 //! exit status and message the real binary gives. No case may panic (a panic exits with 101).
 
 mod common;
@@ -7,9 +7,9 @@ use std::path::Path;
 
 use common::{column, dscr, stderr, stdout, table};
 
-/// One row of the README table.
+/// One row of the bad-input table (`docs/cli.md`).
 struct Case {
-    /// The row's name in the README table.
+    /// The row's name in the bad-input table.
     name: &'static str,
     /// Robot file text written to `robot.toml` and passed with --robot, if any.
     robot: Option<&'static str>,
@@ -671,8 +671,8 @@ fn subnormal_positions_are_computed() {
     assert!((l1 - 29f64.sqrt()).abs() < 1e-12, "{l1}");
 }
 
-/// The rows of the README table for `dscr calibrate`: logs written to the scratch folder,
-/// each a case run against the real binary like the others.
+/// The rows of the bad-input table (`docs/cli.md`) for `dscr calibrate`: logs written to the
+/// scratch folder, each a case run against the real binary like the others.
 #[test]
 fn every_kind_of_bad_calibration_log_gets_its_answer() {
     let dir = tempfile::tempdir().expect("temp dir");

@@ -152,7 +152,7 @@ fn triple(text: &str, key: &str, value: &Spanned<Vec<f64>>) -> Result<[f64; 3]> 
 
 impl Robot {
     /// Reads a robot from the text of a robot file (format in the module docs of
-    /// [`robot_file`](crate::robot_file) and the README).
+    /// [`robot_file`](crate::robot_file) and `docs/robot-file.md`).
     ///
     /// Every error names its line and column and the key, cable or value at fault: TOML
     /// syntax, unknown keys (a typo is never ignored), values of the wrong kind, and every

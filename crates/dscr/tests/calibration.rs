@@ -647,10 +647,10 @@ proptest! {
     }
 }
 
-/// The README's calibration figures: `cargo test --release -p dscr --test calibration --
-/// --ignored --nocapture`. Per data model, over 200 trials: the largest anchor error (m) and
-/// FK along the spiral over the noise floor, as median and maximum, and how many trials miss
-/// the targets.
+/// The calibration figures of `docs/findings.md` ("Calibration over 200 trials"; `scripts/findings
+/// calibration-200`): `cargo test --release -p dscr --test calibration -- --ignored --nocapture`.
+/// Per data model, over 200 trials: the largest anchor error (m) and FK along the spiral over
+/// the noise floor, as median and maximum, and how many trials miss the targets.
 /// Where the poses of a measured calibration run come from.
 #[derive(Clone, Copy)]
 enum Design {

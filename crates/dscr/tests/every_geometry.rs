@@ -17,7 +17,7 @@
 //! image far from it must say `ambiguous-mirror`.
 //!
 //! `cargo test --release -p dscr --test every_geometry -- --nocapture` prints the counts the
-//! README quotes.
+//! "Every geometry the robot file accepts" of `docs/findings.md` quotes.
 
 use std::collections::BTreeMap;
 

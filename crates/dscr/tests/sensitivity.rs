@@ -905,7 +905,7 @@ fn anchor_x_and_y_against_anchor_z() {
             );
         }
     }
-    // The least factors, to the digits the README gives.
+    // The least factors, to the digits `docs/findings.md` gives.
     assert!(
         (1.106..1.107).contains(&x_over_z),
         "anchor-x / anchor-z >= {x_over_z}"
