@@ -8,21 +8,13 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dscr::Robot;
 use dscr::fk::{FkOptions, ForwardKinematics, Geometric, Method, monte_carlo_centroid};
 use nalgebra::Vector3;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// Poses per iteration.
 const POSES: usize = 1000;
 
 /// `POSES` poses drawn uniformly from the robot's workspace, the same on every run.
 fn poses(robot: &Robot) -> Vec<Vector3<f64>> {
-    let workspace = robot
-        .workspace()
-        .expect("the built-in robot has a workspace");
-    let mut rng = ChaCha8Rng::seed_from_u64(0x0d5c_0001);
-    (0..POSES)
-        .map(|_| Vector3::from_fn(|k, _| rng.random_range(workspace.min[k]..workspace.max[k])))
-        .collect()
+    dscr::testing::random_poses(robot, POSES, 0x0d5c_0001)
 }
 
 fn kinematics(c: &mut Criterion) {

@@ -9,9 +9,9 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dscr::Robot;
 use dscr::sensitivity::{
-    Norm, ParameterSet, brute_force_max_norm, jacobians, sensitivity, sensitivity_map,
-    zonotope_max_norm,
+    Norm, ParameterSet, jacobians, sensitivity, sensitivity_map, zonotope_max_norm,
 };
+use dscr::testing::brute_force_max_norm;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -21,13 +21,7 @@ const POSES: usize = 100;
 
 /// `POSES` poses drawn uniformly from the robot's workspace, the same on every run.
 fn poses(robot: &Robot) -> Vec<Vector3<f64>> {
-    let workspace = robot
-        .workspace()
-        .expect("the built-in robot has a workspace");
-    let mut rng = ChaCha8Rng::seed_from_u64(0x0d5c_0002);
-    (0..POSES)
-        .map(|_| Vector3::from_fn(|k, _| rng.random_range(workspace.min[k]..workspace.max[k])))
-        .collect()
+    dscr::testing::random_poses(robot, POSES, 0x0d5c_0002)
 }
 
 /// The columns of `J` at each pose: the generators of the `all` index.

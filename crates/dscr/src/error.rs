@@ -577,6 +577,48 @@ pub enum Error {
         /// Iterations done.
         iterations: u32,
     },
+    /// An estimator name the simulation does not know.
+    #[error("unknown estimator `{name}`; expected one of: {expected}")]
+    UnknownEstimator {
+        /// The name given.
+        name: String,
+        /// The known names, comma separated.
+        expected: &'static str,
+    },
+    /// Text that is not an anchor-error model ([`AnchorError`](crate::sim::AnchorError)'s
+    /// `FromStr`).
+    #[error("anchor error {text:?}: expected {}", crate::sim::AnchorError::SYNTAX)]
+    InvalidAnchorError {
+        /// The text given.
+        text: String,
+    },
+    /// A simulated estimator returned a NaN or infinite position.
+    #[error("the method returned a non-finite position {position:?}")]
+    NonFiniteEstimate {
+        /// The position returned (m).
+        position: [f64; 3],
+    },
+    /// The simulation could not plan its calibration run, so `calibrated` has no estimates.
+    #[error("no calibration run: {error}")]
+    NoCalibrationRun {
+        /// Why the plan failed.
+        error: Box<Error>,
+    },
+    /// The simulated calibration run failed, so `calibrated` has no estimates.
+    #[error("calibration run failed: {error}")]
+    SimulatedCalibrationFailed {
+        /// Why the calibration failed.
+        error: Box<Error>,
+    },
+    /// The geometric method failed at the simulation's home pose, so `geometric+home` has no
+    /// correction.
+    #[error("no home correction: the geometric method failed at the home pose {home:?}: {error}")]
+    NoHomeCorrection {
+        /// The home pose (m).
+        home: [f64; 3],
+        /// The geometric method's error there.
+        error: Box<Error>,
+    },
 }
 
 impl Error {

@@ -96,7 +96,11 @@ pub mod robot_file;
 pub mod robots;
 pub mod sensitivity;
 pub mod sim;
+mod workspace_grid;
 
 pub use admissible::{AdmissibleRegion, Placement};
 pub use error::{Error, Result};
 pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};
+pub use workspace_grid::WorkspaceGrid;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;

@@ -102,6 +102,23 @@ impl Workspace {
     pub fn centre(&self) -> Vector3<f64> {
         (self.min + self.max) / 2.0
     }
+
+    /// The regular grid over the box with `step` (m) between neighbouring points, from
+    /// [`Workspace::min`]: see [`WorkspaceGrid`](crate::WorkspaceGrid). Fails on a step that
+    /// is zero, negative or not finite.
+    pub fn grid(&self, step: f64) -> Result<crate::WorkspaceGrid> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(Error::NonPositiveSetting {
+                key: "grid step",
+                value: step,
+            });
+        }
+        Ok(crate::WorkspaceGrid::new(
+            self.min,
+            self.max - self.min,
+            step,
+        ))
+    }
 }
 
 /// A suspended cable robot: n >= 3 cables, each running from a fixed anchor to the end

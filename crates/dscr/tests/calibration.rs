@@ -8,44 +8,20 @@ use dscr::calibration::{
     calibrate, plan_calibration, plan_poses, predicted_fk_ratio,
 };
 use dscr::fk::{ForwardKinematics, LeastSquares, Nonlinear};
-use dscr::sim::{AnchorError, spiral_path};
+use dscr::sim::spiral_path;
+use dscr::testing::{self, largest_anchor_error as anchor_error, marks_and_random, random_poses};
 use dscr::{Error, Robot};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 
 /// Reading noise of the simulated encoders (m).
-const NOISE: f64 = 0.5e-3;
+const NOISE: f64 = testing::READING_NOISE;
 
 /// A true robot drawn from trial `seed`'s stream: the paper's 5 % installation error.
 fn true_robot(nominal: &Robot, seed: u64) -> Robot {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    AnchorError::Fraction(0.05)
-        .draw(nominal, &mut rng)
-        .expect("the 5 % model is valid")
-}
-
-/// Three reference marks spread over the workspace (m), in x, y and height, as a surveyor
-/// would place them.
-fn reference_marks(robot: &Robot) -> Vec<Vector3<f64>> {
-    let w = robot.workspace_or_default();
-    let c = w.centre();
-    vec![
-        Vector3::new(w.min.x, w.min.y, c.z),
-        Vector3::new(w.max.x, w.min.y, w.max.z),
-        Vector3::new(c.x, w.max.y, w.min.z),
-    ]
-}
-
-/// `count` poses drawn uniformly from the workspace (m).
-fn random_poses(robot: &Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
-    let w = robot.workspace_or_default();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    (0..count)
-        .map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k])))
-        .collect()
+    testing::true_robot(nominal, seed).expect("the 5 % model is valid")
 }
 
 /// The poses of `plan_calibration` (m): `count` of them, the first three the reference marks.
@@ -53,13 +29,6 @@ fn planned(robot: &Robot, count: usize, offsets: bool) -> Vec<Vector3<f64>> {
     let plan = plan_calibration(robot, count, 3, offsets).expect("a plan");
     assert_eq!(plan.marks, [0, 1, 2]);
     plan.poses
-}
-
-/// The reference marks, then `count - 3` random poses (m).
-fn marks_and_random(robot: &Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
-    let mut poses = reference_marks(robot);
-    poses.extend(random_poses(robot, count - 3, seed));
-    poses
 }
 
 /// The readings of `truth` at `poses` with Gaussian noise `noise` (m) added; the first
@@ -71,39 +40,7 @@ fn measure(
     noise: f64,
     seed: u64,
 ) -> Vec<Measurement> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xa015e);
-    let normal = Normal::new(0.0, noise.max(f64::MIN_POSITIVE)).expect("noise is finite");
-    poses
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let readings: Vec<f64> = truth
-                .inverse_kinematics(p)
-                .expect("poses are finite")
-                .into_iter()
-                .map(|l| {
-                    if noise > 0.0 {
-                        l + normal.sample(&mut rng)
-                    } else {
-                        l
-                    }
-                })
-                .collect();
-            Measurement {
-                readings,
-                known_position: (k < known).then_some(*p),
-            }
-        })
-        .collect()
-}
-
-/// Largest anchor error (m) against the truth.
-fn anchor_error(anchors: &[Vector3<f64>], truth: &Robot) -> f64 {
-    anchors
-        .iter()
-        .zip(truth.anchors())
-        .map(|(a, t)| (a - t).norm())
-        .fold(0.0, f64::max)
+    testing::measure(truth, poses, known, noise, seed).expect("poses are finite")
 }
 
 /// Mean error (m) of `solver` along a 100-point spiral, on lengths read by `truth` with

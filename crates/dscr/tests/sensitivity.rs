@@ -9,9 +9,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use dscr::fk::{ForwardKinematics, Nonlinear};
 use dscr::sensitivity::{
-    BRUTE_FORCE_MAX_GENERATORS, Norm, ParameterSet, brute_force_max_norm, jacobians, sensitivity,
-    sensitivity_map, worst_case_error, zonotope_max_norm,
+    Norm, ParameterSet, jacobians, sensitivity, sensitivity_map, worst_case_error,
+    zonotope_max_norm,
 };
+use dscr::testing::{BRUTE_FORCE_MAX_GENERATORS, brute_force_max_norm};
 use dscr::{Error, Robot, robots};
 use nalgebra::{DMatrix, DVector, Vector3};
 use proptest::prelude::*;

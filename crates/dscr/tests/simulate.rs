@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use dscr::fk::{FkOptions, ForwardKinematics, Geometric};
 use dscr::sim::{
-    AnchorError, METHODS, MethodRun, SimConfig, SimRun, simulate, simulate_trials, spiral_path,
+    AnchorError, Estimator, MethodRun, SimConfig, SimRun, simulate, simulate_trials, spiral_path,
 };
 use dscr::{Error, Robot};
 use nalgebra::Vector3;
@@ -21,15 +21,14 @@ fn short_path(robot: &Robot) -> Vec<Vector3<f64>> {
 fn method<'a>(run: &'a SimRun, name: &str) -> &'a MethodRun {
     run.methods
         .iter()
-        .find(|m| m.name == name)
+        .find(|m| m.name() == name)
         .unwrap_or_else(|| panic!("no method {name}"))
 }
 
 fn exact_config() -> SimConfig {
-    SimConfig {
-        anchor_error: AnchorError::Bound(0.0),
-        ..SimConfig::default()
-    }
+    SimConfig::default()
+        .with_anchor_error(AnchorError::Bound(0.0))
+        .expect("no error is a valid model")
 }
 
 #[test]
@@ -91,26 +90,26 @@ proptest! {
 fn same_seed_and_trial_give_the_same_run() {
     let robot = dscr::robots::aras_cam();
     let path = short_path(&robot);
-    let config = SimConfig {
-        length_noise: 0.002,
-        ..SimConfig::default()
-    };
+    let config = SimConfig::default()
+        .with_length_noise(0.002)
+        .expect("a valid noise");
     let first = simulate(&robot, &path, &config, 3).expect("runs");
     let second = simulate(&robot, &path, &config, 3).expect("runs");
     // Debug text compares NaN errors (failed points) as equal too.
     assert_eq!(format!("{first:?}"), format!("{second:?}"));
     assert_eq!(
-        first.methods.iter().map(|m| m.name).collect::<Vec<_>>(),
-        METHODS
+        first
+            .methods
+            .iter()
+            .map(|m| m.estimator)
+            .collect::<Vec<_>>(),
+        Estimator::ALL
     );
 
     let other_trial = simulate(&robot, &path, &config, 4).expect("runs");
     assert_ne!(other_trial.true_robot.cables(), first.true_robot.cables());
     assert_ne!(other_trial.readings, first.readings);
-    let other_seed = SimConfig {
-        seed: 2,
-        ..config.clone()
-    };
+    let other_seed = config.clone().with_seed(2);
     let other = simulate(&robot, &path, &other_seed, 3).expect("runs");
     assert_ne!(other.true_robot.cables(), first.true_robot.cables());
 }
@@ -122,15 +121,15 @@ fn without_anchor_error_or_noise_the_point_methods_are_exact() {
     let run = simulate(&robot, &path, &exact_config(), 0).expect("runs");
     assert_eq!(run.true_robot.cables(), robot.cables());
     for m in &run.methods {
-        assert!(m.failures.is_empty(), "{}: {:?}", m.name, m.failures);
-        let limit = if m.name.starts_with("geometric") {
+        assert!(m.failures.is_empty(), "{}: {:?}", m.name(), m.failures);
+        let limit = if m.name().starts_with("geometric") {
             // The shells keep a thickness (the smallest R); the centroid stays inside them.
             run.anchor_radius
         } else {
             1e-9
         };
         for (k, e) in m.errors.iter().enumerate() {
-            assert!(*e <= limit, "{} at point {k}: error {e} m", m.name);
+            assert!(*e <= limit, "{} at point {k}: error {e} m", m.name());
         }
     }
     assert!(run.anchor_radius > 0.0);
@@ -140,10 +139,9 @@ fn without_anchor_error_or_noise_the_point_methods_are_exact() {
 fn geometric_with_home_is_exact_at_the_home_point() {
     let robot = dscr::robots::aras_cam();
     let path = short_path(&robot);
-    let config = SimConfig {
-        home: Some(path[0]),
-        ..SimConfig::default()
-    };
+    let config = SimConfig::default()
+        .with_home(path[0])
+        .expect("a finite home");
     for trial in 0..2 {
         let run = simulate(&robot, &path, &config, trial).expect("runs");
         assert_eq!(run.home, path[0]);
@@ -237,10 +235,9 @@ fn readings_carry_the_unknown_offsets() {
     let robot = dscr::robots::aras_cam();
     let path = spiral_path(&robot.workspace_or_default(), 5);
     let offsets = vec![0.01, 0.0, -0.02, 0.0];
-    let config = SimConfig {
-        length_offsets: offsets.clone(),
-        ..SimConfig::default()
-    };
+    let config = SimConfig::default()
+        .with_length_offsets(offsets.clone())
+        .expect("finite offsets");
     let run = simulate(&robot, &path, &config, 0).expect("runs");
     for (p, l) in path.iter().zip(&run.readings) {
         let ik = run.true_robot.inverse_kinematics(p).expect("finite");
@@ -254,10 +251,9 @@ fn readings_carry_the_unknown_offsets() {
 fn noisy_runs_never_give_a_nan_estimate() {
     let robot = dscr::robots::aras_cam();
     let path = short_path(&robot);
-    let config = SimConfig {
-        length_noise: 0.05,
-        ..SimConfig::default()
-    };
+    let config = SimConfig::default()
+        .with_length_noise(0.05)
+        .expect("a valid noise");
     let run = simulate(&robot, &path, &config, 0).expect("runs");
     for m in &run.methods {
         assert_eq!(m.estimates.len(), path.len());
@@ -298,10 +294,10 @@ fn spiral_path_runs_from_the_top_centre_to_the_bottom_inside_the_workspace() {
 #[test]
 fn stats_by_hand() {
     let run = MethodRun {
-        name: "nonlinear",
+        estimator: Estimator::Nonlinear,
         estimates: vec![None; 4],
         errors: vec![0.3, f64::NAN, 0.4, 0.5],
-        failures: vec![(1, "failed".to_owned())],
+        failures: vec![(1, Error::EmptyPath)],
     };
     let stats = run.stats();
     assert!((stats.mean - 0.4).abs() < 1e-15);
@@ -310,10 +306,10 @@ fn stats_by_hand() {
     assert_eq!(stats.failures, 1);
 
     let failed = MethodRun {
-        name: "nonlinear",
+        estimator: Estimator::Nonlinear,
         estimates: vec![None],
         errors: vec![f64::NAN],
-        failures: vec![(0, "failed".to_owned())],
+        failures: vec![(0, Error::EmptyPath)],
     };
     let stats = failed.stats();
     assert!(stats.mean.is_nan() && stats.rms.is_nan() && stats.max.is_nan());
@@ -324,11 +320,10 @@ fn stats_by_hand() {
 fn trial_k_of_simulate_trials_is_simulate_with_trial_k() {
     let robot = dscr::robots::aras_cam();
     let path = spiral_path(&robot.workspace_or_default(), 8);
-    let config = SimConfig {
-        length_noise: 0.001,
-        seed: 7,
-        ..SimConfig::default()
-    };
+    let config = SimConfig::default()
+        .with_length_noise(0.001)
+        .expect("a valid noise")
+        .with_seed(7);
     let calls = AtomicUsize::new(0);
     let summary = simulate_trials(&robot, &path, &config, 3, &|n| {
         calls.fetch_add(n, Ordering::Relaxed);
@@ -336,10 +331,10 @@ fn trial_k_of_simulate_trials_is_simulate_with_trial_k() {
     .expect("runs");
     assert_eq!(calls.load(Ordering::Relaxed), 3);
     assert_eq!(
-        summary.methods.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
-        METHODS
+        summary.methods.iter().map(|(e, _)| *e).collect::<Vec<_>>(),
+        Estimator::ALL
     );
-    assert_eq!(summary.trial_means.len(), METHODS.len());
+    assert_eq!(summary.trial_means.len(), Estimator::ALL.len());
     for trial in 0..3 {
         let run = simulate(&robot, &path, &config, trial as u64).expect("runs");
         for (m, means) in run.methods.iter().zip(&summary.trial_means) {
@@ -348,7 +343,7 @@ fn trial_k_of_simulate_trials_is_simulate_with_trial_k() {
             assert!(
                 got == expected || (got.is_nan() && expected.is_nan()),
                 "{} trial {trial}: {got} != {expected}",
-                m.name
+                m.name()
             );
         }
     }
@@ -393,12 +388,9 @@ fn invalid_inputs_fail_with_messages() {
         "trials = 0 must be a finite number > 0"
     );
 
-    let negative = SimConfig {
-        anchor_error: AnchorError::Fraction(-0.05),
-        ..SimConfig::default()
-    };
     assert_eq!(
-        simulate(&robot, &path, &negative, 0)
+        SimConfig::default()
+            .with_anchor_error(AnchorError::Fraction(-0.05))
             .expect_err("a negative fraction fails")
             .to_string(),
         "anchor_error.fraction = -0.05 must be a finite number >= 0 (metres)"
@@ -411,21 +403,17 @@ fn invalid_inputs_fail_with_messages() {
     );
     assert!(AnchorError::Bound(-1.0).draw(&robot, &mut rng).is_err());
 
-    let noisy = SimConfig {
-        length_noise: -0.001,
-        ..SimConfig::default()
-    };
     assert_eq!(
-        simulate(&robot, &path, &noisy, 0)
+        SimConfig::default()
+            .with_length_noise(-0.001)
             .expect_err("a negative noise fails")
             .to_string(),
         "length_noise = -0.001 must be a finite number >= 0 (metres)"
     );
 
-    let offsets = SimConfig {
-        length_offsets: vec![0.0; 3],
-        ..SimConfig::default()
-    };
+    let offsets = SimConfig::default()
+        .with_length_offsets(vec![0.0; 3])
+        .expect("finite offsets");
     assert_eq!(
         simulate(&robot, &path, &offsets, 0)
             .expect_err("three offsets for four cables fail")

@@ -2,9 +2,6 @@
 //! robot ends in a wrong local minimum, and `calibrate` (alternation, restarts) does not.
 
 use nalgebra::Vector3;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 
 use crate::calibration::alternation::initial_state;
 use crate::calibration::calibrate::problem;
@@ -12,7 +9,7 @@ use crate::calibration::problem::State;
 use crate::calibration::schur::levenberg_marquardt;
 use crate::calibration::{CalibrationOptions, Measurement, calibrate};
 use crate::robot::Robot;
-use crate::sim::AnchorError;
+use crate::testing;
 
 /// Trial of the same data model as `tests/calibration.rs` (5 % anchor error, three reference
 /// marks and 27 random poses, 0.5 mm noise), found by a seed search: the plain solve from the
@@ -25,41 +22,14 @@ const HARD_SEED: u64 = 2;
 /// workspace as a surveyor would place them, otherwise all 30 poses are random.
 fn trial(seed: u64, marks: bool) -> (Robot, Vec<Vector3<f64>>, Vec<Measurement>) {
     let nominal = crate::robots::aras_cam();
-    let truth = AnchorError::Fraction(0.05)
-        .draw(&nominal, &mut ChaCha8Rng::seed_from_u64(seed))
-        .expect("valid model");
-    let w = nominal.workspace_or_default();
-    let c = w.centre();
-    let mut poses = if marks {
-        vec![
-            Vector3::new(w.min.x, w.min.y, c.z),
-            Vector3::new(w.max.x, w.min.y, w.max.z),
-            Vector3::new(c.x, w.max.y, w.min.z),
-        ]
+    let truth = testing::true_robot(&nominal, seed).expect("valid model");
+    let poses = if marks {
+        testing::marks_and_random(&nominal, 30, seed)
     } else {
-        Vec::new()
+        testing::random_poses(&nominal, 30, seed)
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    while poses.len() < 30 {
-        poses.push(Vector3::from_fn(|k, _| {
-            rng.random_range(w.min[k]..w.max[k])
-        }));
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xa015e);
-    let noise = Normal::new(0.0, 0.5e-3).expect("finite");
-    let measurements = poses
-        .iter()
-        .enumerate()
-        .map(|(k, p)| Measurement {
-            readings: truth
-                .inverse_kinematics(p)
-                .expect("finite")
-                .into_iter()
-                .map(|l| l + noise.sample(&mut rng))
-                .collect(),
-            known_position: (k < 3).then_some(*p),
-        })
-        .collect();
+    let measurements =
+        testing::measure(&truth, &poses, 3, testing::READING_NOISE, seed).expect("finite");
     (truth, poses, measurements)
 }
 
@@ -158,7 +128,7 @@ fn anchors_from_the_marks_rescue_a_trial_every_other_start_lost() {
     let calibrated = run
         .methods
         .iter()
-        .find(|m| m.name == "calibrated")
+        .find(|m| m.estimator == crate::sim::Estimator::Calibrated)
         .expect("calibrated is a method");
     assert!(calibrated.failures.is_empty(), "{:?}", calibrated.failures);
     for e in &calibrated.errors {

@@ -27,10 +27,11 @@ mod jacobian;
 mod map;
 mod numerics;
 mod parameters;
-mod zonotope;
+// `pub(crate)` for [`crate::testing`], which re-exports the brute-force reference.
+pub(crate) mod zonotope;
 
 pub use index::{sensitivity, worst_case_error};
 pub use jacobian::{Jacobians, jacobians};
 pub use map::{SensitivityMap, sensitivity_map};
 pub use parameters::{Norm, ParameterSet};
-pub use zonotope::{BRUTE_FORCE_MAX_GENERATORS, brute_force_max_norm, zonotope_max_norm};
+pub use zonotope::zonotope_max_norm;

@@ -28,6 +28,7 @@ use nalgebra::Vector3;
 use crate::sensitivity::numerics::binary_scale;
 
 /// Most generators [`brute_force_max_norm`] accepts: 2^23 corners.
+#[cfg(any(test, feature = "testing"))]
 pub const BRUTE_FORCE_MAX_GENERATORS: usize = 24;
 
 /// Sine of the angle below which two generators count as parallel and are merged.
@@ -47,7 +48,7 @@ const PLANE_TOLERANCE: f64 = 1e-12;
 /// # Example
 ///
 /// ```
-/// use dscr::sensitivity::{brute_force_max_norm, zonotope_max_norm};
+/// use dscr::sensitivity::zonotope_max_norm;
 /// use nalgebra::Vector3;
 ///
 /// let generators = [
@@ -57,7 +58,6 @@ const PLANE_TOLERANCE: f64 = 1e-12;
 ///     Vector3::new(-1.0, 0.0, 0.0), // parallel to the first
 /// ];
 /// let exact = zonotope_max_norm(&generators);
-/// assert!((exact - brute_force_max_norm(&generators).unwrap_or(f64::NAN)).abs() < 1e-12);
 /// assert!((exact - Vector3::new(2.5f64, 2.5, 1.0).norm()).abs() < 1e-12);
 /// ```
 pub fn zonotope_max_norm(generators: &[Vector3<f64>]) -> f64 {
@@ -84,6 +84,17 @@ pub fn zonotope_max_norm(generators: &[Vector3<f64>]) -> f64 {
 ///
 /// Each corner's sum is one addition of two half sums, each computed directly, so rounding
 /// does not accumulate along the enumeration.
+///
+/// Only with the `testing` feature ([`crate::testing`]): a reference for tests and benches.
+///
+/// ```
+/// use dscr::testing::brute_force_max_norm;
+/// use nalgebra::Vector3;
+///
+/// let generators = [Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 2.0, 0.0)];
+/// assert_eq!(brute_force_max_norm(&generators), Some(5f64.sqrt()));
+/// ```
+#[cfg(any(test, feature = "testing"))]
 pub fn brute_force_max_norm(generators: &[Vector3<f64>]) -> Option<f64> {
     if generators.len() > BRUTE_FORCE_MAX_GENERATORS {
         return None;
@@ -114,6 +125,7 @@ fn not_finite_result(generators: &[Vector3<f64>]) -> Option<f64> {
 
 /// `start + sum_k (+-g_k)` for every sign pattern, pattern `mask` taking `+g_k` where bit k
 /// is set.
+#[cfg(any(test, feature = "testing"))]
 fn signed_sums(generators: &[Vector3<f64>], start: Vector3<f64>) -> Vec<Vector3<f64>> {
     (0..1usize << generators.len())
         .map(|mask| {

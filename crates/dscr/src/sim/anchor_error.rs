@@ -1,10 +1,12 @@
 //! The installation-error model: how far the true anchors lie from the surveyed ones.
 
+use std::str::FromStr;
+
 use nalgebra::Vector3;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::robot::{Robot, length_setting, non_negative};
 
 /// The installation-error model: each coordinate of each true anchor is its nominal coordinate
@@ -23,6 +25,11 @@ use crate::robot::{Robot, length_setting, non_negative};
 /// let error = AnchorError::Fraction(0.05); // the paper's "5 percent"
 /// assert!(error.bounds(&robot).iter().all(|b| (b - 0.25).abs() < 1e-12));
 /// assert!((error.radius(&robot) - 0.25 * 3f64.sqrt()).abs() < 1e-12);
+///
+/// // As the command line writes it: `5%` or `0.05` of the distance, `0.2m` in metres.
+/// assert_eq!("5%".parse::<AnchorError>()?, error);
+/// assert_eq!("0.2m".parse::<AnchorError>()?, AnchorError::Bound(0.2));
+/// # Ok::<(), dscr::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AnchorError {
@@ -40,6 +47,28 @@ impl Default for AnchorError {
 }
 
 impl AnchorError {
+    /// What [`AnchorError`]'s `FromStr` reads, in words.
+    pub const SYNTAX: &'static str =
+        "a fraction such as 5% or 0.05, or a bound in metres such as 0.2m, >= 0";
+
+    /// The fraction that `text` gives when it is a plain number above 1 (no `%`, no `m`): such
+    /// as `5`, read as 500 % though most likely meant as 5 %; `None` for any other text.
+    ///
+    /// ```
+    /// use dscr::sim::AnchorError;
+    ///
+    /// assert_eq!(AnchorError::suspicious_fraction(" 5 "), Some(5.0));
+    /// assert_eq!(AnchorError::suspicious_fraction("5%"), None);
+    /// assert_eq!(AnchorError::suspicious_fraction("0.05"), None);
+    /// ```
+    pub fn suspicious_fraction(text: &str) -> Option<f64> {
+        let t = text.trim();
+        match t.parse() {
+            Ok(AnchorError::Fraction(f)) if f > 1.0 && !t.ends_with('%') => Some(f),
+            _ => None,
+        }
+    }
+
     /// The bound `b_i` (m) on each coordinate's error, per anchor, cable 1 first. Not
     /// validated: [`AnchorError::draw`] rejects a negative or non-finite value.
     pub fn bounds(&self, robot: &Robot) -> Vec<f64> {
@@ -93,11 +122,57 @@ impl AnchorError {
     }
 }
 
+/// `5%` or `0.05` (a fraction: [`AnchorError::Fraction`]), or `0.2m` (metres:
+/// [`AnchorError::Bound`]), finite and >= 0, with spaces allowed around the number; anything
+/// else is [`Error::InvalidAnchorError`].
+impl FromStr for AnchorError {
+    type Err = Error;
+
+    fn from_str(text: &str) -> Result<Self> {
+        let t = text.trim();
+        let (value, model): (_, fn(f64) -> AnchorError) = if let Some(p) = t.strip_suffix('%') {
+            (
+                p.trim().parse::<f64>().map(|v| v / 100.0),
+                AnchorError::Fraction,
+            )
+        } else if let Some(m) = t.strip_suffix('m') {
+            (m.trim().parse::<f64>(), AnchorError::Bound)
+        } else {
+            (t.parse::<f64>(), AnchorError::Fraction)
+        };
+        match value {
+            Ok(v) if v.is_finite() && v >= 0.0 => Ok(model(v)),
+            _ => Err(Error::InvalidAnchorError {
+                text: text.to_owned(),
+            }),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::error::Error;
     use rand::SeedableRng;
+
+    #[test]
+    fn anchor_errors_read_from_text() {
+        assert_eq!("5%".parse(), Ok(AnchorError::Fraction(0.05)));
+        assert_eq!(" 5 % ".parse(), Ok(AnchorError::Fraction(0.05)));
+        assert_eq!("0.05".parse(), Ok(AnchorError::Fraction(0.05)));
+        assert_eq!("0.2m".parse(), Ok(AnchorError::Bound(0.2)));
+        for bad in ["", "-1%", "x", "inf", "0.2 mm", "NaNm"] {
+            assert_eq!(
+                bad.parse::<AnchorError>(),
+                Err(Error::InvalidAnchorError { text: bad.into() }),
+                "{bad}"
+            );
+        }
+        assert_eq!(
+            Error::InvalidAnchorError { text: "-1".into() }.to_string(),
+            "anchor error \"-1\": expected a fraction such as 5% or 0.05, or a bound in metres such as 0.2m, >= 0"
+        );
+    }
 
     /// Regression: a finite bound above `f64::MAX / 2` passed the checks, but the width of
     /// `[-b, b]` overflowed and the uniform draw panicked. Bounds, given or from a fraction,

@@ -12,143 +12,87 @@ use rand_distr::Normal;
 
 use crate::error::{Error, Result};
 use crate::fk::{FkOptions, ForwardKinematics, Geometric, Method};
-use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, length_setting};
-use crate::sim::anchor_error::AnchorError;
+use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot};
+use crate::sim::config::SimConfig;
+use crate::sim::estimator::{Claim, Estimator};
 
 /// Accuracy of the geometric centroid in the simulation (m): the errors it measures are
 /// hundreds of millimetres, and 1 mm (rather than the method's default 0.1 mm) makes the solve
 /// three times faster, which keeps 1000 trials well inside a minute.
 pub const SIMULATION_CENTROID_TOLERANCE: f64 = 1e-3;
 
-/// The methods a simulation compares, in the order of [`SimRun::methods`]: the three point
-/// estimators of [`crate::fk`], the geometric method without home correction, the geometric
-/// method with the paper's home mapping ([`SimConfig::home`]), and nonlinear with the robot a
-/// simulated calibration run found.
-pub const METHODS: [&str; 6] = [
-    "conventional",
-    "least-squares",
-    "nonlinear",
-    "geometric",
-    "geometric+home",
-    "calibrated",
-];
-
 /// Poses of the simulated calibration run behind `calibrated`, planned by
 /// [`plan_calibration`] with [`CALIBRATION_MARKS`] reference marks; with simulated length
 /// offsets (which the run then estimates) [`CALIBRATION_POSES_WITH_OFFSETS`].
-pub const CALIBRATION_POSES: usize = 30;
+pub(crate) const CALIBRATION_POSES: usize = 30;
 
 /// Poses of the simulated calibration run when it estimates length offsets too.
-pub const CALIBRATION_POSES_WITH_OFFSETS: usize = 40;
+pub(crate) const CALIBRATION_POSES_WITH_OFFSETS: usize = 40;
 
 /// Reference marks (poses at known positions) of the simulated calibration run.
-pub const CALIBRATION_MARKS: usize = 3;
+pub(crate) const CALIBRATION_MARKS: usize = 3;
 
 /// Smallest anchor radius `R` (m) given to the geometric method: its shells need a thickness,
 /// so an error model with no error (`Bound(0.0)`) is simulated with shells 2 mm thick.
 const MIN_GEOMETRIC_RADIUS: f64 = 1e-3;
 
-/// What a simulation draws and adds to the readings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimConfig {
-    /// How far the true anchors lie from the nominal ones; default the paper's 5 %.
-    pub anchor_error: AnchorError,
-    /// Standard deviation (m, >= 0) of the zero-mean Gaussian noise added to every reading
-    /// independently; default 0 (the paper's exact lengths).
-    pub length_noise: f64,
-    /// Constant offsets (m) added to the readings of each cable that the estimators do not
-    /// know about (an encoder zeroed wrongly): empty for none, else one per cable.
-    pub length_offsets: Vec<f64>,
-    /// Seed of the [`ChaCha8Rng`] that draws the anchors and the noise; default 1.
-    pub seed: u64,
-    /// The home pose of `geometric+home` (m): where the robot is parked and its position is
-    /// known (the paper's Fig. 6, "optionally selected in the workspace"). `None` (default):
-    /// the robot's own `[home]` position if it has one, else the centre of its workspace box
-    /// ([`Robot::workspace_or_default`]); see [`SimConfig::home_for`].
-    pub home: Option<Vector3<f64>>,
-}
-
-impl SimConfig {
-    /// The home position (m) a simulation of `robot` uses: [`SimConfig::home`], or the
-    /// robot's `[home]` position, or the centre of its workspace box.
-    ///
-    /// ```
-    /// use dscr::sim::SimConfig;
-    /// use nalgebra::Vector3;
-    ///
-    /// let robot = dscr::robots::aras_cam(); // workspace z from -3.5 m to -0.3 m
-    /// assert_eq!(SimConfig::default().home_for(&robot), Vector3::new(0.0, 0.0, -1.9));
-    /// ```
-    pub fn home_for(&self, robot: &Robot) -> Vector3<f64> {
-        self.home
-            .or_else(|| robot.home().map(|h| h.position))
-            .unwrap_or_else(|| robot.workspace_or_default().centre())
-    }
-
-    /// Where [`SimConfig::home_for`] takes the home from, in words: "given", "the robot's
-    /// \[home\]" or "the centre of the workspace".
-    pub fn home_origin(&self, robot: &Robot) -> &'static str {
-        match (self.home, robot.home()) {
-            (Some(_), _) => "given",
-            (None, Some(_)) => "the robot's [home]",
-            (None, None) => "the centre of the workspace",
-        }
-    }
-}
-
-impl Default for SimConfig {
-    fn default() -> Self {
-        Self {
-            anchor_error: AnchorError::default(),
-            length_noise: 0.0,
-            length_offsets: Vec::new(),
-            seed: 1,
-            home: None,
-        }
-    }
-}
-
-/// One method's estimates along the path.
+/// One estimator's estimates along the path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodRun {
-    /// The method's name, one of [`METHODS`].
-    pub name: &'static str,
-    /// The estimated position at each path point (m); `None` where the method failed.
+    /// Which estimator this is.
+    pub estimator: Estimator,
+    /// The estimated position at each path point (m); `None` where the estimator failed.
     pub estimates: Vec<Option<Vector3<f64>>>,
-    /// The estimation error `|estimate - truth|` at each path point (m); NaN where the method
-    /// failed.
+    /// The estimation error `|estimate - truth|` at each path point (m); NaN where the
+    /// estimator failed.
     pub errors: Vec<f64>,
-    /// Where the method failed: the path index and the error's message.
-    pub failures: Vec<(usize, String)>,
+    /// Where the estimator failed: the path index and the error.
+    pub failures: Vec<(usize, Error)>,
 }
 
 /// Summary of a method's errors (m) over the path points it solved.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Serialised with its fields in alphabetical order (the keys of `dscr simulate --json`), NaN
+/// as `null`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ErrorStats {
+    /// Number of path points the method failed at.
+    pub failures: usize,
+    /// Largest error (m); NaN when no point was solved.
+    pub max: f64,
     /// Mean error (m); NaN when no point was solved.
     pub mean: f64,
     /// Root-mean-square error (m); NaN when no point was solved.
     pub rms: f64,
-    /// Largest error (m); NaN when no point was solved.
-    pub max: f64,
-    /// Number of path points the method failed at.
-    pub failures: usize,
 }
 
 impl MethodRun {
+    /// The estimator's name: [`Estimator::name`].
+    pub fn name(&self) -> &'static str {
+        self.estimator.name()
+    }
+
+    /// The error of the estimator's failure at path point `index`, if it failed there.
+    pub fn failure_at(&self, index: usize) -> Option<&Error> {
+        self.failures
+            .iter()
+            .find(|(k, _)| *k == index)
+            .map(|(_, e)| e)
+    }
+
     /// Mean, RMS and largest error (m) over the points solved (the finite errors), and the
     /// number of failures.
     ///
     /// # Example
     ///
     /// ```
-    /// use dscr::sim::MethodRun;
+    /// use dscr::sim::{Estimator, MethodRun};
     ///
     /// let run = MethodRun {
-    ///     name: "conventional",
+    ///     estimator: Estimator::Conventional,
     ///     estimates: vec![None, None, None], // not used by the statistics
     ///     errors: vec![0.3, f64::NAN, 0.4],
-    ///     failures: vec![(1, "no real root".into())],
+    ///     failures: vec![(1, dscr::Error::EmptyPath)],
     /// };
     /// let stats = run.stats();
     /// assert!((stats.mean - 0.35).abs() < 1e-15 && stats.max == 0.4 && stats.failures == 1);
@@ -179,13 +123,14 @@ impl MethodRun {
     }
 }
 
-/// One simulated installation and every method's estimates along the path.
+/// One simulated installation and every estimator's estimates along the path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimRun {
     /// The robot as installed: the nominal robot with its anchors moved by the drawn error.
     pub true_robot: Robot,
     /// The anchor radius `R` given to the geometric method (m):
-    /// [`AnchorError::radius`] of the nominal robot, at least 1 mm.
+    /// [`AnchorError::radius`](crate::sim::AnchorError::radius) of the nominal robot, at
+    /// least 1 mm.
     pub anchor_radius: f64,
     /// The true positions of the end effector (m).
     pub path: Vec<Vector3<f64>>,
@@ -194,18 +139,41 @@ pub struct SimRun {
     /// The cable-length readings at each path point (m, one per cable): the true robot's
     /// inverse kinematics (with its cables' known offsets) plus the unknown offsets and noise.
     pub readings: Vec<Vec<f64>>,
-    /// Each method's estimates, in the order of [`METHODS`].
+    /// Each estimator's estimates, in the order of [`Estimator::ALL`].
     pub methods: Vec<MethodRun>,
 }
 
+impl SimRun {
+    /// Whether the paper's claim holds in this run, on the mean errors over the path.
+    ///
+    /// ```
+    /// use dscr::sim::{SimConfig, simulate, spiral_path};
+    ///
+    /// let robot = dscr::robots::aras_cam();
+    /// let path = spiral_path(&robot.workspace_or_default(), 20);
+    /// let claim = simulate(&robot, &path, &SimConfig::default(), 0)?.claim();
+    /// assert!(claim.holds && claim.conventional.is_some());
+    /// # Ok::<(), dscr::Error>(())
+    /// ```
+    pub fn claim(&self) -> Claim {
+        let means: Vec<(Estimator, f64)> = self
+            .methods
+            .iter()
+            .map(|m| (m.estimator, m.stats().mean))
+            .collect();
+        Claim::from_means(&means)
+    }
+}
+
 /// Simulates one installation of `nominal` (the robot as surveyed) and estimates every point
-/// of `path` (m) with every method of [`METHODS`]: one run of the paper's Section V
+/// of `path` (m) with every estimator of [`Estimator::ALL`]: one run of the paper's Section V
 /// experiment (THEORY.md, "Simulation").
 ///
-/// The random numbers come from a [`ChaCha8Rng`] seeded with `config.seed` on stream `trial`,
-/// so a run is reproducible and trial k of [`crate::sim::simulate_trials`] is this run with
-/// `trial = k`. The true robot is drawn first (see [`AnchorError::draw`]), then the noise of
-/// each reading, point after point, cable 1 first.
+/// The random numbers come from a [`ChaCha8Rng`] seeded with [`SimConfig::seed`] on stream
+/// `trial`, so a run is reproducible and trial k of [`crate::sim::simulate_trials`] is this
+/// run with `trial = k`. The true robot is drawn first (see
+/// [`AnchorError::draw`](crate::sim::AnchorError::draw)), then the noise of each reading,
+/// point after point, cable 1 first.
 ///
 /// Every method works with the nominal robot: `conventional`, `least-squares` and `nonlinear`
 /// with [`FkOptions::for_robot`] with the anchor radius `R` of the error model (so the
@@ -214,25 +182,26 @@ pub struct SimRun {
 /// 1 mm) and no home correction; `geometric+home` adds to the geometric centroid the offset
 /// `home - centroid(home readings)`, the paper's mapping from a home pose surveyed exactly
 /// ([`SimConfig::home_for`]: by default the centre of the workspace), whose readings are
-/// taken with the true anchors, the same offsets and noise (drawn last). A method that fails at
-/// a point records the error's message in [`MethodRun::failures`] (`geometric+home` fails
-/// everywhere when `geometric` fails at the home pose).
+/// taken with the true anchors, the same offsets and noise (drawn last). An estimator that
+/// fails at a point records the error in [`MethodRun::failures`] (`geometric+home` fails
+/// everywhere with [`Error::NoHomeCorrection`] when `geometric` fails at the home pose).
 ///
-/// Fails on an empty path, a non-finite path point (naming its index) or home, an invalid error model,
-/// a negative or non-finite noise, offsets neither empty nor one per finite value per cable,
-/// and when the drawn anchors make an invalid robot.
+/// Fails on an empty path, a non-finite path point (naming its index), a path point or home
+/// above the anchors, offsets neither empty nor one per cable, and when the drawn anchors
+/// make an invalid robot; [`SimConfig`]'s setters have checked the rest.
 ///
 /// # Example
 ///
 /// ```
-/// use dscr::sim::{METHODS, SimConfig, simulate, spiral_path};
+/// use dscr::sim::{Estimator, SimConfig, simulate, spiral_path};
 ///
 /// let robot = dscr::robots::aras_cam();
 /// let path = spiral_path(&robot.workspace_or_default(), 20);
 /// // The home pose at the first path point: the home correction is exact there.
-/// let config = SimConfig { home: Some(path[0]), ..SimConfig::default() };
+/// let config = SimConfig::default().with_home(path[0])?;
 /// let run = simulate(&robot, &path, &config, 0)?;
-/// assert_eq!(run.methods.len(), METHODS.len());
+/// assert_eq!(run.methods.len(), Estimator::ALL.len());
+/// assert_eq!(run.methods[4].estimator, Estimator::GeometricHome);
 /// assert!(run.methods[4].errors[0] < 1e-9);
 /// # Ok::<(), dscr::Error>(())
 /// ```
@@ -253,17 +222,17 @@ pub(crate) struct Estimators<'a> {
     home: Vector3<f64>,
     noise: Normal<f64>,
     geometric_radius: f64,
-    /// conventional, least-squares, nonlinear: the first three of [`METHODS`].
+    /// conventional, least-squares, nonlinear: the first three of [`Estimator::ALL`].
     point_solvers: [Box<dyn ForwardKinematics>; 3],
     geometric: Geometric,
     /// The consistency settings of the point solvers, for the calibrated robot's solver.
     options: FkOptions,
     /// The poses of the calibration run, or why there are none.
-    calibration_plan: Result<CalibrationPlan, String>,
+    calibration_plan: Result<CalibrationPlan>,
 }
 
 impl<'a> Estimators<'a> {
-    /// Checks the inputs and builds the solvers.
+    /// Checks the inputs against the robot and builds the solvers.
     pub(crate) fn new(
         nominal: &'a Robot,
         path: &'a [Vector3<f64>],
@@ -271,7 +240,6 @@ impl<'a> Estimators<'a> {
     ) -> Result<Self> {
         check_path(path)?;
         let home = config.home_for(nominal);
-        crate::robot::check_position("home", &home)?;
         let region = nominal.admissible_region();
         let above = path
             .iter()
@@ -285,18 +253,23 @@ impl<'a> Estimators<'a> {
                 position: (*p).into(),
             });
         }
-        config.anchor_error.validate()?;
-        let sigma = length_setting("length_noise", config.length_noise)?;
+        let sigma = config.length_noise();
         let noise = Normal::new(0.0, sigma).map_err(|_| Error::InvalidSetting {
             key: "length_noise",
             value: sigma,
         })?;
-        let offset_bound = check_offsets(nominal, &config.length_offsets)?;
-        let radius = config.anchor_error.radius(nominal);
+        let offsets = config.length_offsets();
+        if !offsets.is_empty() && offsets.len() != nominal.cable_count() {
+            return Err(Error::LengthOffsetCount {
+                expected: nominal.cable_count(),
+                found: offsets.len(),
+            });
+        }
+        let radius = config.anchor_error().radius(nominal);
         let base = FkOptions::for_robot(nominal);
         let tolerance = base
             .length_tolerance()
-            .max(4.0 * sigma + DEFAULT_LENGTH_TOLERANCE + offset_bound);
+            .max(4.0 * sigma + DEFAULT_LENGTH_TOLERANCE + config.largest_offset());
         let options = base
             .with_anchor_radius(radius)?
             .with_length_tolerance(tolerance)?;
@@ -314,14 +287,14 @@ impl<'a> Estimators<'a> {
         )?
         .with_home_correction(false)
         .with_tolerance(SIMULATION_CENTROID_TOLERANCE)?;
-        let offsets = !config.length_offsets.is_empty();
-        let poses = if offsets {
+        let with_offsets = !offsets.is_empty();
+        let poses = if with_offsets {
             CALIBRATION_POSES_WITH_OFFSETS
         } else {
             CALIBRATION_POSES
         };
-        let calibration_plan = plan_calibration(nominal, poses, CALIBRATION_MARKS, offsets)
-            .map_err(|e| format!("no calibration run: {e}"));
+        let calibration_plan = plan_calibration(nominal, poses, CALIBRATION_MARKS, with_offsets)
+            .map_err(|e| Error::NoCalibrationRun { error: Box::new(e) });
         Ok(Self {
             nominal,
             path,
@@ -338,41 +311,42 @@ impl<'a> Estimators<'a> {
 
     /// Trial `trial`: see [`simulate`].
     pub(crate) fn run(&self, trial: u64) -> Result<SimRun> {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed());
         rng.set_stream(trial);
-        let true_robot = self.config.anchor_error.draw(self.nominal, &mut rng)?;
+        let true_robot = self.config.anchor_error().draw(self.nominal, &mut rng)?;
         let readings = self
             .path
             .iter()
             .map(|p| self.readings(&true_robot, p, &mut rng))
             .collect::<Result<Vec<_>>>()?;
 
-        let mut estimates: [Vec<Result<Vector3<f64>, String>>; 6] = Default::default();
+        let mut estimates: [Vec<Result<Vector3<f64>>>; 6] = Default::default();
         for l in &readings {
             for (solver, out) in self.point_solvers.iter().zip(&mut estimates) {
                 out.push(position(solver.solve(l).map(|s| s.position)));
             }
-            estimates[3].push(position(self.geometric.solve(l).map(|s| s.position)));
+            estimates[Estimator::Geometric.index()]
+                .push(position(self.geometric.solve(l).map(|s| s.position)));
         }
-        estimates[5] = match self.calibrated_solver(&true_robot, &mut rng) {
-            Ok(solver) => readings
-                .iter()
-                .map(|l| position(solver.solve(l).map(|s| s.position)))
-                .collect(),
-            Err(e) => vec![Err(e); readings.len()],
-        };
+        estimates[Estimator::Calibrated.index()] =
+            match self.calibrated_solver(&true_robot, &mut rng) {
+                Ok(solver) => readings
+                    .iter()
+                    .map(|l| position(solver.solve(l).map(|s| s.position)))
+                    .collect(),
+                Err(e) => vec![Err(e); readings.len()],
+            };
 
         // The home pose's readings last, so that every other method sees the same numbers
         // whatever the home.
         let home_readings = self.readings(&true_robot, &self.home, &mut rng)?;
-        let home_offset = match position(self.geometric.solve(&home_readings).map(|s| s.position)) {
-            Ok(centroid) => Ok(self.home - centroid),
-            Err(e) => Err(format!(
-                "no home correction: the geometric method failed at the home pose {:?}: {e}",
-                <[f64; 3]>::from(self.home)
-            )),
-        };
-        estimates[4] = estimates[3]
+        let home_offset = position(self.geometric.solve(&home_readings).map(|s| s.position))
+            .map(|centroid| self.home - centroid)
+            .map_err(|e| Error::NoHomeCorrection {
+                home: self.home.into(),
+                error: Box::new(e),
+            });
+        estimates[Estimator::GeometricHome.index()] = estimates[Estimator::Geometric.index()]
             .iter()
             .map(|c| match (c, &home_offset) {
                 (Ok(c), Ok(offset)) => Ok(c + offset),
@@ -380,10 +354,10 @@ impl<'a> Estimators<'a> {
             })
             .collect();
 
-        let methods = METHODS
-            .iter()
+        let methods = Estimator::ALL
+            .into_iter()
             .zip(estimates)
-            .map(|(&name, results)| method_run(name, results, self.path))
+            .map(|(estimator, results)| method_run(estimator, results, self.path))
             .collect();
         Ok(SimRun {
             true_robot,
@@ -405,8 +379,8 @@ impl<'a> Estimators<'a> {
     ) -> Result<Vec<f64>> {
         let mut l = true_robot.inverse_kinematics(p)?;
         for (i, reading) in l.iter_mut().enumerate() {
-            *reading +=
-                self.config.length_offsets.get(i).copied().unwrap_or(0.0) + rng.sample(self.noise);
+            *reading += self.config.length_offsets().get(i).copied().unwrap_or(0.0)
+                + rng.sample(self.noise);
         }
         Ok(l)
     }
@@ -420,14 +394,12 @@ impl Estimators<'_> {
         &self,
         true_robot: &Robot,
         rng: &mut ChaCha8Rng,
-    ) -> Result<Box<dyn ForwardKinematics>, String> {
+    ) -> Result<Box<dyn ForwardKinematics>> {
         let plan = self.calibration_plan.as_ref().map_err(Clone::clone)?;
         let poses = &plan.poses;
         let mut measurements = Vec::with_capacity(poses.len());
         for (k, p) in poses.iter().enumerate() {
-            let readings = self
-                .readings(true_robot, p, rng)
-                .map_err(|e| e.to_string())?;
+            let readings = self.readings(true_robot, p, rng)?;
             measurements.push(CalibrationMeasurement {
                 readings,
                 known_position: plan.marks.contains(&k).then_some(*p),
@@ -435,35 +407,33 @@ impl Estimators<'_> {
         }
         let options = CalibrationOptions {
             // The calibration needs a stated noise; exact lengths get a tiny one.
-            length_noise: self.config.length_noise.max(1e-6),
-            estimate_offsets: !self.config.length_offsets.is_empty(),
+            length_noise: self.config.length_noise().max(1e-6),
+            estimate_offsets: !self.config.length_offsets().is_empty(),
             ..CalibrationOptions::default()
         };
         let calibration = calibrate(self.nominal, &measurements, &options)
-            .map_err(|e| format!("calibration run failed: {e}"))?;
-        Method::Nonlinear
-            .solver(&calibration.robot, self.options)
-            .map_err(|e| e.to_string())
+            .map_err(|e| Error::SimulatedCalibrationFailed { error: Box::new(e) })?;
+        Method::Nonlinear.solver(&calibration.robot, self.options)
     }
 }
 
-/// A solver's position, or its error's message; a non-finite position counts as a failure.
-fn position(result: Result<Vector3<f64>>) -> Result<Vector3<f64>, String> {
+/// A solver's position; a non-finite position counts as a failure.
+fn position(result: Result<Vector3<f64>>) -> Result<Vector3<f64>> {
     match result {
         Ok(p) if p.iter().all(|c| c.is_finite()) => Ok(p),
-        Ok(p) => Err(format!("the method returned a non-finite position {p:?}")),
-        Err(e) => Err(e.to_string()),
+        Ok(p) => Err(Error::NonFiniteEstimate { position: p.into() }),
+        Err(e) => Err(e),
     }
 }
 
 /// The estimates, errors and failures of one method along `path`.
 fn method_run(
-    name: &'static str,
-    results: Vec<Result<Vector3<f64>, String>>,
+    estimator: Estimator,
+    results: Vec<Result<Vector3<f64>>>,
     path: &[Vector3<f64>],
 ) -> MethodRun {
     let mut run = MethodRun {
-        name,
+        estimator,
         estimates: Vec::with_capacity(path.len()),
         errors: Vec::with_capacity(path.len()),
         failures: Vec::new(),
@@ -474,10 +444,10 @@ fn method_run(
                 run.estimates.push(Some(p));
                 run.errors.push((p - truth).norm());
             }
-            Err(message) => {
+            Err(error) => {
                 run.estimates.push(None);
                 run.errors.push(f64::NAN);
-                run.failures.push((index, message));
+                run.failures.push((index, error));
             }
         }
     }
@@ -499,22 +469,4 @@ fn check_path(path: &[Vector3<f64>]) -> Result<()> {
         }),
         None => Ok(()),
     }
-}
-
-/// Checks the unknown offsets (none, or one finite value per cable) and returns the largest
-/// magnitude (m).
-fn check_offsets(robot: &Robot, offsets: &[f64]) -> Result<f64> {
-    if !offsets.is_empty() && offsets.len() != robot.cable_count() {
-        return Err(Error::LengthOffsetCount {
-            expected: robot.cable_count(),
-            found: offsets.len(),
-        });
-    }
-    if let Some((i, &value)) = offsets.iter().enumerate().find(|(_, o)| !o.is_finite()) {
-        return Err(Error::NonFiniteLengthOffset {
-            cable: i + 1,
-            value,
-        });
-    }
-    Ok(offsets.iter().map(|o| o.abs()).fold(0.0, f64::max))
 }

@@ -5,7 +5,9 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::robot::Robot;
-use crate::sim::experiment::{Estimators, METHODS, SimConfig};
+use crate::sim::config::SimConfig;
+use crate::sim::estimator::{Claim, Estimator};
+use crate::sim::experiment::Estimators;
 
 /// Summary of one method's per-trial mean errors (m) over the trials.
 ///
@@ -13,30 +15,47 @@ use crate::sim::experiment::{Estimators, METHODS, SimConfig};
 /// point (NaN when there is none); percentiles are nearest-rank: the `p` percentile of `N`
 /// sorted values is the one of rank `ceil(p / 100 * N)` (from 1), so the median of an even
 /// count is the lower of the middle two.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Serialised with its fields in alphabetical order (the keys of `dscr simulate --json`), NaN
+/// as `null`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct TrialStats {
+    /// Fraction of all trials (0 to 1) whose mean error is below the conventional method's in
+    /// the same trial; a trial where either failed at every point does not count as beating.
+    /// 0 for the conventional method itself.
+    pub beats_conventional: f64,
+    /// Largest per-trial mean error (m).
+    pub max: f64,
     /// Mean of the per-trial mean errors (m).
     pub mean: f64,
     /// Median (nearest-rank 50th percentile) of the per-trial mean errors (m).
     pub median: f64,
     /// Nearest-rank 95th percentile of the per-trial mean errors (m).
     pub p95: f64,
-    /// Largest per-trial mean error (m).
-    pub max: f64,
-    /// Fraction of all trials (0 to 1) whose mean error is below the conventional method's in
-    /// the same trial; a trial where either failed at every point does not count as beating.
-    /// 0 for the conventional method itself.
-    pub beats_conventional: f64,
 }
 
 /// The outcome of [`simulate_trials`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialsSummary {
-    /// Each method's statistics, in the order of [`METHODS`].
-    pub methods: Vec<(&'static str, TrialStats)>,
-    /// The mean error (m) of each method (in the order of [`METHODS`]) in each trial:
-    /// `trial_means[method][trial]`, NaN where the method solved no point of the trial.
+    /// Each estimator's statistics, in the order of [`Estimator::ALL`].
+    pub methods: Vec<(Estimator, TrialStats)>,
+    /// The mean error (m) of each estimator (in the order of [`Estimator::ALL`]) in each
+    /// trial: `trial_means[method][trial]`, NaN where the method solved no point of the trial.
     pub trial_means: Vec<Vec<f64>>,
+}
+
+impl TrialsSummary {
+    /// Number of trials summarised.
+    pub fn trials(&self) -> usize {
+        self.trial_means.first().map_or(0, Vec::len)
+    }
+
+    /// Whether the paper's claim holds over the trials, on the mean of each estimator's
+    /// per-trial mean errors.
+    pub fn claim(&self) -> Claim {
+        let means: Vec<(Estimator, f64)> = self.methods.iter().map(|(e, s)| (*e, s.mean)).collect();
+        Claim::from_means(&means)
+    }
 }
 
 /// Runs `trials` simulated installations (trial k is [`crate::sim::simulate`] with
@@ -56,9 +75,9 @@ pub struct TrialsSummary {
 /// let robot = dscr::robots::aras_cam();
 /// let path = spiral_path(&robot.workspace_or_default(), 10);
 /// let summary = simulate_trials(&robot, &path, &SimConfig::default(), 4, &|_| {})?;
-/// assert_eq!(summary.trial_means[0].len(), 4);
-/// let (name, stats) = summary.methods[2];
-/// assert_eq!(name, "nonlinear");
+/// assert_eq!(summary.trials(), 4);
+/// let (estimator, stats) = summary.methods[2];
+/// assert_eq!(estimator.name(), "nonlinear");
 /// assert!(stats.median <= stats.p95 && stats.p95 <= stats.max);
 /// # Ok::<(), dscr::Error>(())
 /// ```
@@ -84,7 +103,7 @@ pub fn simulate_trials(
             Ok(run.methods.iter().map(|m| m.stats().mean).collect())
         })
         .collect::<Result<_>>()?;
-    let trial_means: Vec<Vec<f64>> = (0..METHODS.len())
+    let trial_means: Vec<Vec<f64>> = (0..Estimator::ALL.len())
         .map(|m| {
             per_trial
                 .iter()
@@ -93,10 +112,10 @@ pub fn simulate_trials(
         })
         .collect();
     let conventional = trial_means.first().cloned().unwrap_or_default();
-    let methods = METHODS
-        .iter()
+    let methods = Estimator::ALL
+        .into_iter()
         .zip(&trial_means)
-        .map(|(&name, means)| (name, trial_stats(means, &conventional)))
+        .map(|(estimator, means)| (estimator, trial_stats(means, &conventional)))
         .collect();
     Ok(TrialsSummary {
         methods,
