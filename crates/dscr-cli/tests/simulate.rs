@@ -4,7 +4,7 @@ mod common;
 
 use std::process::Output;
 
-use dscr::sim::{AnchorError, SimConfig, simulate, simulate_trials, spiral_path};
+use dscr::sim::{AnchorError, Estimator, SimConfig, simulate, simulate_trials, spiral_path};
 
 fn dscr(args: &[&str]) -> Output {
     common::dscr().args(args).output().expect("dscr runs")
@@ -25,20 +25,17 @@ fn json_summary_equals_the_library_run() {
     let v = json(&["simulate", "--points", "30", "--json", "--seed", "7"]);
     let robot = dscr::robots::aras_cam();
     let path = spiral_path(&robot.workspace_or_default(), 30);
-    let config = SimConfig {
-        anchor_error: AnchorError::Fraction(0.05),
-        length_noise: 0.0,
-        length_offsets: vec![],
-        seed: 7,
-        home: None,
-    };
+    let config = SimConfig::default()
+        .with_anchor_error(AnchorError::Fraction(0.05))
+        .expect("a valid model")
+        .with_seed(7);
     let run = simulate(&robot, &path, &config, 0).expect("simulate");
     let methods = v["methods"].as_object().expect("methods map");
-    assert_eq!(methods.len(), dscr::sim::METHODS.len());
+    assert_eq!(methods.len(), Estimator::ALL.len());
     for m in &run.methods {
         let s = m.stats();
-        let j = &methods[m.name];
-        assert_eq!(j["mean"].as_f64(), Some(s.mean), "{}", m.name);
+        let j = &methods[m.name()];
+        assert_eq!(j["mean"].as_f64(), Some(s.mean), "{}", m.name());
         assert_eq!(j["rms"].as_f64(), Some(s.rms));
         assert_eq!(j["max"].as_f64(), Some(s.max));
     }
@@ -58,10 +55,9 @@ fn the_home_pose_is_reported_and_can_be_chosen() {
     let home = format!("{},{},{}", first.x, first.y, first.z);
     let v = json(&["simulate", "--points", "20", "--json", "--home", &home]);
     assert_eq!(v["home"], serde_json::json!([first.x, first.y, first.z]));
-    let config = SimConfig {
-        home: Some(first),
-        ..SimConfig::default()
-    };
+    let config = SimConfig::default()
+        .with_home(first)
+        .expect("a finite home");
     let run = simulate(&robot, &path, &config, 0).expect("simulate");
     assert!(run.methods[4].errors[0] < 1e-12);
     assert_eq!(
@@ -89,7 +85,7 @@ fn trials_report_their_distribution() {
         simulate_trials(&robot, &path, &SimConfig::default(), 4, &|_| {}).expect("trials");
     let t = v["trials"]["methods"].as_object().expect("trials.methods");
     for (name, s) in &summary.methods {
-        let j = &t[*name];
+        let j = &t[name.name()];
         for (key, value) in [
             ("mean", s.mean),
             ("median", s.median),
@@ -115,7 +111,7 @@ fn the_same_seed_gives_the_same_report() {
     let text = String::from_utf8_lossy(&a.stdout);
     assert!(text.contains("Table I"), "{text}");
     assert!(text.contains("paper's claim"), "{text}");
-    for name in dscr::sim::METHODS {
+    for name in Estimator::ALL.map(Estimator::name) {
         assert!(text.contains(name), "{name}");
     }
 }
@@ -138,7 +134,7 @@ fn out_writes_the_tables_pictures_and_report() {
             .is_some_and(|h| h.contains("geometric+home_error"))
     );
     let summary = std::fs::read_to_string(dir.path().join("summary.csv")).expect("summary");
-    assert_eq!(summary.lines().count(), 1 + dscr::sim::METHODS.len());
+    assert_eq!(summary.lines().count(), 1 + Estimator::ALL.len());
     for png in ["path.png", "errors.png", "histogram.png"] {
         let bytes = std::fs::read(dir.path().join(png)).expect(png);
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");

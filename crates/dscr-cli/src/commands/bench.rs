@@ -5,9 +5,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
 use dscr::fk::{FkOptions, ForwardKinematics, Method};
+use dscr::testing::{CalibrationScenario, random_poses};
 use nalgebra::Vector3;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 use crate::Outcome;
 use crate::args::{self, Rule};
@@ -82,7 +81,7 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
         );
     }
     let budget = Duration::from_secs_f64(seconds);
-    let truths = random_poses(robot, poses);
+    let truths = random_poses(robot, poses, SEED);
     let n = robot.cable_count();
     let mut readings = vec![0.0; poses * n];
     for (pose, out) in truths.iter().zip(readings.chunks_mut(n)) {
@@ -280,54 +279,30 @@ fn geometric_against_monte_carlo<'a>(
     Ok(())
 }
 
-/// A whole self-calibration from `count` poses: 5 % anchor error, poses uniform in the
-/// workspace, three of them at known positions, 0.5 mm length noise. `max_error_m` is the
-/// largest anchor error of the result.
+/// A whole self-calibration from `count` poses: the shared calibration scenario
+/// ([`CalibrationScenario`]: 5 % anchor error, three reference marks, random poses in the
+/// workspace, 0.5 mm length noise). `max_error_m` is the largest anchor error of the result.
 fn calibration_task<'a>(
     robot: &'a dscr::Robot,
     count: usize,
     budget: Duration,
     results: &mut Vec<Measurement<'a>>,
 ) -> Result<()> {
-    use dscr::calibration::{CalibrationOptions, Measurement as Pose, calibrate};
-    use rand_distr::{Distribution, Normal};
-    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
-    let truth = dscr::sim::AnchorError::Fraction(0.05).draw(robot, &mut rng)?;
-    let noise = Normal::new(0.0, 0.5e-3)?;
-    let poses = random_poses(robot, count);
-    let known = [0, count / 3, 2 * count / 3];
-    let measurements = poses
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let mut readings = truth.inverse_kinematics(p)?;
-            for r in &mut readings {
-                *r += noise.sample(&mut rng);
-            }
-            Ok(Pose {
-                readings,
-                known_position: known.contains(&k).then_some(*p),
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
+    use dscr::calibration::{CalibrationOptions, calibrate};
+    let scenario = CalibrationScenario::new(robot, count, SEED)?;
+    let measurements = &scenario.measurements;
     let options = CalibrationOptions::default();
-    let result = calibrate(robot, &measurements, &options)?;
-    let max_error = result
-        .anchors
-        .iter()
-        .zip(truth.anchors())
-        .map(|(a, t)| (a - t).norm())
-        .fold(0.0, f64::max);
+    let result = calibrate(robot, measurements, &options)?;
     let start = Instant::now();
     let mut solves = 0u64;
     while solves == 0 || start.elapsed() < budget {
-        black_box(calibrate(robot, black_box(&measurements), &options)?);
+        black_box(calibrate(robot, black_box(measurements), &options)?);
         solves += 1;
     }
     let ns = start.elapsed().as_nanos() as f64 / solves as f64;
     results.push(Measurement {
         failures: u64::from(!result.converged),
-        max_error_m: max_error,
+        max_error_m: scenario.largest_anchor_error(&result.anchors),
         ..Measurement::new("calibrate", "schur", count, (ns, solves), robot)
     });
     Ok(())
@@ -341,10 +316,8 @@ fn sensitivity_tasks<'a>(
     budget: Duration,
     results: &mut Vec<Measurement<'a>>,
 ) -> Result<()> {
-    use dscr::sensitivity::{
-        BRUTE_FORCE_MAX_GENERATORS, Norm, ParameterSet, brute_force_max_norm, jacobians,
-        sensitivity_map, zonotope_max_norm,
-    };
+    use dscr::sensitivity::{Norm, ParameterSet, jacobians, sensitivity_map, zonotope_max_norm};
+    use dscr::testing::{BRUTE_FORCE_MAX_GENERATORS, brute_force_max_norm};
     let n = robot.cable_count();
     let generators: Vec<Vec<Vector3<f64>>> = truths
         .iter()
@@ -414,16 +387,6 @@ fn sensitivity_tasks<'a>(
         robot,
     ));
     Ok(())
-}
-
-/// Uniform random poses in the robot's workspace (or the default box below the anchors).
-fn random_poses(robot: &dscr::Robot, count: usize) -> Vec<Vector3<f64>> {
-    let box_ = robot.workspace_or_default();
-    let (min, max) = (box_.min, box_.max);
-    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
-    (0..count)
-        .map(|_| Vector3::from_fn(|k, _| rng.random_range(min[k]..=max[k])))
-        .collect()
 }
 
 /// Failed solves and the largest position error (m) over all poses.

@@ -212,24 +212,22 @@ pub fn map_grid(
         );
     }
     let step = step.unwrap_or((workspace.max.x - workspace.min.x) / 140.0);
-    args::check("--step", step, Rule::Positive("step"))?;
-    let xs = grid(workspace.min.x, workspace.max.x, step)?;
-    let ys = grid(workspace.min.y, workspace.max.y, step)?;
-    Ok((xs, ys, heights))
-}
-
-/// `min, min + step, ...` up to `max` (within round-off), at least one point.
-fn grid(min: f64, max: f64, step: f64) -> Result<Vec<f64>> {
-    let count = ((max - min) / step + 1e-9).floor() + 1.0;
-    if !(count <= MAX_GRID as f64) {
+    let grid = workspace
+        .grid(step)
+        .map_err(super::simulate::in_flag_words(
+            "--step",
+            step,
+            Rule::Positive("step"),
+        ))?;
+    let [nx, ny, _] = grid.counts();
+    if let Some(count) = [nx, ny].into_iter().find(|&n| n > MAX_GRID) {
         bail!(
             "--step {step} gives {count} grid points along an axis of the workspace; at most {MAX_GRID}"
         );
     }
     // Rounded to the nanometre so that the CSV reads -3.45, not -3.4499999999999997.
-    Ok((0..count as usize)
-        .map(|k| ((min + step * k as f64) * 1e9).round() / 1e9)
-        .collect())
+    let axis = |k| grid.axis(k).map(|v| (v * 1e9).round() / 1e9).collect();
+    Ok((axis(0), axis(1), heights))
 }
 
 /// Writes every map to `path` as CSV, calling `progress(k)` after each `k` more rows.
