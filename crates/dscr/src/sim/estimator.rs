@@ -18,6 +18,7 @@ use crate::error::{Error, Result};
 /// assert_eq!(estimator.name(), "geometric+home");
 /// assert_eq!(Estimator::ALL.map(Estimator::name)[1], "least-squares");
 /// assert!("kalman".parse::<Estimator>().is_err());
+/// assert_eq!(format!("{:<12}|", Estimator::Nonlinear), "nonlinear   |"); // pads as a str
 /// # Ok::<(), dscr::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -79,7 +80,7 @@ impl Estimator {
 
 impl fmt::Display for Estimator {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 
