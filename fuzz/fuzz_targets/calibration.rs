@@ -5,7 +5,8 @@
 //! panic; an Ok calibration must have finite anchors, poses and residual RMS, and not every
 //! pose an outlier. Then the planner: the predicted accuracy of the log's known positions as a
 //! run (a number >= 0, never NaN), and in one input of 32 a plan of up to 8 poses (in the
-//! workspace, the marks first).
+//! workspace, the marks first). One input in 16 calibrates the shared scenario of
+//! `dscr::testing` instead, with a fuzzed seed.
 
 #![no_main]
 
@@ -89,6 +90,16 @@ fuzz_target!(|data: &[u8]| {
             }
         })
         .collect();
+    // One input in 16: the shared calibration scenario (the tests' data model) of a fuzzed
+    // seed, the fuzzed count of poses (at least its three reference marks).
+    let measurements = match u.arbitrary::<u8>().unwrap_or(1) % 16 {
+        0 => {
+            let seed = u.arbitrary::<u64>().unwrap_or(0);
+            dscr::testing::CalibrationScenario::new(&nominal, count.max(3), seed)
+                .map_or(measurements, |scenario| scenario.measurements)
+        }
+        _ => measurements,
+    };
     if dscr_fuzz::debug() {
         eprintln!(
             "nominal: {}\noptions: {options:?}\nmeasurements: {measurements:#?}",

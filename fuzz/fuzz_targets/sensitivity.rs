@@ -7,9 +7,10 @@
 
 use arbitrary::Unstructured;
 use dscr::sensitivity::{
-    BRUTE_FORCE_MAX_GENERATORS, Norm, ParameterSet, brute_force_max_norm, jacobians, sensitivity,
-    sensitivity_map, worst_case_error, zonotope_max_norm,
+    Norm, ParameterSet, jacobians, sensitivity, sensitivity_map, worst_case_error,
+    zonotope_max_norm,
 };
+use dscr::testing::{BRUTE_FORCE_MAX_GENERATORS, brute_force_max_norm};
 use dscr_fuzz::{fraction, num, position};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector3;

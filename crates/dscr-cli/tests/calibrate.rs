@@ -3,10 +3,8 @@
 mod common;
 
 use common::{run, stderr, stdout, table, value};
+use dscr::testing::{self, random_poses};
 use nalgebra::Vector3;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 
 #[test]
 fn plan_log_calibrate_and_use_the_calibrated_robot() {
@@ -25,26 +23,16 @@ fn plan_log_calibrate_and_use_the_calibrated_robot() {
     assert_eq!(marks.len(), 3, "the default plan has 3 reference marks");
     assert!(stderr(&plan).contains("3 of them reference marks"));
 
-    let nominal = dscr::robots::aras_cam();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let truth = dscr::sim::AnchorError::Fraction(0.05)
-        .draw(&nominal, &mut rng)
-        .expect("true robot");
-    let noise = Normal::new(0.0, 0.5e-3).expect("normal");
-    let mut log = String::from("id,x,y,z,l1,l2,l3,l4\n");
-    for (k, p) in poses.iter().enumerate() {
-        let l = truth.inverse_kinematics(p).expect("ik");
-        let l: Vec<String> = l
-            .iter()
-            .map(|v| (v + noise.sample(&mut rng)).to_string())
-            .collect();
-        let known = if marks.contains(&k) {
-            format!("{},{},{}", p.x, p.y, p.z)
-        } else {
-            ",,".to_owned()
-        };
-        log += &format!("{k},{known},{}\n", l.join(","));
-    }
+    let truth = installed(11);
+    let log = log_text(
+        &truth,
+        &poses,
+        &marks,
+        testing::READING_NOISE,
+        11,
+        |_, _, l| l,
+        None,
+    );
     let log_file = dir.path().join("log.csv");
     std::fs::write(&log_file, log).expect("write log");
     let calibrated = dir.path().join("calibrated.toml");
@@ -158,8 +146,9 @@ fn a_plan_has_the_marks_asked_for_and_refuses_more_marks_than_poses() {
 }
 
 /// A calibration log of `truth`'s readings at `poses` with Gaussian noise `noise` (m,
-/// seeded by `seed`), `x,y,z` filled on the rows (from 0) in `known`, every reading `l` of
-/// cable `i` at pose `k` replaced by `change(k, i, l)`, and a blank line before pose `blank`.
+/// seeded by `seed`: [`testing::measure`]), `x,y,z` filled on the rows (from 0) in `known`,
+/// every reading `l` of cable `i` at pose `k` replaced by `change(k, i, l)`, and a blank line
+/// before pose `blank`.
 fn log_text(
     truth: &dscr::Robot,
     poses: &[Vector3<f64>],
@@ -169,18 +158,16 @@ fn log_text(
     change: impl Fn(usize, usize, f64) -> f64,
     blank: Option<usize>,
 ) -> String {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let normal = Normal::new(0.0, noise).expect("normal");
+    let measurements = testing::measure(truth, poses, 0, noise, seed).expect("finite poses");
     let n = truth.cable_count();
     let names: Vec<String> = (1..=n).map(|i| format!("l{i}")).collect();
     let mut text = format!("x,y,z,{}\n", names.join(","));
-    for (k, p) in poses.iter().enumerate() {
-        let readings: Vec<String> = truth
-            .inverse_kinematics(p)
-            .expect("ik")
+    for (k, (p, m)) in poses.iter().zip(&measurements).enumerate() {
+        let readings: Vec<String> = m
+            .readings
             .iter()
             .enumerate()
-            .map(|(i, l)| change(k, i, l + normal.sample(&mut rng)).to_string())
+            .map(|(i, l)| change(k, i, *l).to_string())
             .collect();
         let position = if known.contains(&k) {
             format!("{},{},{}", p.x, p.y, p.z)
@@ -195,24 +182,9 @@ fn log_text(
     text
 }
 
-/// `count` poses drawn uniformly from `robot`'s workspace (m).
-fn random_poses(robot: &dscr::Robot, count: usize, seed: u64) -> Vec<Vector3<f64>> {
-    use rand::RngExt;
-    let w = robot.workspace_or_default();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..count)
-        .map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k])))
-        .collect()
-}
-
 /// The true robot of trial `seed`: ARAS-CAM installed with the paper's 5 % error.
 fn installed(seed: u64) -> dscr::Robot {
-    dscr::sim::AnchorError::Fraction(0.05)
-        .draw(
-            &dscr::robots::aras_cam(),
-            &mut ChaCha8Rng::seed_from_u64(seed),
-        )
-        .expect("true robot")
+    testing::true_robot(&dscr::robots::aras_cam(), seed).expect("true robot")
 }
 
 /// Runs `dscr calibrate --input LOG` with `extra` arguments on the log text `log`.
