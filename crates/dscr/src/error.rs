@@ -619,6 +619,18 @@ pub enum Error {
         /// The geometric method's error there.
         error: Box<Error>,
     },
+    /// A sensitivity map's step gives too many grid points along an axis of the workspace.
+    #[error(
+        "step {step} m gives {points} grid points along an axis of the workspace; at most {limit}"
+    )]
+    MapGridTooLarge {
+        /// The step (m).
+        step: f64,
+        /// Grid points along the axis.
+        points: usize,
+        /// The most allowed ([`MapGrid::MAX_AXIS_POINTS`](crate::sensitivity::MapGrid::MAX_AXIS_POINTS)).
+        limit: usize,
+    },
 }
 
 impl Error {

@@ -360,8 +360,8 @@ fn sensitivity_tasks<'a>(
     } else {
         results.push(zonotope);
     }
-    let (xs, ys, heights) = super::sensitivity::map_grid(robot, &[], None)?;
-    let points = xs.len() * ys.len() * heights.len();
+    let grid = super::sensitivity::map_grid(robot, &[], None)?;
+    let points = grid.len();
     let start = Instant::now();
     let mut rounds = 0u64;
     while rounds == 0 || start.elapsed() < budget {
@@ -369,9 +369,9 @@ fn sensitivity_tasks<'a>(
             robot,
             ParameterSet::All,
             Norm::Infinity,
-            &xs,
-            &ys,
-            &heights,
+            &grid.xs,
+            &grid.ys,
+            &grid.heights,
             &|_| {},
         )?;
         black_box(map);

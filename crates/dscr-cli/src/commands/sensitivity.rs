@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use dscr::sensitivity::{self, Norm, ParameterSet, SensitivityMap};
+use dscr::sensitivity::{self, MapGrid, Norm, ParameterSet, SensitivityMap};
 use nalgebra::Vector3;
 
 use crate::Outcome;
@@ -24,12 +24,6 @@ const MAP_SETS: [ParameterSet; 5] = [
     ParameterSet::AnchorZ,
     ParameterSet::All,
 ];
-
-/// Largest number of grid points along one axis of a map.
-const MAX_GRID: usize = 4001;
-
-/// Number of heights of a map when none are given (the paper uses four).
-const DEFAULT_HEIGHTS: usize = 4;
 
 /// Samples of the height profile.
 const PROFILE_SAMPLES: usize = 200;
@@ -136,19 +130,24 @@ pub fn run_map(
     dir: &Path,
 ) -> Result<Outcome> {
     let workspace = robot.workspace_or_default();
-    let (xs, ys, heights) = map_grid(robot, heights, step)?;
+    let grid = map_grid(robot, heights, step)?;
     output::writable_dir("--out", dir)?;
 
-    let total = settings.sets.len() * heights.len() * xs.len() * ys.len();
+    let total = settings.sets.len() * grid.len();
     let bar = super::progress_bar(total as u64, "points");
     let mut maps = Vec::with_capacity(settings.sets.len());
     for &set in &settings.sets {
         bar.set_message(set.name());
-        let map =
-            sensitivity::sensitivity_map(robot, set, settings.norm, &xs, &ys, &heights, &|done| {
-                bar.inc(done as u64)
-            })
-            .with_context(|| format!("map of {set}"))?;
+        let map = sensitivity::sensitivity_map(
+            robot,
+            set,
+            settings.norm,
+            &grid.xs,
+            &grid.ys,
+            &grid.heights,
+            &|done| bar.inc(done as u64),
+        )
+        .with_context(|| format!("map of {set}"))?;
         maps.push(map);
     }
     bar.finish_and_clear();
@@ -180,24 +179,13 @@ pub fn run_map(
     Ok(Outcome::Success)
 }
 
-/// The grid of a map: x and y over the workspace with `step` (default 1/140 of its x extent),
-/// and `heights` (default four, evenly spread over its z range; at most [`plot::MAX_PANELS`],
-/// one panel each).
-pub fn map_grid(
-    robot: &dscr::Robot,
-    heights: &[f64],
-    step: Option<f64>,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+/// The grid of a map ([`MapGrid`]): x and y over the workspace with `step` (default 1/140 of
+/// its x extent), and `heights` (default four, evenly spread over its z range; at most
+/// [`plot::MAX_PANELS`], one panel each).
+pub fn map_grid(robot: &dscr::Robot, heights: &[f64], step: Option<f64>) -> Result<MapGrid> {
     let workspace = robot.workspace_or_default();
-    let heights: Vec<f64> = if heights.is_empty() {
-        let (top, bottom) = (workspace.max.z, workspace.min.z);
-        (0..DEFAULT_HEIGHTS)
-            // Rounded to the centimetre for readable panel titles and CSV values.
-            .map(|k| {
-                let z = top + (bottom - top) * k as f64 / (DEFAULT_HEIGHTS - 1) as f64;
-                (z * 100.0).round() / 100.0
-            })
-            .collect()
+    let heights = if heights.is_empty() {
+        MapGrid::default_heights(&workspace)
     } else {
         heights.to_vec()
     };
@@ -211,23 +199,13 @@ pub fn map_grid(
             plot::MAX_PANELS
         );
     }
-    let step = step.unwrap_or((workspace.max.x - workspace.min.x) / 140.0);
-    let grid = workspace
-        .grid(step)
-        .map_err(super::simulate::in_flag_words(
-            "--step",
-            step,
-            Rule::Positive("step"),
-        ))?;
-    let [nx, ny, _] = grid.counts();
-    if let Some(count) = [nx, ny].into_iter().find(|&n| n > MAX_GRID) {
-        bail!(
-            "--step {step} gives {count} grid points along an axis of the workspace; at most {MAX_GRID}"
-        );
-    }
-    // Rounded to the nanometre so that the CSV reads -3.45, not -3.4499999999999997.
-    let axis = |k| grid.axis(k).map(|v| (v * 1e9).round() / 1e9).collect();
-    Ok((axis(0), axis(1), heights))
+    let step = step.unwrap_or_else(|| MapGrid::default_step(&workspace));
+    MapGrid::new(&workspace, heights, step).map_err(|e| match e {
+        dscr::Error::MapGridTooLarge { points, limit, .. } => anyhow::anyhow!(
+            "--step {step} gives {points} grid points along an axis of the workspace; at most {limit}"
+        ),
+        e => super::simulate::in_flag_words("--step", step, Rule::Positive("step"))(e),
+    })
 }
 
 /// Writes every map to `path` as CSV, calling `progress(k)` after each `k` more rows.

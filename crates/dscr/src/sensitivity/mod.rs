@@ -25,6 +25,7 @@ mod geometry;
 mod index;
 mod jacobian;
 mod map;
+mod map_grid;
 mod numerics;
 mod parameters;
 // `pub(crate)` for [`crate::testing`], which re-exports the brute-force reference.
@@ -33,5 +34,6 @@ pub(crate) mod zonotope;
 pub use index::{sensitivity, worst_case_error};
 pub use jacobian::{Jacobians, jacobians};
 pub use map::{SensitivityMap, sensitivity_map};
+pub use map_grid::MapGrid;
 pub use parameters::{Norm, ParameterSet};
 pub use zonotope::zonotope_max_norm;
