@@ -77,7 +77,7 @@ pub fn random_poses(robot: &Robot, count: usize, seed: u64) -> Vec<Vector3<f64>>
     let w = robot.workspace_or_default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     (0..count)
-        .map(|_| Vector3::from_fn(|k, _| rng.random_range(w.min[k]..w.max[k])))
+        .map(|_| w.min.zip_map(&w.max, |lo, hi| rng.random_range(lo..hi)))
         .collect()
 }
 

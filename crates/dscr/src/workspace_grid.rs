@@ -33,11 +33,11 @@ impl WorkspaceGrid {
     pub(crate) fn new(min: Vector3<f64>, extent: Vector3<f64>, step: f64) -> Self {
         // A float-to-integer cast saturates: an absurdly fine step gives usize::MAX points,
         // which any caller's limit rejects.
-        let count = |k: usize| (extent[k] / step + 1e-9).floor() as usize + 1;
+        let count = |extent: f64| (extent / step + 1e-9).floor() as usize + 1;
         Self {
             min,
             step,
-            counts: [count(0), count(1), count(2)],
+            counts: [count(extent.x), count(extent.y), count(extent.z)],
         }
     }
 

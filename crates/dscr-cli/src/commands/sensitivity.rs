@@ -8,13 +8,14 @@ use anyhow::{Context, Result, bail};
 use dscr::sensitivity::{self, MapGrid, Norm, ParameterSet, SensitivityMap};
 use nalgebra::Vector3;
 
+mod figures;
+
 use crate::Outcome;
 use crate::args::{self, Io, Rule};
 use crate::csv_table;
 use crate::number;
 use crate::output::{self, AtomicFile};
 use crate::plot;
-use crate::robot_io;
 
 /// Parameter sets of a map when none are named: the paper's figures and the whole set.
 const MAP_SETS: [ParameterSet; 5] = [
@@ -24,9 +25,6 @@ const MAP_SETS: [ParameterSet; 5] = [
     ParameterSet::AnchorZ,
     ParameterSet::All,
 ];
-
-/// Samples of the height profile.
-const PROFILE_SAMPLES: usize = 200;
 
 /// The validated settings of one `sensitivity` run.
 pub struct Settings {
@@ -164,15 +162,18 @@ pub fn run_map(
     for map in &maps {
         bar.set_message(map.set.name());
         let path = dir.join(format!("sensitivity-{}.png", map.set));
-        plot::heatmap(&path, &heatmap_figure(robot, map, &anchors))
+        plot::heatmap(&path, &figures::heatmap_figure(robot, map, &anchors))
             .with_context(|| format!("cannot draw {}", path.display()))?;
         written.push(path);
         bar.inc(1);
     }
     bar.set_message("profile");
     let profile = dir.join("height-profile.png");
-    plot::line_plot(&profile, &height_profile(robot, settings, &workspace)?)
-        .with_context(|| format!("cannot draw {}", profile.display()))?;
+    plot::line_plot(
+        &profile,
+        &figures::height_profile(robot, settings, &workspace)?,
+    )
+    .with_context(|| format!("cannot draw {}", profile.display()))?;
     written.push(profile);
     bar.finish_and_clear();
     print_summary(&maps, &written)?;
@@ -235,115 +236,6 @@ fn write_map_csv(path: &Path, maps: &[SensitivityMap], progress: &dyn Fn(usize))
     out.commit()
 }
 
-/// What a parameter set is, in a title.
-fn describe(set: ParameterSet) -> &'static str {
-    match set {
-        ParameterSet::Lengths => "cable lengths",
-        ParameterSet::AnchorX => "anchor x coordinates",
-        ParameterSet::AnchorY => "anchor y coordinates",
-        ParameterSet::AnchorZ => "anchor z coordinates",
-        ParameterSet::Anchors => "all anchor coordinates",
-        ParameterSet::All => "all parameters (anchors and lengths)",
-    }
-}
-
-fn norm_words(norm: Norm) -> &'static str {
-    match norm {
-        Norm::Infinity => "inf-norm",
-        Norm::Two => "2-norm",
-    }
-}
-
-fn heatmap_figure<'a>(
-    robot: &dscr::Robot,
-    map: &'a SensitivityMap,
-    anchors: &[(f64, f64)],
-) -> plot::HeatmapFigure<'a> {
-    let cells = map.xs.len() * map.ys.len();
-    let panels = map
-        .heights
-        .iter()
-        .enumerate()
-        .map(|(h, z)| plot::HeatmapPanel {
-            title: format!("z = {} m", height_title(*z)),
-            xs: &map.xs,
-            ys: &map.ys,
-            values: &map.values[h * cells..(h + 1) * cells],
-        })
-        .collect();
-    plot::HeatmapFigure {
-        title: robot_io::titled(
-            &format!(
-                "Kinematic sensitivity to {} ({})",
-                describe(map.set),
-                norm_words(map.norm)
-            ),
-            robot,
-        ),
-        colour_bar_label: "sigma (m of position per m of parameter error)".to_owned(),
-        x_label: "x (m)".to_owned(),
-        y_label: "y (m)".to_owned(),
-        panels,
-        markers: anchors.to_vec(),
-        scale: plot::ColourScale::Log,
-        shared_scale: true,
-    }
-}
-
-/// A height (m) for a panel title: to the centimetre, as the default heights are, unless
-/// that would hide digits (-1e-13 m would read -0.00 m).
-fn height_title(z: f64) -> String {
-    let centimetres = format!("{z:.2}");
-    if centimetres.parse::<f64>() == Ok(z) {
-        centimetres
-    } else {
-        number::format(z)
-    }
-}
-
-/// The index along the vertical through the workspace centre, from just below the anchors to
-/// the bottom of the workspace, one line per set.
-fn height_profile(
-    robot: &dscr::Robot,
-    settings: &Settings,
-    workspace: &dscr::Workspace,
-) -> Result<plot::LineFigure> {
-    let centre = workspace.centre();
-    let lowest_anchor = robot.anchors().map(|a| a.z).fold(f64::INFINITY, f64::min);
-    let top = lowest_anchor - 0.005 * robot.span();
-    let bottom = workspace.min.z.min(top - 0.01 * robot.span());
-    let mut series = Vec::with_capacity(settings.sets.len());
-    for &set in &settings.sets {
-        let mut points = Vec::with_capacity(PROFILE_SAMPLES);
-        for k in 0..PROFILE_SAMPLES {
-            let z = top + (bottom - top) * k as f64 / (PROFILE_SAMPLES - 1) as f64;
-            let p = Vector3::new(centre.x, centre.y, z);
-            let sigma = sensitivity::sensitivity(robot, &p, set, settings.norm)
-                .with_context(|| format!("height profile at z = {z} m"))?;
-            points.push((z, sigma));
-        }
-        series.push(plot::Series {
-            label: set.name().to_owned(),
-            points,
-        });
-    }
-    Ok(plot::LineFigure {
-        title: robot_io::titled(
-            &format!(
-                "Kinematic sensitivity ({}) along x = {} m, y = {} m",
-                norm_words(settings.norm),
-                number::format(centre.x),
-                number::format(centre.y)
-            ),
-            robot,
-        ),
-        x_label: "z (m)".to_owned(),
-        y_label: "sigma (m per m)".to_owned(),
-        series,
-        log_y: true,
-    })
-}
-
 fn print_summary(maps: &[SensitivityMap], written: &[std::path::PathBuf]) -> Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
@@ -351,20 +243,17 @@ fn print_summary(maps: &[SensitivityMap], written: &[std::path::PathBuf]) -> Res
         "{:<10} {:>10} {:>12} {:>12} {:>12}",
         "set", "z (m)", "min", "median", "max"
     )?;
-    let cells = |m: &SensitivityMap| m.xs.len() * m.ys.len();
     for map in maps {
         for (h, z) in map.heights.iter().enumerate() {
-            let mut values: Vec<f64> = map.values[h * cells(map)..(h + 1) * cells(map)].to_vec();
-            values.sort_by(f64::total_cmp);
-            let median = values.get(values.len() / 2).copied().unwrap_or(f64::NAN);
+            let [min, median, max] = map.height_stats(h);
             writeln!(
                 out,
                 "{:<10} {:>10.3} {:>12.4e} {:>12.4e} {:>12.4e}",
                 map.set.name(),
                 z,
-                values.first().copied().unwrap_or(f64::NAN),
+                min,
                 median,
-                values.last().copied().unwrap_or(f64::NAN)
+                max
             )?;
         }
     }

@@ -41,6 +41,28 @@ impl SensitivityMap {
             .get((height * self.ys.len() + iy) * self.xs.len() + ix)
             .copied()
     }
+
+    /// The index (m per m) at the height `heights[height]`, row-major `[iy][ix]`; empty
+    /// outside the grid.
+    pub fn at_height(&self, height: usize) -> &[f64] {
+        let cells = self.xs.len() * self.ys.len();
+        self.values
+            .get(height * cells..(height + 1) * cells)
+            .unwrap_or(&[])
+    }
+
+    /// The smallest, median (the upper of the middle two for an even count) and largest index
+    /// (m per m) at the height `heights[height]`; NaN outside the grid.
+    pub fn height_stats(&self, height: usize) -> [f64; 3] {
+        let mut values = self.at_height(height).to_vec();
+        values.sort_by(f64::total_cmp);
+        let at = |k: Option<usize>| k.and_then(|k| values.get(k)).copied().unwrap_or(f64::NAN);
+        [
+            at(Some(0)),
+            at(Some(values.len() / 2)),
+            at(values.len().checked_sub(1)),
+        ]
+    }
 }
 
 /// The index of `set` with `norm` (THEORY.md eq. 10, m per m of parameter error) at every

@@ -66,6 +66,18 @@ impl ParameterSet {
         }
     }
 
+    /// What the set is, in words for a title: "cable lengths", "anchor x coordinates" ...
+    pub fn description(self) -> &'static str {
+        match self {
+            ParameterSet::Lengths => "cable lengths",
+            ParameterSet::AnchorX => "anchor x coordinates",
+            ParameterSet::AnchorY => "anchor y coordinates",
+            ParameterSet::AnchorZ => "anchor z coordinates",
+            ParameterSet::Anchors => "all anchor coordinates",
+            ParameterSet::All => "all parameters (anchors and lengths)",
+        }
+    }
+
     /// Which of each cable's parameters (0 = x, 1 = y, 2 = z, 3 = l) the set covers.
     fn components(self) -> &'static [usize] {
         match self {
@@ -149,6 +161,14 @@ impl Norm {
         match self {
             Norm::Infinity => "inf",
             Norm::Two => "2",
+        }
+    }
+
+    /// The norm in words for a title: "inf-norm" or "2-norm".
+    pub fn description(self) -> &'static str {
+        match self {
+            Norm::Infinity => "inf-norm",
+            Norm::Two => "2-norm",
         }
     }
 }

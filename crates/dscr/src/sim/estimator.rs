@@ -71,11 +71,6 @@ impl Estimator {
             Estimator::Calibrated => "calibrated",
         }
     }
-
-    /// Position of the estimator in [`Estimator::ALL`].
-    pub(crate) fn index(self) -> usize {
-        self as usize
-    }
 }
 
 impl fmt::Display for Estimator {

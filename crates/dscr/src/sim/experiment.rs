@@ -320,22 +320,21 @@ impl<'a> Estimators<'a> {
             .map(|p| self.readings(&true_robot, p, &mut rng))
             .collect::<Result<Vec<_>>>()?;
 
-        let mut estimates: [Vec<Result<Vector3<f64>>>; 6] = Default::default();
+        let mut point: [Vec<Result<Vector3<f64>>>; 3] = Default::default();
+        let mut geometric = Vec::with_capacity(readings.len());
         for l in &readings {
-            for (solver, out) in self.point_solvers.iter().zip(&mut estimates) {
+            for (solver, out) in self.point_solvers.iter().zip(&mut point) {
                 out.push(position(solver.solve(l).map(|s| s.position)));
             }
-            estimates[Estimator::Geometric.index()]
-                .push(position(self.geometric.solve(l).map(|s| s.position)));
+            geometric.push(position(self.geometric.solve(l).map(|s| s.position)));
         }
-        estimates[Estimator::Calibrated.index()] =
-            match self.calibrated_solver(&true_robot, &mut rng) {
-                Ok(solver) => readings
-                    .iter()
-                    .map(|l| position(solver.solve(l).map(|s| s.position)))
-                    .collect(),
-                Err(e) => vec![Err(e); readings.len()],
-            };
+        let calibrated = match self.calibrated_solver(&true_robot, &mut rng) {
+            Ok(solver) => readings
+                .iter()
+                .map(|l| position(solver.solve(l).map(|s| s.position)))
+                .collect(),
+            Err(e) => vec![Err(e); readings.len()],
+        };
 
         // The home pose's readings last, so that every other method sees the same numbers
         // whatever the home.
@@ -346,7 +345,7 @@ impl<'a> Estimators<'a> {
                 home: self.home.into(),
                 error: Box::new(e),
             });
-        estimates[Estimator::GeometricHome.index()] = estimates[Estimator::Geometric.index()]
+        let geometric_home = geometric
             .iter()
             .map(|c| match (c, &home_offset) {
                 (Ok(c), Ok(offset)) => Ok(c + offset),
@@ -354,6 +353,16 @@ impl<'a> Estimators<'a> {
             })
             .collect();
 
+        // In the order of Estimator::ALL.
+        let [conventional, least_squares, nonlinear] = point;
+        let estimates = [
+            conventional,
+            least_squares,
+            nonlinear,
+            geometric,
+            geometric_home,
+            calibrated,
+        ];
         let methods = Estimator::ALL
             .into_iter()
             .zip(estimates)
