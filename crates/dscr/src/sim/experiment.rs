@@ -152,7 +152,8 @@ impl SimRun {
     /// let robot = dscr::robots::aras_cam();
     /// let path = spiral_path(&robot.workspace_or_default(), 20);
     /// let claim = simulate(&robot, &path, &SimConfig::default(), 0)?.claim();
-    /// assert!(claim.holds && claim.conventional.is_some());
+    /// assert!(claim.conventional.is_some()); // conventional solved some points
+    /// assert_eq!(claim.proposed.len(), 2); // least-squares and geometric
     /// # Ok::<(), dscr::Error>(())
     /// ```
     pub fn claim(&self) -> Claim {

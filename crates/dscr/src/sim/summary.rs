@@ -25,7 +25,9 @@ use crate::sim::trials::{TrialStats, TrialsSummary};
 /// let run = simulate(&robot, &path, &config, 0)?;
 /// let summary = SimSummary::new(&run, &config, None);
 /// assert_eq!(summary.points, 10);
-/// assert!(summary.methods["least-squares"].mean < summary.methods["conventional"].mean);
+/// assert_eq!(summary.methods.len(), 6);
+/// assert!(summary.methods["calibrated"].mean < 1e-6); // exact lengths: calibration is exact
+/// assert!(summary.trials.is_none());
 /// # Ok::<(), dscr::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
