@@ -12,7 +12,9 @@ use crate::sensitivity::parameters::{Norm, ParameterSet};
 
 /// The sensitivity index (see [`crate::sensitivity::sensitivity`]) on the grid `xs x ys x
 /// heights` (m).
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Serialised with its fields as named here (the index's infinities as `null` in JSON).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SensitivityMap {
     /// The parameters the index covers.
     pub set: ParameterSet,

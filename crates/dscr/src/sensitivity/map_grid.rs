@@ -23,7 +23,7 @@ use crate::robot::Workspace;
 /// assert!(MapGrid::new(&workspace, vec![-1.0], 1e-4).is_err()); // 70,001 points along x
 /// # Ok::<(), dscr::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MapGrid {
     /// Grid x coordinates (m), increasing.
     pub xs: Vec<f64>,
