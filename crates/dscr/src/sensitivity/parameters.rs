@@ -66,6 +66,18 @@ impl ParameterSet {
         }
     }
 
+    /// What the set is, in words for a title: "cable lengths", "anchor x coordinates" ...
+    pub fn description(self) -> &'static str {
+        match self {
+            ParameterSet::Lengths => "cable lengths",
+            ParameterSet::AnchorX => "anchor x coordinates",
+            ParameterSet::AnchorY => "anchor y coordinates",
+            ParameterSet::AnchorZ => "anchor z coordinates",
+            ParameterSet::Anchors => "all anchor coordinates",
+            ParameterSet::All => "all parameters (anchors and lengths)",
+        }
+    }
+
     /// Which of each cable's parameters (0 = x, 1 = y, 2 = z, 3 = l) the set covers.
     fn components(self) -> &'static [usize] {
         match self {
@@ -150,6 +162,28 @@ impl Norm {
             Norm::Infinity => "inf",
             Norm::Two => "2",
         }
+    }
+
+    /// The norm in words for a title: "inf-norm" or "2-norm".
+    pub fn description(self) -> &'static str {
+        match self {
+            Norm::Infinity => "inf-norm",
+            Norm::Two => "2-norm",
+        }
+    }
+}
+
+/// Serialised as its [`ParameterSet::name`].
+impl serde::Serialize for ParameterSet {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+/// Serialised as its [`Norm::name`].
+impl serde::Serialize for Norm {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 
