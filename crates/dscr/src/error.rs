@@ -577,6 +577,24 @@ pub enum Error {
         /// Iterations done.
         iterations: u32,
     },
+    /// A plane section of the geometric region was asked for with too few or too many cells.
+    #[error("section resolution {resolution} must be from 1 to {max} cells per axis")]
+    SectionResolution {
+        /// The cells per axis asked for.
+        resolution: usize,
+        /// The most cells per axis a section has.
+        max: usize,
+    },
+    /// A plane section of the geometric region was asked for over an empty window.
+    #[error(
+        "the section window from {min:?} to {max:?} (m) is empty: each coordinate needs min < max"
+    )]
+    EmptySectionWindow {
+        /// The window's lower corner, in plane coordinates (m).
+        min: [f64; 2],
+        /// The window's upper corner, in plane coordinates (m).
+        max: [f64; 2],
+    },
 }
 
 impl Error {

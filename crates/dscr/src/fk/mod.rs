@@ -23,6 +23,7 @@ mod solution;
 
 pub use conventional::Conventional;
 pub use geometric::Geometric;
+pub use geometric::{Section, SectionPlane, ShellCircle, ShellSphere};
 pub use least_squares::LeastSquares;
 pub use method::{ForwardKinematics, Method};
 pub use monte_carlo::monte_carlo_centroid;

@@ -8,8 +8,10 @@
 mod bounds;
 mod home;
 mod integration;
+mod section;
 mod shells;
 mod solver;
 mod zoom;
 
+pub use section::{Section, SectionPlane, ShellCircle, ShellSphere};
 pub use solver::Geometric;
