@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use dscr::fk::{FkOptions, ForwardKinematics, Geometric};
+use dscr::fk::{FkOptions, ForwardKinematics, Geometric, SectionPlane, ShellSphere};
 use nalgebra::Vector3;
 
 use crate::Outcome;
@@ -14,7 +14,7 @@ use crate::number;
 use crate::plot;
 use crate::robot_io;
 
-/// Grid points along each axis of a section.
+/// Cells along each axis of a section.
 const SECTION_GRID: usize = 241;
 
 /// Axis names, for labels.
@@ -73,48 +73,28 @@ pub fn run(
     let (lo, hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
 
     let radius = options.anchor_radius();
-    let shells: Vec<(Vector3<f64>, f64)> = robot
-        .cables()
-        .iter()
-        .zip(lengths)
-        .map(|(c, reading)| (c.anchor, reading - c.length_offset))
-        .collect();
-    // (horizontal axis, vertical axis, the fixed axis) of each section.
-    let planes = [(0usize, 1usize, 2usize), (0, 2, 1), (1, 2, 0)];
-    let mut grids = Vec::with_capacity(planes.len());
-    for &(a, b, fixed) in &planes {
-        let xs = axis(lo[a], hi[a]);
-        let ys = axis(lo[b], hi[b]);
-        let mut inside = Vec::with_capacity(xs.len() * ys.len());
-        for &v in &ys {
-            for &u in &xs {
-                let mut p = centroid;
-                p[a] = u;
-                p[b] = v;
-                inside.push(geometric.contains(lengths, &p)?);
-            }
-        }
-        grids.push((xs, ys, inside, a, b, fixed));
+    let mut grids = Vec::with_capacity(3);
+    for plane in SectionPlane::through(&centroid) {
+        let window = [plane.coordinates(&lo), plane.coordinates(&hi)];
+        grids.push(geometric.section(lengths, &plane, window, SECTION_GRID)?);
     }
     let panels = grids
         .iter()
-        .map(|(xs, ys, inside, a, b, fixed)| {
-            let (a, b, fixed) = (*a, *b, *fixed);
-            let level = centroid[fixed];
-            let mut circles = Vec::new();
-            for (i, (anchor, length)) in shells.iter().enumerate() {
-                let d = level - anchor[fixed];
-                for (r, inner) in [(length - radius, true), (length + radius, false)] {
-                    if r > 0.0 && r * r > d * d {
-                        circles.push(plot::Circle {
-                            centre: (anchor[a], anchor[b]),
-                            radius: (r * r - d * d).sqrt(),
-                            cable: i + 1,
-                            inner,
-                        });
-                    }
-                }
-            }
+        .map(|section| {
+            let plane = &section.plane;
+            let [a, b] = plane.axes();
+            let fixed = plane.normal();
+            let level = plane.level();
+            let circles = section
+                .circles
+                .iter()
+                .map(|c| plot::Circle {
+                    centre: (c.centre[0], c.centre[1]),
+                    radius: c.radius,
+                    cable: c.cable,
+                    inner: c.sphere == ShellSphere::Inner,
+                })
+                .collect();
             let mut markers = vec![plot::Marker {
                 at: (centroid[a], centroid[b]),
                 label: "centroid".to_owned(),
@@ -125,14 +105,18 @@ pub fn run(
                     label: "truth".to_owned(),
                 });
             }
-            let kind = if fixed == 2 { "horizontal" } else { "vertical" };
+            let kind = if plane.is_horizontal() {
+                "horizontal"
+            } else {
+                "vertical"
+            };
             plot::SectionPanel {
                 title: format!("{kind} section {} = {level:.3} m", AXES[fixed]),
                 x_label: format!("{} (m)", AXES[a]),
                 y_label: format!("{} (m)", AXES[b]),
-                xs,
-                ys,
-                inside,
+                xs: &section.us,
+                ys: &section.vs,
+                inside: &section.inside,
                 circles,
                 markers,
                 rectangle: Some((
@@ -192,10 +176,4 @@ pub fn run(
     writeln!(stdout, "wrote {}", out.display())?;
     stdout.flush()?;
     Ok(Outcome::Success)
-}
-
-fn axis(min: f64, max: f64) -> Vec<f64> {
-    (0..SECTION_GRID)
-        .map(|k| min + (max - min) * (k as f64 + 0.5) / SECTION_GRID as f64)
-        .collect()
 }
