@@ -246,6 +246,24 @@ impl Ranged for TickedCoord {
     }
 }
 
+/// The range of `values`, widened around a single value (by a tenth of it each way, or 0.5
+/// around zero); `None` for no value.
+pub(super) fn span(values: impl IntoIterator<Item = f64>) -> Option<Range<f64>> {
+    let (low, high) = values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
+    if low > high {
+        None
+    } else if low == high {
+        let half = if low == 0.0 { 0.5 } else { 0.1 * low.abs() };
+        Some(low - half..high + half)
+    } else {
+        Some(low..high)
+    }
+}
+
 /// A step of 1, 2 or 5 times a power of ten that cuts `span` into at most `max_ticks` parts.
 pub(super) fn round_step(span: f64, max_ticks: usize) -> f64 {
     let raw = span / max_ticks.max(1) as f64;

@@ -2,25 +2,24 @@
 //! region the geometric forward kinematics finds, paths through the workspace in 3-D and
 //! histograms.
 //!
-//! Every figure is drawn with the DejaVu Sans embedded in the binary, so plotting needs no
-//! system fonts.
+//! The shared parts: [`theme`] (sizes, fonts, colours and the parts every figure draws the
+//! same way), [`legend`], [`layout`], [`axis`] (ticks), [`colour`] (colour maps), [`cells`]
+//! (grids of cells) and [`canvas`] (the supersampled bitmap and its PNG file); then one file
+//! per figure under [`figures`]. Every figure is drawn with the DejaVu Sans embedded in the
+//! binary, so plotting needs no system fonts.
 
 mod axis;
 mod canvas;
+mod cells;
 mod colour;
+mod figures;
 mod font;
-mod heatmap;
-mod histogram;
-mod line;
-mod path3d;
-mod sections;
+mod layout;
+mod legend;
+mod theme;
 
 #[cfg(test)]
 mod tests;
 
 pub use colour::ColourScale;
-pub use heatmap::{HeatmapFigure, HeatmapPanel, MAX_PANELS, heatmap};
-pub use histogram::{HistogramFigure, HistogramSeries, histogram};
-pub use line::{LineFigure, Series, line_plot};
-pub use path3d::{Path3dFigure, Path3dSeries, path3d};
-pub use sections::{Circle, MAX_CABLES, Marker, SectionFigure, SectionPanel, sections};
+pub use figures::*;

@@ -5,15 +5,22 @@ use std::ops::Range;
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use plotters::prelude::{ChartBuilder, PathElement, Rectangle, TriangleMarker};
+use plotters::prelude::{ChartBuilder, PathElement, Rectangle};
 use plotters::style::text_anchor::{HPos, VPos};
-use plotters::style::{BLACK, Color, RGBColor, TextStyle, WHITE};
+use plotters::style::{BLACK, Color};
 
-use super::axis::Axis;
-use super::canvas::{self, Canvas, Rect};
-use super::colour::{ColourRange, ColourScale, NOT_FINITE};
-use super::font;
 use crate::number::count;
+use crate::plot::axis::Axis;
+use crate::plot::canvas::{self, Canvas, Rect};
+use crate::plot::cells::{check_grid, edges};
+use crate::plot::colour::{ColourRange, ColourScale, NOT_FINITE};
+use crate::plot::font;
+use crate::plot::layout;
+use crate::plot::legend::{self, Legend};
+use crate::plot::theme::{
+    self, BOTTOM_LABELS, CAPTION, Grid, LABEL_SIZE, LEFT_LABELS, MARGIN, MAX_HEIGHT, NEUTRAL,
+    RIGHT_PAD, TICK_MARK, TICK_SIZE, TITLE_BAND, WIDE,
+};
 
 /// One panel of a colour map: `values[iy * xs.len() + ix]` is the value at
 /// `(xs[ix], ys[iy])`, in metres.
@@ -72,47 +79,19 @@ pub fn heatmap(path: &Path, figure: &HeatmapFigure) -> Result<()> {
 
 /// The most panels a figure holds.
 pub const MAX_PANELS: usize = 64;
-/// The canvas width (pixels).
-const WIDTH: i32 = 1600;
-/// The tallest canvas (pixels) of up to [`MAX_COLUMNS`] rows; taller data is drawn
-/// narrower. Each further row adds its share.
-const MAX_HEIGHT: i32 = 1800;
 /// The most panels side by side.
 const MAX_COLUMNS: i32 = 4;
 /// The smallest plotting area, in either direction, worth drawing (pixels).
 const MIN_PLOT: i32 = 60;
-/// Empty border around the figure.
-const MARGIN: i32 = 20;
-/// Height of the band with the figure title, from the top of the canvas.
-const TITLE_BAND: i32 = 80;
-/// Height above each plot for its title.
-const CAPTION: i32 = 44;
-/// Width left of each plot for its tick labels and y label.
-const LEFT_LABELS: i32 = 84;
-/// Height below each plot for its tick labels and x label.
-const BOTTOM_LABELS: i32 = 70;
-/// Space right of each plot, for the last tick label.
-const RIGHT_PAD: i32 = 30;
 /// Space between a plot (or the panels) and its colour bar.
 const BAR_GAP: i32 = 30;
 const BAR_WIDTH: i32 = 32;
 /// Width right of a colour bar for its tick labels and label.
 const BAR_LABELS: i32 = 120;
-/// Height of the legend band at the bottom.
-const LEGEND_BAND: i32 = 48;
 /// Colour bar ticks are about this far apart (pixels), at least.
 const TICK_SPACING: i32 = 60;
 /// A colour bar's end gets a tick of its own when no tick is this close (pixels).
 const END_TICK_GAP: i32 = 40;
-
-const TITLE_SIZE: f64 = 34.0;
-const PANEL_TITLE_SIZE: f64 = 26.0;
-const LABEL_SIZE: f64 = 24.0;
-const TICK_SIZE: f64 = 20.0;
-const LEGEND_SIZE: f64 = 22.0;
-const MARKER_SIZE: i32 = 11;
-/// Length of the tick marks (pixels); tick labels stand twice as far from the axis.
-const TICK_MARK: i32 = 6;
 
 /// Where every part of a figure goes, worked out (and the figure checked) before drawing.
 #[derive(Debug)]
@@ -125,8 +104,9 @@ struct Layout {
     /// Each colour bar (one when the scale is shared, else one per panel) and its range;
     /// `None` for a panel without a value to colour.
     bars: Vec<(Rect, Option<ColourRange>)>,
-    /// Legend entries and the height of their centre line.
-    legend: Option<(Vec<LegendEntry>, i32)>,
+    /// The legend band, and the height of its top.
+    legend: Legend<LegendEntry>,
+    legend_top: i32,
     /// The tick steps on x and y (m): equal when the scales are.
     step: (f64, f64),
 }
@@ -140,17 +120,19 @@ enum LegendEntry {
 impl Layout {
     fn of(figure: &HeatmapFigure) -> Result<Layout> {
         check(figure)?;
+        font::register()?;
         let (x, y) = extent(figure);
         let n = figure.panels.len() as i32;
         let cols = (f64::from(n).sqrt().ceil() as i32).clamp(1, MAX_COLUMNS);
         let rows = (n + cols - 1) / cols;
+        // Each row beyond [`MAX_COLUMNS`] adds its share to the tallest canvas.
         let max_height = MAX_HEIGHT * rows.max(MAX_COLUMNS) / MAX_COLUMNS;
 
         let bar_column = BAR_GAP + BAR_WIDTH + BAR_LABELS;
         let (grid_w, panel_bar) = if figure.shared_scale {
-            (WIDTH - 2 * MARGIN - bar_column, 0)
+            (WIDE - 2 * MARGIN - bar_column, 0)
         } else {
-            (WIDTH - 2 * MARGIN, bar_column)
+            (WIDE - 2 * MARGIN, bar_column)
         };
         let cell_w = grid_w / cols;
         let room_w = cell_w - LEFT_LABELS - RIGHT_PAD - panel_bar;
@@ -159,9 +141,8 @@ impl Layout {
         let aspect = data_aspect.clamp(0.2, 5.0);
         let equal_scales = aspect == data_aspect;
 
-        let legend = legend_entries(figure);
-        let legend_band = if legend.is_empty() { 0 } else { LEGEND_BAND };
-        let fixed_h = TITLE_BAND + legend_band + MARGIN + rows * (CAPTION + BOTTOM_LABELS);
+        let legend = Legend::wrap(legend_entries(figure), WIDE - 2 * MARGIN)?;
+        let fixed_h = layout::fixed_height(rows as usize, legend.height());
         let mut plot_w = room_w;
         let mut plot_h = (f64::from(plot_w) * aspect).round() as i32;
         if fixed_h + rows * plot_h > max_height {
@@ -231,13 +212,14 @@ impl Layout {
             step = (step.0.max(step.1), step.0.max(step.1));
         }
         Ok(Layout {
-            size: (WIDTH as u32, height as u32),
+            size: (WIDE as u32, height as u32),
             step,
             x,
             y,
             plots,
             bars,
-            legend: (!legend.is_empty()).then(|| (legend, height - MARGIN - LEGEND_BAND / 2)),
+            legend_top: height - MARGIN - legend.height(),
+            legend,
         })
     }
 
@@ -247,20 +229,7 @@ impl Layout {
     }
 
     fn draw(&self, canvas: &Canvas, figure: &HeatmapFigure) -> Result<()> {
-        let title = fitted(
-            font::bold(TITLE_SIZE, &BLACK),
-            &figure.title,
-            WIDTH - 2 * MARGIN,
-            canvas,
-        );
-        canvas::text(
-            canvas,
-            &figure.title,
-            &title,
-            (HPos::Center, VPos::Center),
-            (WIDTH / 2, (MARGIN + TITLE_BAND - CAPTION / 2) / 2),
-            true,
-        )?;
+        theme::title(canvas, &figure.title, WIDE / 2)?;
         let x_axis = Axis::linear_with_step(self.x.clone(), self.step.0);
         let y_axis = Axis::linear_with_step(self.y.clone(), self.step.1);
         for (k, (panel, plot)) in figure.panels.iter().zip(&self.plots).enumerate() {
@@ -279,10 +248,7 @@ impl Layout {
                 None => draw_no_colour_bar(canvas, *bar)?,
             }
         }
-        if let Some((entries, y)) = &self.legend {
-            draw_legend(canvas, entries, *y)?;
-        }
-        Ok(())
+        self.legend.draw(canvas, self.legend_top)
     }
 
     fn draw_panel(
@@ -294,26 +260,13 @@ impl Layout {
         (x_axis, y_axis): (&Axis, &Axis),
         colours: Option<&ColourRange>,
     ) -> Result<()> {
-        let area = plot.area(canvas, [0, RIGHT_PAD, BOTTOM_LABELS, LEFT_LABELS]);
-        let mut chart = ChartBuilder::on(&area)
-            .margin_right(RIGHT_PAD)
-            .x_label_area_size(BOTTOM_LABELS)
-            .y_label_area_size(LEFT_LABELS)
-            .build_cartesian_2d(x_axis.coord(), y_axis.coord())?;
-        let x_label = |v: &f64| x_axis.label(v);
-        let y_label = |v: &f64| y_axis.label(v);
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(&figure.x_label)
-            .y_desc(&figure.y_label)
-            .x_label_formatter(&x_label)
-            .y_label_formatter(&y_label)
-            .label_style(font::text(TICK_SIZE, &BLACK))
-            .axis_desc_style(font::text(LABEL_SIZE, &BLACK))
-            .y_label_offset(canvas::text_drop(TICK_SIZE))
-            .set_all_tick_mark_size(TICK_MARK)
-            .draw()?;
+        let mut chart = theme::chart(
+            canvas,
+            plot,
+            (x_axis, y_axis),
+            (&figure.x_label, &figure.y_label),
+            Grid::None,
+        )?;
 
         let xe = edges(panel.xs);
         let ye = edges(panel.ys);
@@ -327,37 +280,11 @@ impl Layout {
             )
         });
         chart.draw_series(cells)?;
-        chart.plotting_area().draw(&Rectangle::new(
-            [(self.x.start, self.y.start), (self.x.end, self.y.end)],
-            BLACK.stroke_width(1),
-        ))?;
-        for &(x, y) in &figure.markers {
-            chart.plotting_area().draw(&TriangleMarker::new(
-                (x, y),
-                MARKER_SIZE + 3,
-                WHITE.filled(),
-            ))?;
-            chart.plotting_area().draw(&TriangleMarker::new(
-                (x, y),
-                MARKER_SIZE,
-                BLACK.filled(),
-            ))?;
+        theme::frame(&chart)?;
+        for marker in &figure.markers {
+            theme::anchor(canvas, chart.backend_coord(marker))?;
         }
-
-        let style = fitted(
-            font::bold(PANEL_TITLE_SIZE, &BLACK),
-            &panel.title,
-            plot.w,
-            canvas,
-        );
-        canvas::text(
-            canvas,
-            &panel.title,
-            &style,
-            (HPos::Center, VPos::Center),
-            (plot.x + plot.w / 2, plot.y - CAPTION / 2),
-            true,
-        )
+        theme::caption(canvas, &panel.title, plot, plot.w)
     }
 }
 
@@ -382,36 +309,6 @@ fn check(figure: &HeatmapFigure) -> Result<()> {
         .find(|(x, y)| !x.is_finite() || !y.is_finite())
     {
         bail!("the marker at ({x}, {y}) is not finite");
-    }
-    Ok(())
-}
-
-/// Checks that `xs` and `ys` are finite and increasing and that `values` values fill the
-/// grid they span, naming the panel `name` and the offending value.
-pub(super) fn check_grid(name: &str, xs: &[f64], ys: &[f64], values: usize) -> Result<()> {
-    for (axis, samples) in [("x", xs), ("y", ys)] {
-        if samples.is_empty() {
-            bail!("{name} has no {axis} values");
-        }
-        if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
-            bail!("{name}: {axis}[{i}] = {} is not finite", samples[i]);
-        }
-        if let Some(i) = samples.windows(2).position(|w| w[1] <= w[0]) {
-            bail!(
-                "{name}: the {axis} values must increase, but {axis}[{}] = {} follows {}",
-                i + 1,
-                samples[i + 1],
-                samples[i]
-            );
-        }
-    }
-    let expected = xs.len() * ys.len();
-    if values != expected {
-        bail!(
-            "{name} has {values} values for a grid of {} x by {} y ({expected} expected)",
-            xs.len(),
-            ys.len()
-        );
     }
     Ok(())
 }
@@ -451,24 +348,6 @@ fn extent(figure: &HeatmapFigure) -> (Range<f64>, Range<f64>) {
         y = y.start - pad..y.end + pad;
     }
     (x, y)
-}
-
-/// The cell edges around increasing samples: the midpoints, and the outer cells as wide
-/// again outside (1 m wide for a single sample).
-pub(super) fn edges(samples: &[f64]) -> Vec<f64> {
-    match samples {
-        [] => Vec::new(),
-        [only] => vec![only - 0.5, only + 0.5],
-        [first, second, ..] => {
-            let n = samples.len();
-            let last = samples[n - 1];
-            let before_last = samples[n - 2];
-            std::iter::once(first - 0.5 * (second - first))
-                .chain(samples.windows(2).map(|w| 0.5 * (w[0] + w[1])))
-                .chain(std::iter::once(last + 0.5 * (last - before_last)))
-                .collect()
-        }
-    }
 }
 
 fn legend_entries(figure: &HeatmapFigure) -> Vec<LegendEntry> {
@@ -518,7 +397,7 @@ fn draw_colour_bar(canvas: &Canvas, bar: Rect, colours: &ColourRange, label: &st
         .map(|(w, _)| w as i32)
         .max()
         .unwrap_or(0);
-    let style = fitted(font::text(LABEL_SIZE, &BLACK), label, bar.h, canvas);
+    let style = theme::fitted(font::text(LABEL_SIZE, &BLACK), label, bar.h, canvas);
     let x = bar.x + bar.w + 3 * TICK_MARK + widest + 12 + (LABEL_SIZE / 2.0) as i32;
     canvas::text(
         canvas,
@@ -558,7 +437,7 @@ fn draw_no_colour_bar(canvas: &Canvas, bar: Rect) -> Result<()> {
     canvas.draw(&Rectangle::new(corners, NOT_FINITE.filled()))?;
     canvas.draw(&Rectangle::new(corners, BLACK.stroke_width(1)))?;
     let note = "no finite value: every point singular or undefined";
-    let style = fitted(font::text(LABEL_SIZE, &BLACK), note, bar.h, canvas);
+    let style = theme::fitted(font::text(LABEL_SIZE, &BLACK), note, bar.h, canvas);
     canvas::text(
         canvas,
         note,
@@ -572,84 +451,36 @@ fn draw_no_colour_bar(canvas: &Canvas, bar: Rect) -> Result<()> {
     )
 }
 
-/// The legend entries side by side, centred on the canvas at height `y`.
-fn draw_legend(canvas: &Canvas, entries: &[LegendEntry], y: i32) -> Result<()> {
-    const SYMBOL: i32 = 22;
-    const GAP: i32 = 10;
-    const SPACING: i32 = 48;
-    let style = font::text(LEGEND_SIZE, &BLACK);
-    let labelled: Vec<(LegendEntry, &str, i32)> = entries
-        .iter()
-        .map(|&entry| {
-            let text = match entry {
-                LegendEntry::Marker => "anchor",
-                LegendEntry::NotFinite => "infinite or undefined",
-            };
-            let width = canvas
-                .estimate_text_size(text, &style)
-                .map_or(0, |(w, _)| w as i32);
-            (entry, text, width)
-        })
-        .collect();
-    let total: i32 = labelled
-        .iter()
-        .map(|(_, _, w)| SYMBOL + GAP + w)
-        .sum::<i32>()
-        + SPACING * (labelled.len() as i32 - 1);
-    let mut x = (WIDTH - total) / 2;
-    for (entry, text, width) in labelled {
-        let centre = (x + SYMBOL / 2, y);
-        match entry {
-            LegendEntry::Marker => {
-                canvas.draw(&TriangleMarker::new(centre, MARKER_SIZE, BLACK.filled()))?
-            }
+impl legend::Entry for LegendEntry {
+    fn text(&self) -> String {
+        match self {
+            LegendEntry::Marker => "anchor",
+            LegendEntry::NotFinite => "infinite or undefined",
+        }
+        .to_owned()
+    }
+
+    fn symbol(&self, canvas: &Canvas, left: i32, y: i32) -> Result<()> {
+        let centre = left + legend::SYMBOL / 2;
+        match self {
+            LegendEntry::Marker => theme::anchor(canvas, (centre, y)),
             LegendEntry::NotFinite => {
-                let half = SYMBOL / 2 - 2;
-                let corners = [(centre.0 - half, y - half), (centre.0 + half, y + half)];
+                let half = 9;
+                let corners = [(centre - half, y - half), (centre + half, y + half)];
                 canvas.draw(&Rectangle::new(corners, NOT_FINITE.filled()))?;
-                canvas.draw(&Rectangle::new(
-                    corners,
-                    RGBColor(120, 120, 120).stroke_width(1),
-                ))?;
+                canvas.draw(&Rectangle::new(corners, NEUTRAL.stroke_width(1)))?;
+                Ok(())
             }
         }
-        canvas::text(
-            canvas,
-            text,
-            &style,
-            (HPos::Left, VPos::Center),
-            (x + SYMBOL + GAP, y),
-            true,
-        )?;
-        x += SYMBOL + GAP + width + SPACING;
     }
-    Ok(())
-}
-
-/// `style`, made smaller (down to half its size) when `text` would be wider than `width`.
-pub(super) fn fitted<'a>(
-    style: TextStyle<'a>,
-    text: &str,
-    width: i32,
-    canvas: &Canvas,
-) -> TextStyle<'a> {
-    let size = style.font.get_size();
-    let Ok((w, _)) = canvas.estimate_text_size(text, &style) else {
-        return style;
-    };
-    if w as i32 <= width {
-        return style;
-    }
-    let smaller = (size * f64::from(width) / f64::from(w as i32)).max(0.5 * size);
-    let font = style.font.resize(smaller);
-    TextStyle { font, ..style }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::colour::colour_map;
-    use super::super::tests::{ANCHORS, figure, peak, read_png, samples};
     use super::*;
+    use crate::plot::colour::colour_map;
+    use crate::plot::tests::{ANCHORS, figure, peak, read_png, samples};
+    use plotters::style::RGBColor;
 
     /// The pixel where panel `k` of `layout` draws `(x, y)` (m).
     fn pixel(layout: &Layout, k: usize, (x, y): (f64, f64)) -> (i32, i32) {
@@ -894,11 +725,5 @@ mod tests {
             .filter(|&y| image.pixel(x, y).iter().all(|&c| c < 100))
             .count();
         assert!(dark > 20, "{dark} dark pixels");
-    }
-
-    #[test]
-    fn cells_are_centred_on_the_samples() {
-        assert_eq!(edges(&[0.0, 1.0, 3.0]), [-0.5, 0.5, 2.0, 4.0]);
-        assert_eq!(edges(&[2.0]), [1.5, 2.5]);
     }
 }

@@ -5,15 +5,15 @@ use std::ops::Range;
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use plotters::prelude::{ChartBuilder, EmptyElement, PathElement, Rectangle, SeriesLabelPosition};
-use plotters::style::{BLACK, Color, RGBColor, WHITE};
+use plotters::prelude::{EmptyElement, PathElement, Rectangle, SeriesLabelPosition};
+use plotters::style::{BLACK, Color, RGBColor};
 
-use super::axis::{Axis, round_step};
-use super::canvas::{self, Canvas, Rect};
-use super::font;
-use super::heatmap::fitted;
-use super::line::series_colour;
-use plotters::style::text_anchor::{HPos, VPos};
+use crate::plot::axis::{Axis, round_step, span};
+use crate::plot::canvas::{self, Canvas, Rect};
+use crate::plot::font;
+use crate::plot::layout;
+use crate::plot::legend::{self, CORNER_LINE, CORNER_MARGIN, CORNER_SYMBOL};
+use crate::plot::theme::{self, Grid, LEGEND_SIZE, SERIES_WIDTH, SINGLE, TICK_SIZE, series_colour};
 
 /// One sample of a [`HistogramFigure`].
 pub struct HistogramSeries {
@@ -56,19 +56,10 @@ pub fn histogram(path: &Path, figure: &HistogramFigure) -> Result<()> {
             .flat_map(|s| s.values.iter().copied())
             .filter(|v| v.is_finite())
     };
-    let (low, high) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-        (l.min(v), h.max(v))
-    });
-    if low > high {
+    let Some(bins) = span(finite()) else {
         bail!("nothing to draw: every value is infinite or NaN");
-    }
-    font::register()?;
-    let bins = if low < high {
-        low..high
-    } else {
-        let half = if low == 0.0 { 0.5 } else { 0.1 * low.abs() };
-        low - half..high + half
     };
+    font::register()?;
     let counts: Vec<Vec<usize>> = figure
         .series
         .iter()
@@ -78,36 +69,15 @@ pub fn histogram(path: &Path, figure: &HistogramFigure) -> Result<()> {
     let x = bins.start - pad..bins.end + pad;
     let legend = legend_size(figure)?;
     let (corner, top) = legend_corner(&counts, &bins, &x, legend);
-    canvas::write_png(path, (WIDTH as u32, HEIGHT as u32), |canvas| {
+    canvas::write_png(path, (SINGLE.0 as u32, SINGLE.1 as u32), |canvas| {
         draw(canvas, figure, &counts, &bins, x, top, corner)
     })
 }
 
-const WIDTH: i32 = 1200;
-const HEIGHT: i32 = 800;
-/// The plotting area, inside the title band, the label areas and a margin.
-const PLOT: Rect = Rect {
-    x: 20 + LEFT_LABELS,
-    y: 76,
-    w: WIDTH - 20 - LEFT_LABELS - 40,
-    h: HEIGHT - 76 - BOTTOM_LABELS - 16,
-};
-const LEFT_LABELS: i32 = 96;
-const BOTTOM_LABELS: i32 = 70;
-
-const TITLE_SIZE: f64 = 30.0;
-const LABEL_SIZE: f64 = 24.0;
-const TICK_SIZE: f64 = 20.0;
-const LEGEND_SIZE: f64 = 21.0;
-/// Width of the outlines (pixels).
-const OUTLINE: i32 = 3;
+const PLOT: Rect = layout::single_plot(SINGLE.0, SINGLE.1);
 /// Opacity of the bars of up to three samples; more samples' bars are fainter, so that
 /// where they overlap they do not turn muddy.
 const FILL: f64 = 0.2;
-/// The legend's distance from the frame, the width of its symbols, the height of a line.
-const LEGEND_MARGIN: i32 = 16;
-const LEGEND_SYMBOL: i32 = 40;
-const LEGEND_LINE: i32 = 32;
 
 /// How many of `values` fall in each of `bins` equal bins over `range`; the largest value
 /// counts in the last bin, values outside the range or not finite in none.
@@ -132,7 +102,7 @@ fn legend_size(figure: &HistogramFigure) -> Result<Option<(i32, i32)>> {
         widest = widest.max(style.font.box_size(&s.label)?.0 as i32);
         lines += 1;
     }
-    Ok((lines > 0).then_some((LEGEND_SYMBOL + widest + 30, lines * LEGEND_LINE + 16)))
+    Ok((lines > 0).then_some((CORNER_SYMBOL + widest + 30, lines * CORNER_LINE + 16)))
 }
 
 /// The upper corner for the legend and the top of the y axis (a count) that leaves room for
@@ -151,7 +121,7 @@ fn legend_corner(
     let n = counts.first().map_or(0, Vec::len);
     let bin_width = (bins.end - bins.start) / n.max(1) as f64;
     let per_pixel = (x.end - x.start) / f64::from(PLOT.w);
-    let covered = f64::from(w + LEGEND_MARGIN) * per_pixel;
+    let covered = f64::from(w + CORNER_MARGIN) * per_pixel;
     // The tallest bar reaching into `from..to` (m).
     let tallest = |from: f64, to: f64| {
         (0..n)
@@ -163,7 +133,7 @@ fn legend_corner(
             .max()
             .unwrap_or(0) as f64
     };
-    let free = 1.0 - f64::from(h + LEGEND_MARGIN + 6) / f64::from(PLOT.h);
+    let free = 1.0 - f64::from(h + CORNER_MARGIN + 6) / f64::from(PLOT.h);
     let top = |bar: f64| lowest.max(bar / free);
     let right = top(tallest(x.end - covered, x.end));
     let left = top(tallest(x.start, x.start + covered));
@@ -183,45 +153,19 @@ fn draw(
     top: f64,
     corner: SeriesLabelPosition,
 ) -> Result<()> {
-    let title = fitted(
-        font::bold(TITLE_SIZE, &BLACK),
-        &figure.title,
-        WIDTH - 40,
-        canvas,
-    );
-    canvas::text(
-        canvas,
-        &figure.title,
-        &title,
-        (HPos::Center, VPos::Center),
-        (PLOT.x + PLOT.w / 2, PLOT.y / 2),
-        true,
-    )?;
+    theme::title(canvas, &figure.title, PLOT.x + PLOT.w / 2)?;
     let y = 0.0..top;
     let x_axis = Axis::linear_with_step(x.clone(), Axis::fitting_step(&x, PLOT.w, TICK_SIZE));
     // Whole numbers of trials.
     let y_axis =
         Axis::linear_with_step(y.clone(), round_step(top, (PLOT.h / 70) as usize).max(1.0));
-    let area = PLOT.area(canvas, [0, 0, BOTTOM_LABELS, LEFT_LABELS]);
-    let mut chart = ChartBuilder::on(&area)
-        .x_label_area_size(BOTTOM_LABELS)
-        .y_label_area_size(LEFT_LABELS)
-        .build_cartesian_2d(x_axis.coord(), y_axis.coord())?;
-    let x_label = |v: &f64| x_axis.label(v);
-    let y_label = |v: &f64| y_axis.label(v);
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .bold_line_style(RGBColor(215, 215, 215).stroke_width(1))
-        .x_desc(&figure.x_label)
-        .y_desc("number of trials")
-        .x_label_formatter(&x_label)
-        .y_label_formatter(&y_label)
-        .label_style(font::text(TICK_SIZE, &BLACK))
-        .axis_desc_style(font::text(LABEL_SIZE, &BLACK))
-        .y_label_offset(canvas::text_drop(TICK_SIZE))
-        .set_all_tick_mark_size(6)
-        .draw()?;
+    let mut chart = theme::chart(
+        canvas,
+        PLOT,
+        (&x_axis, &y_axis),
+        (&figure.x_label, "number of trials"),
+        Grid::Horizontal,
+    )?;
 
     let fill = FILL * (3.0 / counts.len() as f64).min(1.0);
     let n = figure.bins;
@@ -237,7 +181,7 @@ fn draw(
                 .map(|(b, &c)| {
                     Rectangle::new(
                         [(edge(b), 0.0), (edge(b + 1), c as f64)],
-                        colour.mix(FILL).filled(),
+                        colour.mix(fill).filled(),
                     )
                 }),
         )?;
@@ -254,10 +198,7 @@ fn draw(
         let pixels: Vec<(i32, i32)> = corners.iter().map(|p| chart.backend_coord(p)).collect();
         draw_outline(canvas, &pixels, colour)?;
     }
-    chart.plotting_area().draw(&Rectangle::new(
-        [(x.start, y.start), (x.end, y.end)],
-        BLACK.stroke_width(1),
-    ))?;
+    theme::frame(&chart)?;
 
     for (k, series) in figure.series.iter().enumerate() {
         if series.label.is_empty() {
@@ -274,23 +215,16 @@ fn draw(
             });
     }
     if figure.series.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .position(corner)
-            .margin(LEGEND_MARGIN)
-            .legend_area_size(LEGEND_SYMBOL)
-            .label_font(font::text(LEGEND_SIZE, &BLACK))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()?;
+        legend::corner(&mut chart, corner)?;
     }
     Ok(())
 }
 
 /// The polyline through `corners` (pixels), whose segments are horizontal or vertical,
-/// [`OUTLINE`] pixels wide as whole pixels, so that it stays sharp; but not along the
+/// [`SERIES_WIDTH`] pixels wide as whole pixels, so that it stays sharp; but not along the
 /// baseline, the height of the first corner.
 fn draw_outline(canvas: &Canvas, corners: &[(i32, i32)], colour: RGBColor) -> Result<()> {
+    const OUTLINE: i32 = SERIES_WIDTH as i32;
     let before = (OUTLINE - 1) / 2;
     let baseline = corners.first().map_or(i32::MAX, |c| c.1);
     for pair in corners.windows(2) {
@@ -311,8 +245,8 @@ fn draw_outline(canvas: &Canvas, corners: &[(i32, i32)], colour: RGBColor) -> Re
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::{histogram_figure, read_png};
     use super::*;
+    use crate::plot::tests::{histogram_figure, read_png};
 
     #[test]
     fn a_histogram_is_a_1200_by_800_png_with_one_colour_per_series() {

@@ -4,13 +4,14 @@ use std::ops::Range;
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use plotters::prelude::{ChartBuilder, Circle, LineSeries, PathElement, SeriesLabelPosition};
-use plotters::style::text_anchor::{HPos, VPos};
-use plotters::style::{BLACK, Color, RGBColor, WHITE};
+use plotters::prelude::{Circle, LineSeries, PathElement, SeriesLabelPosition};
+use plotters::style::Color;
 
-use super::axis::Axis;
-use super::canvas::{self, Canvas, Rect};
-use super::font;
+use crate::plot::axis::{Axis, span};
+use crate::plot::canvas::{self, Canvas, Rect};
+use crate::plot::layout;
+use crate::plot::legend;
+use crate::plot::theme::{self, Grid, SERIES_WIDTH, SINGLE, TICK_SIZE, series_colour};
 
 /// One line of a [`LineFigure`].
 pub struct Series {
@@ -62,47 +63,12 @@ pub fn line_plot(path: &Path, figure: &LineFigure) -> Result<()> {
     };
     let pad = 0.05 * (y.end - y.start);
     let y = y.start - pad..y.end + pad;
-    canvas::write_png(path, (WIDTH as u32, HEIGHT as u32), |canvas| {
+    canvas::write_png(path, (SINGLE.0 as u32, SINGLE.1 as u32), |canvas| {
         draw(canvas, figure, &lines, x, y)
     })
 }
 
-const WIDTH: i32 = 1200;
-const HEIGHT: i32 = 800;
-/// The plotting area, inside the title band, the label areas and a margin.
-const PLOT: Rect = Rect {
-    x: 20 + LEFT_LABELS,
-    y: 76,
-    w: WIDTH - 20 - LEFT_LABELS - 40,
-    h: HEIGHT - 76 - BOTTOM_LABELS - 16,
-};
-const LEFT_LABELS: i32 = 96;
-const BOTTOM_LABELS: i32 = 70;
-
-const TITLE_SIZE: f64 = 30.0;
-const LABEL_SIZE: f64 = 24.0;
-const TICK_SIZE: f64 = 20.0;
-const LEGEND_SIZE: f64 = 21.0;
-const LINE_WIDTH: u32 = 3;
-
-/// Tableau 10: distinct hues that stay apart for most colour-blind readers.
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
-/// The colour of series `k`.
-pub(super) fn series_colour(k: usize) -> RGBColor {
-    PALETTE[k % PALETTE.len()]
-}
+const PLOT: Rect = layout::single_plot(SINGLE.0, SINGLE.1);
 
 fn draw(
     canvas: &Canvas,
@@ -111,44 +77,24 @@ fn draw(
     x: Range<f64>,
     y: Range<f64>,
 ) -> Result<()> {
-    canvas::text(
-        canvas,
-        &figure.title,
-        &font::bold(TITLE_SIZE, &BLACK),
-        (HPos::Center, VPos::Center),
-        (PLOT.x + PLOT.w / 2, PLOT.y / 2),
-        true,
-    )?;
+    theme::title(canvas, &figure.title, PLOT.x + PLOT.w / 2)?;
     let x_axis = Axis::linear_with_step(x.clone(), Axis::fitting_step(&x, PLOT.w, TICK_SIZE));
     let y_axis = if figure.log_y {
         Axis::log10(y.clone(), (PLOT.h / 50) as usize)
     } else {
         Axis::linear(y.clone(), (PLOT.h / 70) as usize)
     };
-    let area = PLOT.area(canvas, [0, 0, BOTTOM_LABELS, LEFT_LABELS]);
-    let mut chart = ChartBuilder::on(&area)
-        .x_label_area_size(BOTTOM_LABELS)
-        .y_label_area_size(LEFT_LABELS)
-        .build_cartesian_2d(x_axis.coord(), y_axis.coord())?;
-    let x_label = |v: &f64| x_axis.label(v);
-    let y_label = |v: &f64| y_axis.label(v);
-    chart
-        .configure_mesh()
-        .bold_line_style(RGBColor(200, 200, 200).stroke_width(1))
-        .light_line_style(RGBColor(232, 232, 232).stroke_width(1))
-        .x_desc(&figure.x_label)
-        .y_desc(&figure.y_label)
-        .x_label_formatter(&x_label)
-        .y_label_formatter(&y_label)
-        .label_style(font::text(TICK_SIZE, &BLACK))
-        .axis_desc_style(font::text(LABEL_SIZE, &BLACK))
-        .y_label_offset(canvas::text_drop(TICK_SIZE))
-        .set_all_tick_mark_size(6)
-        .draw()?;
+    let mut chart = theme::chart(
+        canvas,
+        PLOT,
+        (&x_axis, &y_axis),
+        (&figure.x_label, &figure.y_label),
+        Grid::Both,
+    )?;
 
     for (k, (series, segments)) in figure.series.iter().zip(lines).enumerate() {
         let colour = series_colour(k);
-        let style = colour.stroke_width(LINE_WIDTH);
+        let style = colour.stroke_width(SERIES_WIDTH);
         if !series.label.is_empty() {
             chart
                 .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
@@ -163,22 +109,9 @@ fn draw(
             }
         }
     }
-    chart
-        .plotting_area()
-        .draw(&plotters::prelude::Rectangle::new(
-            [(x.start, y.start), (x.end, y.end)],
-            BLACK.stroke_width(1),
-        ))?;
+    theme::frame(&chart)?;
     if figure.series.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .position(emptiest_corner(lines, &x, &y))
-            .margin(16)
-            .legend_area_size(40)
-            .label_font(font::text(LEGEND_SIZE, &BLACK))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()?;
+        legend::corner(&mut chart, emptiest_corner(lines, &x, &y))?;
     }
     Ok(())
 }
@@ -205,21 +138,6 @@ fn segments(points: &[(f64, f64)], log_y: bool) -> Vec<Vec<(f64, f64)>> {
         runs.push(run);
     }
     runs
-}
-
-/// The range of `values`, widened around a single value; `None` for no value.
-fn span(values: impl Iterator<Item = f64>) -> Option<Range<f64>> {
-    let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-        (l.min(v), h.max(v))
-    });
-    if low > high {
-        None
-    } else if low == high {
-        let half = if low == 0.0 { 1.0 } else { 0.1 * low.abs() };
-        Some(low - half..high + half)
-    } else {
-        Some(low..high)
-    }
 }
 
 /// The corner of the plot whose legend-sized region holds the fewest points.
@@ -255,8 +173,8 @@ fn emptiest_corner(
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::read_png;
     use super::*;
+    use crate::plot::tests::read_png;
 
     fn figure(series: Vec<Series>, log_y: bool) -> LineFigure {
         LineFigure {
@@ -300,7 +218,7 @@ mod tests {
             let image = read_png(&path);
             assert_eq!((image.width, image.height), (1200, 800));
             for k in 0..3 {
-                let RGBColor(r, g, b) = series_colour(k);
+                let plotters::style::RGBColor(r, g, b) = series_colour(k);
                 let pixels = image.count([r, g, b]);
                 assert!(pixels > 500, "series {k}: {pixels} pixels, log {log_y}");
             }

@@ -9,18 +9,22 @@ use std::ops::Range;
 use std::path::Path;
 
 use anyhow::{Result, bail};
+use plotters::chart::ChartContext;
 use plotters::coord::CoordTranslate;
 use plotters::coord::cartesian::Cartesian3d;
 use plotters::coord::ranged3d::{ProjectionMatrix, ProjectionMatrixBuilder};
-use plotters::prelude::{ChartBuilder, Circle, LineSeries, PathElement, Rectangle, TriangleMarker};
+use plotters::prelude::{ChartBuilder, Circle, LineSeries};
 use plotters::style::text_anchor::{HPos, VPos};
-use plotters::style::{BLACK, Color, RGBColor, TRANSPARENT, WHITE};
+use plotters::style::{BLACK, Color, RGBColor, TRANSPARENT};
 
-use super::axis::{Axis, TickedCoord, round_step};
-use super::canvas::{self, Canvas, Rect};
-use super::font;
-use super::heatmap::fitted;
-use super::line::series_colour;
+use crate::plot::axis::{Axis, TickedCoord, round_step, span};
+use crate::plot::canvas::{self, Canvas, Rect, Supersampled};
+use crate::plot::font;
+use crate::plot::legend::{self, Legend};
+use crate::plot::theme::{
+    self, BOTTOM_LABELS, CAPTION, GRID, Grid, LABEL_SIZE, LEFT_LABELS, LINE_WIDTH, MARGIN,
+    PANEL_GAP, RIGHT_PAD, TICK_MARK, TICK_SIZE, TITLE_BAND, WIDE, series_colour,
+};
 
 /// One set of points of a [`Path3dFigure`]: the true path or one method's estimates of it.
 pub struct Path3dSeries {
@@ -57,13 +61,6 @@ pub fn path3d(path: &Path, figure: &Path3dFigure) -> Result<()> {
     canvas::write_png(path, layout.size, |canvas| layout.draw(canvas, figure))
 }
 
-const WIDTH: i32 = 1600;
-/// Empty border around the figure.
-const MARGIN: i32 = 20;
-/// Height of the band with the figure title, from the top of the canvas.
-const TITLE_BAND: i32 = 80;
-/// Height above each view for its title.
-const CAPTION: i32 = 44;
 /// Width of the 3-D view, its labels included.
 const VIEW_WIDTH: i32 = 900;
 /// Room left and right of the 3-D box, and above and below it, for ticks and axis titles.
@@ -71,29 +68,8 @@ const VIEW_PAD_X: i32 = 110;
 const VIEW_PAD_Y: i32 = 70;
 /// The tallest 3-D box and top view (pixels).
 const MAX_PLOT: i32 = 900;
-/// Width left of the top view for its tick labels and y label.
-const LEFT_LABELS: i32 = 96;
-/// Height below the top view for its tick labels and x label.
-const BOTTOM_LABELS: i32 = 70;
-/// Space right of the top view, for the last tick label.
-const RIGHT_PAD: i32 = 30;
-/// Space between the two views.
-const GAP: i32 = 20;
-/// Height of one line of the legend, and the space above the legend.
-const LEGEND_LINE: i32 = 38;
-const LEGEND_PAD: i32 = 10;
-const LEGEND_SYMBOL: i32 = 30;
-const LEGEND_SYMBOL_GAP: i32 = 10;
-const LEGEND_SPACING: i32 = 36;
 /// The colour of line series (the true path).
 const TRUE_PATH: RGBColor = BLACK;
-
-const TITLE_SIZE: f64 = 34.0;
-const PANEL_TITLE_SIZE: f64 = 26.0;
-const LABEL_SIZE: f64 = 24.0;
-const TICK_SIZE: f64 = 20.0;
-const LEGEND_SIZE: f64 = 22.0;
-const TICK_MARK: i32 = 6;
 /// The z ticks of the 3-D view stand at least this far apart (pixels).
 const Z_TICK_SPACING: i32 = 45;
 
@@ -103,15 +79,12 @@ const PITCH: f64 = 0.35;
 /// The z side of the 3-D box, relative to the longer of x and y, at least and at most.
 const Z_SHARE: Range<f64> = 0.3..1.5;
 
-/// Width of lines through points, and radius of dots (pixels).
-const LINE_WIDTH: u32 = 2;
+/// Radius of dots (pixels).
 const DOT_RADIUS: u32 = 3;
-const ANCHOR_SIZE: i32 = 11;
 
 const PANEL: RGBColor = RGBColor(247, 247, 247);
 /// The shadows of lines on the floor of the 3-D box, and the lines from anchors down to it.
 const SHADOW: RGBColor = RGBColor(195, 195, 195);
-const GRID: RGBColor = RGBColor(215, 215, 215);
 
 /// A point as plotters' 3-D chart takes it: (x, z, -y).
 type Plotted = (f64, f64, f64);
@@ -137,8 +110,9 @@ struct Layout {
     /// The plotting area of the top view, and its tick step on both axes (m).
     top: Rect,
     top_step: f64,
-    /// The lines of the legend: each entry with its width, and the line's centre height.
-    legend: Vec<(Vec<(Entry, i32)>, i32)>,
+    /// The legend band, and the height of its top.
+    legend: Legend<Entry>,
+    legend_top: i32,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -170,7 +144,7 @@ impl Layout {
         }
         font::register()?;
         let points = || runs.iter().flatten().flatten().chain(figure.anchors.iter());
-        let extent = |k: usize| span(points().map(|p| p[k]));
+        let extent = |k: usize| span(points().map(|p| p[k])).unwrap_or(-0.5..0.5);
         let (mut x, mut y, mut z) = (extent(0), extent(1), extent(2));
         let longer = (x.end - x.start).max(y.end - y.start);
         let pad = 0.04 * longer;
@@ -206,7 +180,7 @@ impl Layout {
             z_step,
         ];
 
-        let top_room = WIDTH - 2 * MARGIN - VIEW_WIDTH - GAP - LEFT_LABELS - RIGHT_PAD;
+        let top_room = WIDE - 2 * MARGIN - VIEW_WIDTH - PANEL_GAP - LEFT_LABELS - RIGHT_PAD;
         let aspect = (dy / dx).clamp(0.2, 5.0);
         let mut top_w = top_room;
         let mut top_h = (f64::from(top_w) * aspect).round() as i32;
@@ -226,22 +200,17 @@ impl Layout {
             h: view_h,
         };
         let top = Rect {
-            x: MARGIN + VIEW_WIDTH + GAP + LEFT_LABELS + (top_room - top_w) / 2,
+            x: MARGIN + VIEW_WIDTH + PANEL_GAP + LEFT_LABELS + (top_room - top_w) / 2,
             y: band_top + (band - top_h - BOTTOM_LABELS) / 2,
             w: top_w,
             h: top_h,
         };
 
-        let lines = wrap(legend_entries(figure, &runs), WIDTH - 2 * MARGIN)?;
-        let legend_top = band_top + band + LEGEND_PAD;
-        let legend: Vec<(Vec<(Entry, i32)>, i32)> = lines
-            .into_iter()
-            .enumerate()
-            .map(|(k, line)| (line, legend_top + k as i32 * LEGEND_LINE + LEGEND_LINE / 2))
-            .collect();
-        let height = legend_top + legend.len() as i32 * LEGEND_LINE + MARGIN;
+        let legend = Legend::wrap(legend_entries(figure, &runs), WIDE - 2 * MARGIN)?;
+        let legend_top = band_top + band;
+        let height = legend_top + legend.height() + MARGIN;
         Ok(Layout {
-            size: (WIDTH as u32, height as u32),
+            size: (WIDE as u32, height as u32),
             ranges: [x, y, z],
             runs,
             view,
@@ -250,48 +219,22 @@ impl Layout {
             top,
             top_step,
             legend,
+            legend_top,
         })
     }
 
     fn draw(&self, canvas: &Canvas, figure: &Path3dFigure) -> Result<()> {
-        let title = fitted(
-            font::bold(TITLE_SIZE, &BLACK),
-            &figure.title,
-            WIDTH - 2 * MARGIN,
-            canvas,
-        );
-        canvas::text(
-            canvas,
-            &figure.title,
-            &title,
-            (HPos::Center, VPos::Center),
-            (WIDTH / 2, (MARGIN + TITLE_BAND - CAPTION / 2) / 2),
-            true,
-        )?;
-        let caption = font::bold(PANEL_TITLE_SIZE, &BLACK);
-        let caption_y = TITLE_BAND + CAPTION / 2;
-        canvas::text(
-            canvas,
-            "3-D view",
-            &caption,
-            (HPos::Center, VPos::Center),
-            (self.view.x + self.view.w / 2, caption_y),
-            true,
-        )?;
-        canvas::text(
-            canvas,
-            "top view",
-            &caption,
-            (HPos::Center, VPos::Center),
-            (self.top.x + self.top.w / 2, caption_y),
-            true,
-        )?;
+        theme::title(canvas, &figure.title, WIDE / 2)?;
+        for (view, text) in [(self.view, "3-D view"), (self.top, "top view")] {
+            let under_caption = Rect {
+                y: TITLE_BAND + CAPTION,
+                ..view
+            };
+            theme::caption(canvas, text, under_caption, view.w)?;
+        }
         self.draw_view(canvas, figure)?;
         self.draw_top(canvas, figure)?;
-        for (line, y) in &self.legend {
-            draw_legend_line(canvas, line, *y)?;
-        }
-        Ok(())
+        self.legend.draw(canvas, self.legend_top)
     }
 
     fn draw_view(&self, canvas: &Canvas, figure: &Path3dFigure) -> Result<()> {
@@ -345,23 +288,10 @@ impl Layout {
                 SHADOW.stroke_width(1),
             ))?;
         }
-        for_each_run(figure, &self.runs, |run, line, colour| {
-            if line {
-                chart.draw_series(LineSeries::new(
-                    run.iter().map(plotted),
-                    colour.stroke_width(LINE_WIDTH),
-                ))?;
-            } else {
-                chart.draw_series(
-                    run.iter()
-                        .map(|p| Circle::new(plotted(p), DOT_RADIUS, colour.filled())),
-                )?;
-            }
-            Ok(())
-        })?;
+        draw_runs(&mut chart, figure, &self.runs, plotted)?;
         for anchor in &figure.anchors {
             let at = chart.plotting_area().map_coordinate(&plotted(anchor));
-            draw_anchor(canvas, at)?;
+            theme::anchor(canvas, at)?;
         }
 
         let coord = chart.as_coord_spec();
@@ -422,52 +352,19 @@ impl Layout {
         let [x, y, _] = &self.ranges;
         let x_axis = Axis::linear_with_minor_lines(x.clone(), self.top_step);
         let y_axis = Axis::linear_with_minor_lines(y.clone(), self.top_step);
-        let area = self
-            .top
-            .area(canvas, [0, RIGHT_PAD, BOTTOM_LABELS, LEFT_LABELS]);
-        let mut chart = ChartBuilder::on(&area)
-            .margin_right(RIGHT_PAD)
-            .x_label_area_size(BOTTOM_LABELS)
-            .y_label_area_size(LEFT_LABELS)
-            .build_cartesian_2d(x_axis.coord(), y_axis.coord())?;
-        let x_label = |v: &f64| x_axis.label(v);
-        let y_label = |v: &f64| y_axis.label(v);
-        chart
-            .configure_mesh()
-            .bold_line_style(GRID.stroke_width(1))
-            .light_line_style(RGBColor(238, 238, 238).stroke_width(1))
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .x_label_formatter(&x_label)
-            .y_label_formatter(&y_label)
-            .label_style(font::text(TICK_SIZE, &BLACK))
-            .axis_desc_style(font::text(LABEL_SIZE, &BLACK))
-            .y_label_offset(canvas::text_drop(TICK_SIZE))
-            .set_all_tick_mark_size(TICK_MARK)
-            .draw()?;
+        let mut chart = theme::chart(
+            canvas,
+            self.top,
+            (&x_axis, &y_axis),
+            ("x (m)", "y (m)"),
+            Grid::Both,
+        )?;
         let flat = |p: &[f64; 3]| (p[0], p[1]);
-        for_each_run(figure, &self.runs, |run, line, colour| {
-            if line {
-                chart.draw_series(LineSeries::new(
-                    run.iter().map(flat),
-                    colour.stroke_width(LINE_WIDTH),
-                ))?;
-            } else {
-                chart.draw_series(
-                    run.iter()
-                        .map(|p| Circle::new(flat(p), DOT_RADIUS, colour.filled())),
-                )?;
-            }
-            Ok(())
-        })?;
+        draw_runs(&mut chart, figure, &self.runs, flat)?;
         for anchor in &figure.anchors {
-            draw_anchor(canvas, chart.backend_coord(&flat(anchor)))?;
+            theme::anchor(canvas, chart.backend_coord(&flat(anchor)))?;
         }
-        chart.plotting_area().draw(&Rectangle::new(
-            [(x.start, y.start), (x.end, y.end)],
-            BLACK.stroke_width(1),
-        ))?;
-        Ok(())
+        theme::frame(&chart)
     }
 }
 
@@ -487,19 +384,6 @@ fn runs(points: &[[f64; 3]], line: bool) -> Vec<Vec<[f64; 3]>> {
         runs.push(run);
     }
     runs
-}
-
-/// The range of `values` (at least one), widened around a single value.
-fn span(values: impl Iterator<Item = f64>) -> Range<f64> {
-    let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-        (l.min(v), h.max(v))
-    });
-    if low == high {
-        let half = if low == 0.0 { 0.5 } else { 0.1 * low.abs() };
-        low - half..high + half
-    } else {
-        low..high
-    }
 }
 
 /// The projection of the 3-D view, without its shift to the centre of the view.
@@ -588,13 +472,6 @@ fn tick_direction(begin: (i32, i32), end: (i32, i32), middle: (i32, i32)) -> (i3
     }
 }
 
-/// An anchor: a black triangle with a white halo, centred on the pixel `at`.
-fn draw_anchor(canvas: &Canvas, at: (i32, i32)) -> Result<()> {
-    canvas.draw(&TriangleMarker::new(at, ANCHOR_SIZE + 3, WHITE.filled()))?;
-    canvas.draw(&TriangleMarker::new(at, ANCHOR_SIZE, BLACK.filled()))?;
-    Ok(())
-}
-
 /// The colour of series `k` of `figure`: lines (the true path) black, dot series the palette
 /// in their order among the dot series, so that the methods keep the colours of the other
 /// figures, whose series are the methods alone.
@@ -605,21 +482,37 @@ fn colour(figure: &Path3dFigure, k: usize) -> RGBColor {
     }
 }
 
-/// Calls `draw(run, as_line, colour)` for every run of points of every series: the dot
+/// Draws every run of points of every series on `chart`, each point `p` at `at(p)`: the dot
 /// series first, the lines on top of them (a thin true path stays visible through the dots
 /// of an exact estimate). A run of one point is drawn as a dot.
-fn for_each_run(
+fn draw_runs<'a, CT>(
+    chart: &mut ChartContext<'a, Supersampled<'a>, CT>,
     figure: &Path3dFigure,
     runs: &[Vec<Vec<[f64; 3]>>],
-    mut draw: impl FnMut(&[[f64; 3]], bool, RGBColor) -> Result<()>,
-) -> Result<()> {
+    at: impl Fn(&[f64; 3]) -> CT::From,
+) -> Result<()>
+where
+    CT: CoordTranslate,
+    CT::From: Clone + 'static,
+{
     for lines in [false, true] {
         for (k, (series, runs)) in figure.series.iter().zip(runs).enumerate() {
             if series.line != lines {
                 continue;
             }
+            let colour = colour(figure, k);
             for run in runs {
-                draw(run, series.line && run.len() > 1, colour(figure, k))?;
+                if series.line && run.len() > 1 {
+                    chart.draw_series(LineSeries::new(
+                        run.iter().map(&at),
+                        colour.stroke_width(LINE_WIDTH),
+                    ))?;
+                } else {
+                    chart.draw_series(
+                        run.iter()
+                            .map(|p| Circle::new(at(p), DOT_RADIUS, colour.filled())),
+                    )?;
+                }
             }
         }
     }
@@ -642,71 +535,37 @@ fn legend_entries(figure: &Path3dFigure, runs: &[Vec<Vec<[f64; 3]>>]) -> Vec<Ent
     entries
 }
 
-fn entry_text(entry: &Entry) -> &str {
-    match entry {
-        Entry::Series(_, _, label) => label,
-        Entry::Anchor => "anchor",
-    }
-}
-
-/// `entries` with their widths, as many to a line as fit in `width`.
-fn wrap(entries: Vec<Entry>, width: i32) -> Result<Vec<Vec<(Entry, i32)>>> {
-    let style = font::text(LEGEND_SIZE, &BLACK);
-    let mut lines: Vec<Vec<(Entry, i32)>> = Vec::new();
-    let mut used = 0;
-    for entry in entries {
-        let (text_w, _) = style.font.box_size(entry_text(&entry))?;
-        let w = LEGEND_SYMBOL + LEGEND_SYMBOL_GAP + text_w as i32;
-        match lines.last_mut() {
-            Some(line) if used + LEGEND_SPACING + w <= width => {
-                line.push((entry, w));
-                used += LEGEND_SPACING + w;
-            }
-            _ => {
-                lines.push(vec![(entry, w)]);
-                used = w;
-            }
+impl legend::Entry for Entry {
+    fn text(&self) -> String {
+        match self {
+            Entry::Series(_, _, label) => label.clone(),
+            Entry::Anchor => "anchor".to_owned(),
         }
     }
-    Ok(lines)
-}
 
-/// One line of the legend, centred on the canvas at height `y`.
-fn draw_legend_line(canvas: &Canvas, line: &[(Entry, i32)], y: i32) -> Result<()> {
-    let style = font::text(LEGEND_SIZE, &BLACK);
-    let total = line.iter().map(|(_, w)| w).sum::<i32>() + LEGEND_SPACING * (line.len() as i32 - 1);
-    let mut x = (WIDTH - total) / 2;
-    for (entry, w) in line {
-        let centre = (x + LEGEND_SYMBOL / 2, y);
-        match entry {
-            Entry::Series(k, true, _) => canvas.draw(&PathElement::new(
-                vec![(x + 1, y), (x + LEGEND_SYMBOL - 1, y)],
-                k.stroke_width(LINE_WIDTH + 1),
-            ))?,
-            Entry::Series(k, false, _) => {
+    fn symbol(&self, canvas: &Canvas, left: i32, y: i32) -> Result<()> {
+        let centre = (left + legend::SYMBOL / 2, y);
+        match self {
+            Entry::Series(colour, true, _) => legend::line_symbol(canvas, left, y, *colour),
+            Entry::Series(colour, false, _) => {
                 for dx in [-9, 0, 9] {
-                    canvas.draw(&Circle::new((centre.0 + dx, y), DOT_RADIUS, k.filled()))?;
+                    canvas.draw(&Circle::new(
+                        (centre.0 + dx, y),
+                        DOT_RADIUS,
+                        colour.filled(),
+                    ))?;
                 }
+                Ok(())
             }
-            Entry::Anchor => draw_anchor(canvas, centre)?,
+            Entry::Anchor => theme::anchor(canvas, centre),
         }
-        canvas::text(
-            canvas,
-            entry_text(entry),
-            &style,
-            (HPos::Left, VPos::Center),
-            (x + LEGEND_SYMBOL + LEGEND_SYMBOL_GAP, y),
-            true,
-        )?;
-        x += w + LEGEND_SPACING;
     }
-    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::{helix, path_figure, read_png};
     use super::*;
+    use crate::plot::tests::{helix, path_figure, read_png};
 
     fn rgb(colour: RGBColor) -> [u8; 3] {
         [colour.0, colour.1, colour.2]

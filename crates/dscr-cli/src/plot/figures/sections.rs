@@ -12,17 +12,22 @@ use std::ops::Range;
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use plotters::prelude::{ChartBuilder, Circle as Dot, PathElement, Polygon, Rectangle};
-use plotters::style::text_anchor::{HPos, VPos};
+use plotters::element::DashedPathElement;
+use plotters::prelude::{Circle as Dot, PathElement, Polygon, Rectangle};
 use plotters::style::{BLACK, Color, RGBColor, WHITE};
 
-use super::axis::Axis;
-use super::canvas::{self, Canvas, Rect};
-use super::colour::colour_map;
-use super::font;
-use super::heatmap::{check_grid, edges, fitted};
-use super::line::series_colour;
 use crate::number::count;
+use crate::plot::axis::Axis;
+use crate::plot::canvas::{self, Canvas, Rect};
+use crate::plot::cells::{check_grid, edges};
+use crate::plot::colour::colour_map;
+use crate::plot::font;
+use crate::plot::layout;
+use crate::plot::legend::{self, Legend};
+use crate::plot::theme::{
+    self, Grid, HIGHLIGHT, LEFT_LABELS, LINE_WIDTH, MARGIN, MAX_HEIGHT, NEUTRAL, PANEL_GAP,
+    RIGHT_PAD, TICK_SIZE, TITLE_BAND, over_white, series_colour_but_highlight,
+};
 
 /// Where the inner or outer sphere of one cable's shell meets the plane of a section, in the
 /// plane's coordinates (m).
@@ -104,58 +109,16 @@ pub fn sections(path: &Path, figure: &SectionFigure) -> Result<()> {
 /// about 430 it leaves the panels no room (400 keeps a margin for longer labels).
 pub const MAX_CABLES: usize = 400;
 
-/// Empty border around the figure.
-const MARGIN: i32 = 20;
 /// The width of one panel with its labels, and the space to the next one.
 const PANEL_WIDTH: i32 = 590;
 /// Panels in a row, at most.
 const COLUMNS: usize = 3;
-/// The tallest canvas (pixels); taller sections are drawn to a smaller scale.
-const MAX_HEIGHT: i32 = 1800;
 /// The shortest side of a plotting area (pixels): room for two tick labels.
 const MIN_PLOT: i32 = 160;
-/// Height of the band with the figure title, from the top of the canvas.
-const TITLE_BAND: i32 = 80;
-/// Height above each plot for its title.
-const CAPTION: i32 = 44;
-/// Width left of each plot for its tick labels and y label.
-const LEFT_LABELS: i32 = 96;
-/// Height below each plot for its tick labels and x label.
-const BOTTOM_LABELS: i32 = 70;
-/// Space right of each plot, for the last tick label.
-const RIGHT_PAD: i32 = 30;
-/// Space between the label area of a panel and the plot before it.
-const GAP: i32 = 20;
-/// Height of one line of the legend, and the space above the legend.
-const LEGEND_LINE: i32 = 38;
-const LEGEND_PAD: i32 = 14;
-
-const TITLE_SIZE: f64 = 34.0;
-const PANEL_TITLE_SIZE: f64 = 26.0;
-const LABEL_SIZE: f64 = 24.0;
-const TICK_SIZE: f64 = 20.0;
-const LEGEND_SIZE: f64 = 22.0;
-const TICK_MARK: i32 = 6;
-
-/// Width of the circles and of the bounding box (pixels).
-const LINE_WIDTH: u32 = 2;
 /// Dashes of the inner circles: drawn, left out (pixels).
-const DASH: (f64, f64) = (11.0, 7.0);
+const DASH: (u32, u32) = (11, 7);
 /// Circles are drawn as polylines with points at most this far apart (pixels).
 const ARC_SPACING: f64 = 1.5;
-
-const TRUTH: RGBColor = RGBColor(214, 39, 40);
-const OTHER_MARKER: RGBColor = RGBColor(90, 90, 90);
-/// Circles in the legend entries that say which line is which sphere.
-const SPHERE_KEY: RGBColor = RGBColor(90, 90, 90);
-const GRID: RGBColor = RGBColor(215, 215, 215);
-const MINOR_GRID: RGBColor = RGBColor(238, 238, 238);
-
-/// `colour` drawn with opacity `alpha` on white.
-fn over_white(colour: RGBColor, alpha: f64) -> RGBColor {
-    let mix = |c: u8| (alpha * f64::from(c) + (1.0 - alpha) * 255.0).round() as u8;
-    RGBColor(mix(colour.0), mix(colour.1), mix(colour.2))
-}
 
 /// The colour of the region: viridis' middle, as if drawn at 35 % opacity on white.
 fn region_colour() -> RGBColor {
@@ -165,8 +128,7 @@ fn region_colour() -> RGBColor {
 /// The colour of cable `cable` (from 1): the line plots' palette without its red, which is
 /// the true position's.
 fn cable_colour(cable: usize) -> RGBColor {
-    const NOT_RED: [usize; 9] = [0, 1, 2, 4, 5, 6, 7, 8, 9];
-    series_colour(NOT_RED[cable.saturating_sub(1) % NOT_RED.len()])
+    series_colour_but_highlight(cable.saturating_sub(1))
 }
 
 /// The axis ranges of a panel, x then y (m).
@@ -203,19 +165,6 @@ enum LegendEntry {
     Marker(Symbol, String),
 }
 
-impl LegendEntry {
-    fn text(&self) -> String {
-        match self {
-            LegendEntry::Region => "feasible region".to_owned(),
-            LegendEntry::Cable(cable) => format!("cable {cable}"),
-            LegendEntry::Outer => "outer sphere L + R".to_owned(),
-            LegendEntry::Inner => "inner sphere L \u{2212} R".to_owned(),
-            LegendEntry::BoundingBox => "bounding box".to_owned(),
-            LegendEntry::Marker(_, label) => label.clone(),
-        }
-    }
-}
-
 /// Where every part of a figure goes, worked out (and the figure checked) before drawing.
 #[derive(Debug)]
 struct Layout {
@@ -228,8 +177,9 @@ struct Layout {
     scale: f64,
     /// The tick step of every axis (m).
     step: f64,
-    /// The lines of the legend: each entry with its width, and the line's centre height.
-    legend: Vec<(Vec<(LegendEntry, i32)>, i32)>,
+    /// The legend band, and the height of its top.
+    legend: Legend<LegendEntry>,
+    legend_top: i32,
 }
 
 impl Layout {
@@ -238,20 +188,11 @@ impl Layout {
         font::register()?;
         let n = figure.panels.len();
         let cols = n.min(COLUMNS);
-        let rows: Vec<Range<usize>> = (0..n)
-            .step_by(cols)
-            .map(|first| first..(first + cols).min(n))
-            .collect();
+        let rows = layout::rows(n, cols);
         let width = 2 * MARGIN + cols as i32 * PANEL_WIDTH;
 
-        let lines = wrap(legend_entries(figure), width - 2 * MARGIN)?;
-        let legend_h = if lines.is_empty() {
-            0
-        } else {
-            LEGEND_PAD + lines.len() as i32 * LEGEND_LINE
-        };
-        let fixed_h =
-            TITLE_BAND + rows.len() as i32 * (CAPTION + BOTTOM_LABELS) + legend_h + MARGIN;
+        let legend = Legend::wrap(legend_entries(figure), width - 2 * MARGIN)?;
+        let fixed_h = layout::fixed_height(rows.len(), legend.height());
 
         let mut views: Vec<View> = figure
             .panels
@@ -286,32 +227,9 @@ impl Layout {
             );
         }
 
-        let mut plots = Vec::with_capacity(n);
-        let mut top = TITLE_BAND;
-        for row in &rows {
-            let sizes: Vec<(i32, i32)> = views[row.clone()]
-                .iter()
-                .map(|(x, y)| (pixels(x), pixels(y)))
-                .collect();
-            let content: i32 = sizes
-                .iter()
-                .map(|(w, _)| LEFT_LABELS + w + RIGHT_PAD)
-                .sum::<i32>()
-                + GAP * (sizes.len() as i32 - 1);
-            let mut x = (width - content) / 2 + LEFT_LABELS;
-            for &(w, h) in &sizes {
-                plots.push(Rect {
-                    x,
-                    y: top + CAPTION,
-                    w,
-                    h,
-                });
-                x += w + RIGHT_PAD + GAP + LEFT_LABELS;
-            }
-            let tallest = sizes.iter().map(|s| s.1).max().unwrap_or(0);
-            top += CAPTION + tallest + BOTTOM_LABELS;
-        }
-        let height = top + legend_h + MARGIN;
+        let sizes: Vec<(i32, i32)> = views.iter().map(|(x, y)| (pixels(x), pixels(y))).collect();
+        let (plots, top) = layout::centred_rows(&sizes, &rows, width, PANEL_GAP, TITLE_BAND);
+        let height = top + legend.height() + MARGIN;
         let step = views
             .iter()
             .zip(&plots)
@@ -322,16 +240,6 @@ impl Layout {
                 ]
             })
             .fold(0.0, f64::max);
-        let legend = lines
-            .into_iter()
-            .enumerate()
-            .map(|(k, line)| {
-                (
-                    line,
-                    top + LEGEND_PAD + k as i32 * LEGEND_LINE + LEGEND_LINE / 2,
-                )
-            })
-            .collect();
         Ok(Layout {
             size: (width as u32, height as u32),
             views,
@@ -339,32 +247,16 @@ impl Layout {
             scale,
             step,
             legend,
+            legend_top: top,
         })
     }
 
     fn draw(&self, canvas: &Canvas, figure: &SectionFigure) -> Result<()> {
-        let width = self.size.0 as i32;
-        let title = fitted(
-            font::bold(TITLE_SIZE, &BLACK),
-            &figure.title,
-            width - 2 * MARGIN,
-            canvas,
-        );
-        canvas::text(
-            canvas,
-            &figure.title,
-            &title,
-            (HPos::Center, VPos::Center),
-            (width / 2, (MARGIN + TITLE_BAND - CAPTION / 2) / 2),
-            true,
-        )?;
+        theme::title(canvas, &figure.title, self.size.0 as i32 / 2)?;
         for (k, panel) in figure.panels.iter().enumerate() {
             self.draw_panel(canvas, panel, k)?;
         }
-        for (line, y) in &self.legend {
-            draw_legend_line(canvas, line, width, *y)?;
-        }
-        Ok(())
+        self.legend.draw(canvas, self.legend_top)
     }
 
     fn draw_panel(&self, canvas: &Canvas, panel: &SectionPanel, k: usize) -> Result<()> {
@@ -373,27 +265,13 @@ impl Layout {
         let (x, y) = view;
         let x_axis = Axis::linear_with_minor_lines(x.clone(), self.step);
         let y_axis = Axis::linear_with_minor_lines(y.clone(), self.step);
-        let area = plot.area(canvas, [0, RIGHT_PAD, BOTTOM_LABELS, LEFT_LABELS]);
-        let mut chart = ChartBuilder::on(&area)
-            .margin_right(RIGHT_PAD)
-            .x_label_area_size(BOTTOM_LABELS)
-            .y_label_area_size(LEFT_LABELS)
-            .build_cartesian_2d(x_axis.coord(), y_axis.coord())?;
-        let x_label = |v: &f64| x_axis.label(v);
-        let y_label = |v: &f64| y_axis.label(v);
-        chart
-            .configure_mesh()
-            .bold_line_style(GRID.stroke_width(1))
-            .light_line_style(MINOR_GRID.stroke_width(1))
-            .x_desc(&panel.x_label)
-            .y_desc(&panel.y_label)
-            .x_label_formatter(&x_label)
-            .y_label_formatter(&y_label)
-            .label_style(font::text(TICK_SIZE, &BLACK))
-            .axis_desc_style(font::text(LABEL_SIZE, &BLACK))
-            .y_label_offset(canvas::text_drop(TICK_SIZE))
-            .set_all_tick_mark_size(TICK_MARK)
-            .draw()?;
+        let mut chart = theme::chart(
+            canvas,
+            plot,
+            (&x_axis, &y_axis),
+            (&panel.x_label, &panel.y_label),
+            Grid::Both,
+        )?;
 
         chart.draw_series(
             region_cells(panel, view)
@@ -409,13 +287,13 @@ impl Layout {
         }
         let spacing = ARC_SPACING / self.scale;
         for circle in &panel.circles {
-            let mut runs = clipped(&arc(circle, view, spacing), view);
-            if circle.inner {
-                runs = dashed(runs, DASH.0 / self.scale, DASH.1 / self.scale);
-            }
             let style = cable_colour(circle.cable).stroke_width(LINE_WIDTH);
-            for run in runs {
-                area.draw(&PathElement::new(run, style))?;
+            for run in clipped(&arc(circle, view, spacing), view) {
+                if circle.inner {
+                    area.draw(&DashedPathElement::new(run, DASH.0, DASH.1, style))?;
+                } else {
+                    area.draw(&PathElement::new(run, style))?;
+                }
             }
         }
         // The centroid last, on top of a true position it may hide.
@@ -436,26 +314,8 @@ impl Layout {
                 chart.backend_coord(&marker.at),
             )?;
         }
-        area.draw(&Rectangle::new(
-            [(x.start, y.start), (x.end, y.end)],
-            BLACK.stroke_width(1),
-        ))?;
-
-        let room = plot.w + LEFT_LABELS;
-        let style = fitted(
-            font::bold(PANEL_TITLE_SIZE, &BLACK),
-            &panel.title,
-            room,
-            canvas,
-        );
-        canvas::text(
-            canvas,
-            &panel.title,
-            &style,
-            (HPos::Center, VPos::Center),
-            (plot.x + plot.w / 2, plot.y - CAPTION / 2),
-            true,
-        )
+        theme::frame(&chart)?;
+        theme::caption(canvas, &panel.title, plot, plot.w + LEFT_LABELS)
     }
 }
 
@@ -532,7 +392,8 @@ fn fitting_scale(views: &[View], rows: &[Range<usize>], width: i32, fixed_h: i32
         .iter()
         .map(|row| {
             let count = row.len() as i32;
-            let room = width - 2 * MARGIN - count * (LEFT_LABELS + RIGHT_PAD) - (count - 1) * GAP;
+            let room =
+                width - 2 * MARGIN - count * (LEFT_LABELS + RIGHT_PAD) - (count - 1) * PANEL_GAP;
             f64::from(room) / views[row.clone()].iter().map(|v| span(&v.0)).sum::<f64>()
         })
         .fold(f64::INFINITY, f64::min);
@@ -690,45 +551,6 @@ fn clip_segment(a: Point, b: Point, (x, y): &View) -> Option<(Point, Point)> {
     Some((from, to))
 }
 
-/// `runs` cut into dashes `on` long with gaps `off` long (in the units of the points),
-/// the pattern starting afresh on each run.
-fn dashed(runs: Vec<Vec<Point>>, on: f64, off: f64) -> Vec<Vec<Point>> {
-    let mut dashes = Vec::new();
-    for run in runs {
-        let mut phase = 0.0;
-        let mut dash = vec![run[0]];
-        for pair in run.windows(2) {
-            let (mut a, b) = (pair[0], pair[1]);
-            let mut left = (b.0 - a.0).hypot(b.1 - a.1);
-            while left > 0.0 {
-                let drawing = phase < on;
-                let step = left.min(if drawing {
-                    on - phase
-                } else {
-                    on + off - phase
-                });
-                let t = step / left;
-                a = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-                left -= step;
-                phase += step;
-                if drawing {
-                    dash.push(a);
-                    if phase >= on {
-                        dashes.push(std::mem::take(&mut dash));
-                    }
-                } else if phase >= on + off {
-                    phase = 0.0;
-                    dash = vec![a];
-                }
-            }
-        }
-        if dash.len() >= 2 {
-            dashes.push(dash);
-        }
-    }
-    dashes
-}
-
 /// The legend: the region, one entry per cable, which line is which sphere, the bounding
 /// box and one entry per marker label, each only when something in the figure has it.
 fn legend_entries(figure: &SectionFigure) -> Vec<LegendEntry> {
@@ -770,107 +592,43 @@ fn legend_entries(figure: &SectionFigure) -> Vec<LegendEntry> {
     entries
 }
 
-const LEGEND_SYMBOL: i32 = 30;
-const LEGEND_SYMBOL_GAP: i32 = 10;
-const LEGEND_SPACING: i32 = 30;
-
-/// `entries` with their widths, in as few lines no wider than `width` as they fit in, the
-/// lines about equally long.
-fn wrap(entries: Vec<LegendEntry>, width: i32) -> Result<Vec<Vec<(LegendEntry, i32)>>> {
-    let style = font::text(LEGEND_SIZE, &BLACK);
-    let mut sized = Vec::with_capacity(entries.len());
-    for entry in entries {
-        let (text_w, _) = style.font.box_size(&entry.text())?;
-        let w = LEGEND_SYMBOL + LEGEND_SYMBOL_GAP + text_w as i32;
-        sized.push((entry, w));
-    }
-    let count = fill(&sized, width).len();
-    // The narrowest lines that take no more of them.
-    let total = sized.iter().map(|(_, w)| w + LEGEND_SPACING).sum::<i32>();
-    let mut limit = total / count.max(1) as i32;
-    while limit < width && fill(&sized, limit).len() > count {
-        limit += 10;
-    }
-    Ok(fill(&sized, limit.min(width)))
-}
-
-/// `entries` in order, as many to a line as fit in `width` (an entry wider than that on a
-/// line of its own).
-fn fill(entries: &[(LegendEntry, i32)], width: i32) -> Vec<Vec<(LegendEntry, i32)>> {
-    let mut lines: Vec<Vec<(LegendEntry, i32)>> = Vec::new();
-    let mut used = 0;
-    for (entry, w) in entries {
-        match lines.last_mut() {
-            Some(line) if used + LEGEND_SPACING + w <= width => {
-                line.push((entry.clone(), *w));
-                used += LEGEND_SPACING + w;
-            }
-            _ => {
-                lines.push(vec![(entry.clone(), *w)]);
-                used = *w;
-            }
+impl legend::Entry for LegendEntry {
+    fn text(&self) -> String {
+        match self {
+            LegendEntry::Region => "feasible region".to_owned(),
+            LegendEntry::Cable(cable) => format!("cable {cable}"),
+            LegendEntry::Outer => "outer sphere L + R".to_owned(),
+            LegendEntry::Inner => "inner sphere L \u{2212} R".to_owned(),
+            LegendEntry::BoundingBox => "bounding box".to_owned(),
+            LegendEntry::Marker(_, label) => label.clone(),
         }
     }
-    lines
-}
 
-/// One line of the legend, centred on a canvas `width` wide at height `y`.
-fn draw_legend_line(
-    canvas: &Canvas,
-    line: &[(LegendEntry, i32)],
-    width: i32,
-    y: i32,
-) -> Result<()> {
-    let style = font::text(LEGEND_SIZE, &BLACK);
-    let total = line.iter().map(|(_, w)| w).sum::<i32>() + LEGEND_SPACING * (line.len() as i32 - 1);
-    let mut x = (width - total) / 2;
-    for (entry, w) in line {
-        let (left, right) = (x + 1, x + LEGEND_SYMBOL - 1);
-        let segment = vec![
-            (f64::from(left), f64::from(y)),
-            (f64::from(right), f64::from(y)),
-        ];
-        let solid = |colour: RGBColor| {
-            canvas.draw(&PathElement::new(
-                vec![(left, y), (right, y)],
-                colour.stroke_width(LINE_WIDTH + 1),
-            ))
-        };
-        match entry {
+    fn symbol(&self, canvas: &Canvas, x: i32, y: i32) -> Result<()> {
+        let (left, right) = (x + 1, x + legend::SYMBOL - 1);
+        match self {
             LegendEntry::Region => {
                 let corners = [(left, y - 9), (right, y + 9)];
                 canvas.draw(&Rectangle::new(corners, region_colour().filled()))?;
             }
-            LegendEntry::Cable(cable) => solid(cable_colour(*cable))?,
-            LegendEntry::Outer => solid(SPHERE_KEY)?,
-            LegendEntry::Inner => {
-                for dash in dashed(vec![segment], DASH.0, DASH.1 * 0.6) {
-                    let ends: Vec<(i32, i32)> = dash
-                        .iter()
-                        .map(|p| (p.0.round() as i32, p.1.round() as i32))
-                        .collect();
-                    canvas.draw(&PathElement::new(ends, SPHERE_KEY.stroke_width(LINE_WIDTH)))?;
-                }
-            }
+            LegendEntry::Cable(cable) => legend::line_symbol(canvas, x, y, cable_colour(*cable))?,
+            LegendEntry::Outer => legend::line_symbol(canvas, x, y, NEUTRAL)?,
+            LegendEntry::Inner => canvas.draw(&DashedPathElement::new(
+                [(left, y), (right, y)],
+                DASH.0,
+                DASH.1 * 3 / 5,
+                NEUTRAL.stroke_width(LINE_WIDTH),
+            ))?,
             LegendEntry::BoundingBox => {
                 let corners = [(left + 3, y - 9), (right - 3, y + 9)];
                 canvas.draw(&Rectangle::new(corners, BLACK.stroke_width(LINE_WIDTH)))?;
             }
             LegendEntry::Marker(symbol, _) => {
-                draw_marker(canvas, *symbol, (x + LEGEND_SYMBOL / 2, y))?;
+                draw_marker(canvas, *symbol, (x + legend::SYMBOL / 2, y))?;
             }
         }
-        canvas::text(
-            canvas,
-            &entry.text(),
-            &style,
-            (HPos::Left, VPos::Center),
-            (x + LEGEND_SYMBOL + LEGEND_SYMBOL_GAP, y),
-            true,
-        )?;
-        x += w + LEGEND_SPACING;
+        Ok(())
     }
-    Ok(())
 }
 
 /// Draws the marker `symbol` centred on the pixel `(x, y)` of the canvas.
@@ -898,14 +656,14 @@ fn draw_marker(canvas: &Canvas, symbol: Symbol, (x, y): (i32, i32)) -> Result<()
                     )
                 })
                 .collect();
-            canvas.draw(&Polygon::new(star.clone(), TRUTH.filled()))?;
+            canvas.draw(&Polygon::new(star.clone(), HIGHLIGHT.filled()))?;
             let mut outline = star.clone();
             outline.push(star[0]);
             canvas.draw(&PathElement::new(outline, BLACK.stroke_width(1)))?;
         }
         Symbol::Other => {
             canvas.draw(&Dot::new((x, y), 7, WHITE.filled()))?;
-            canvas.draw(&Dot::new((x, y), 5, OTHER_MARKER.filled()))?;
+            canvas.draw(&Dot::new((x, y), 5, NEUTRAL.filled()))?;
         }
     }
     Ok(())
@@ -913,8 +671,8 @@ fn draw_marker(canvas: &Canvas, symbol: Symbol, (x, y): (i32, i32)) -> Result<()
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::{read_png, samples};
     use super::*;
+    use crate::plot::tests::{read_png, samples};
 
     /// The pixel where panel `k` of `layout` draws `(x, y)` (m).
     fn pixel(layout: &Layout, k: usize, (x, y): Point) -> (i32, i32) {
@@ -1059,7 +817,7 @@ mod tests {
             );
             // The truth's red star.
             let (tx, ty) = pixel(&layout, k, (0.02, 0.03));
-            assert_eq!(image.pixel(tx, ty), rgb(TRUTH), "panel {k}");
+            assert_eq!(image.pixel(tx, ty), rgb(HIGHLIGHT), "panel {k}");
         }
         for cable in 1..=2 {
             let pixels = image.count(rgb(cable_colour(cable)));
@@ -1092,12 +850,12 @@ mod tests {
         );
         font::register().unwrap();
         // A narrow figure wraps its legend into lines that fit.
-        let lines = wrap(entries, 600).unwrap();
+        let lines = Legend::wrap(entries, 600).unwrap().lines;
         assert_eq!(lines.len(), 3);
         let used: Vec<i32> = lines
             .iter()
             .map(|line| {
-                line.iter().map(|(_, w)| w).sum::<i32>() + LEGEND_SPACING * (line.len() as i32 - 1)
+                line.iter().map(|(_, w)| w).sum::<i32>() + legend::SPACING * (line.len() as i32 - 1)
             })
             .collect();
         let (shortest, longest) = (used.iter().min().unwrap(), used.iter().max().unwrap());
@@ -1105,7 +863,7 @@ mod tests {
         let single = two_shells(&xs, &ys, &inside, 1);
         let layout = Layout::of(&single).unwrap();
         assert_eq!(layout.size.0, 630);
-        assert!(layout.legend.len() >= 2);
+        assert!(layout.legend.lines.len() >= 2);
     }
 
     #[test]
@@ -1158,26 +916,49 @@ mod tests {
         }
     }
 
+    /// plotters' dashes along the clipped arcs: the inner circles are drawn in pieces, the
+    /// outer ones whole.
     #[test]
-    fn dashes_alternate_along_the_line_and_turn_its_corners() {
-        let line = vec![vec![(0.0, 0.0), (10.0, 0.0), (10.0, 10.0)]];
-        let dashes = dashed(line, 3.0, 1.0);
-        let close = |a: Point, b: Point| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
-        let expected: [&[Point]; 5] = [
-            &[(0.0, 0.0), (3.0, 0.0)],
-            &[(4.0, 0.0), (7.0, 0.0)],
-            &[(8.0, 0.0), (10.0, 0.0), (10.0, 1.0)],
-            &[(10.0, 2.0), (10.0, 5.0)],
-            &[(10.0, 6.0), (10.0, 9.0)],
-        ];
-        assert_eq!(dashes.len(), expected.len(), "{dashes:?}");
-        for (dash, expected) in dashes.iter().zip(expected) {
-            assert_eq!(dash.len(), expected.len(), "{dash:?}");
-            assert!(
-                dash.iter().zip(expected).all(|(a, b)| close(*a, *b)),
-                "{dash:?}"
-            );
-        }
+    fn inner_circles_are_dashed_and_outer_ones_solid() {
+        let (xs, ys, inside) = grid();
+        let mut figure = two_shells(&xs, &ys, &inside, 1);
+        figure.panels[0].markers.clear();
+        figure.panels[0].rectangle = None;
+        let layout = Layout::of(&figure).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sections.png");
+        sections(&path, &figure).unwrap();
+        let image = read_png(&path);
+        // Along cable 1's circles (about (-5, 0)), through the view from y = -0.25 to 0.25 m:
+        // how often each is in the cable's colour.
+        let colour = rgb(cable_colour(1));
+        let drawn = |radius: f64| {
+            let hits: Vec<bool> = (0..400)
+                .map(|k| {
+                    let angle = -0.05 + 0.1 * f64::from(k) / 399.0;
+                    let at = (-5.0 + radius * angle.cos(), radius * angle.sin());
+                    let (px, py) = pixel(&layout, 0, at);
+                    (px - 2..=px + 2).any(|x| {
+                        let p = image.pixel(x, py);
+                        p.iter().zip(colour).all(|(a, b)| a.abs_diff(b) <= 40)
+                    })
+                })
+                .collect();
+            let changes = hits.windows(2).filter(|w| w[0] != w[1]).count();
+            (hits.iter().filter(|h| **h).count(), changes)
+        };
+        let (outer, outer_changes) = drawn(RADII.1);
+        // Solid but where cable 2's circles cross it.
+        assert!(
+            outer >= 390 && outer_changes <= 4,
+            "{outer}, {outer_changes}"
+        );
+        let (inner, inner_changes) = drawn(RADII.0);
+        assert!(
+            (150..350).contains(&inner),
+            "{inner} of 400 along the inner circle"
+        );
+        assert!(inner_changes >= 10, "{inner_changes} dashes and gaps");
     }
 
     #[test]
