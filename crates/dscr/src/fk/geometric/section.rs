@@ -25,17 +25,25 @@ use crate::robot::check_position;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SectionPlane {
-    /// The axis normal to the plane: 0 for x, 1 for y, 2 for z.
-    normal: usize,
+    /// The axis normal to the plane.
+    normal: Normal,
     /// The plane's coordinate along its normal (m).
     level: f64,
+}
+
+/// The axis normal to a [`SectionPlane`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Normal {
+    X,
+    Y,
+    Z,
 }
 
 impl SectionPlane {
     /// The horizontal plane at height `z` (m); its coordinates are (x, y).
     pub fn at_z(z: f64) -> Self {
         Self {
-            normal: 2,
+            normal: Normal::Z,
             level: z,
         }
     }
@@ -43,7 +51,7 @@ impl SectionPlane {
     /// The vertical plane `y = y` (m); its coordinates are (x, z).
     pub fn at_y(y: f64) -> Self {
         Self {
-            normal: 1,
+            normal: Normal::Y,
             level: y,
         }
     }
@@ -51,7 +59,7 @@ impl SectionPlane {
     /// The vertical plane `x = x` (m); its coordinates are (y, z).
     pub fn at_x(x: f64) -> Self {
         Self {
-            normal: 0,
+            normal: Normal::X,
             level: x,
         }
     }
@@ -68,7 +76,11 @@ impl SectionPlane {
 
     /// The axis normal to the plane: 0 for x, 1 for y, 2 for z.
     pub fn normal(&self) -> usize {
-        self.normal
+        match self.normal {
+            Normal::X => 0,
+            Normal::Y => 1,
+            Normal::Z => 2,
+        }
     }
 
     /// The plane's coordinate along its [`normal`](Self::normal) (m): its height for a
@@ -79,32 +91,45 @@ impl SectionPlane {
 
     /// Whether the plane is horizontal (normal to z).
     pub fn is_horizontal(&self) -> bool {
-        self.normal == 2
+        self.normal == Normal::Z
     }
 
     /// The axes of the plane's two coordinates, in increasing order (0 x, 1 y, 2 z).
     pub fn axes(&self) -> [usize; 2] {
         match self.normal {
-            0 => [1, 2],
-            1 => [0, 2],
-            _ => [0, 1],
+            Normal::X => [1, 2],
+            Normal::Y => [0, 2],
+            Normal::Z => [0, 1],
         }
     }
 
     /// The point of the workspace (m) at plane coordinates `[u, v]` (m).
     pub fn point(&self, [u, v]: [f64; 2]) -> Vector3<f64> {
-        let [a, b] = self.axes();
-        let mut p = Vector3::zeros();
-        p[self.normal] = self.level;
-        p[a] = u;
-        p[b] = v;
-        p
+        let level = self.level;
+        match self.normal {
+            Normal::X => Vector3::new(level, u, v),
+            Normal::Y => Vector3::new(u, level, v),
+            Normal::Z => Vector3::new(u, v, level),
+        }
     }
 
     /// The plane coordinates (m) of `point` (m) projected on the plane.
     pub fn coordinates(&self, point: &Vector3<f64>) -> [f64; 2] {
-        let [a, b] = self.axes();
-        [point[a], point[b]]
+        match self.normal {
+            Normal::X => [point.y, point.z],
+            Normal::Y => [point.x, point.z],
+            Normal::Z => [point.x, point.y],
+        }
+    }
+
+    /// The signed distance (m) from the plane to `point` (m), along its normal.
+    pub fn distance(&self, point: &Vector3<f64>) -> f64 {
+        let along = match self.normal {
+            Normal::X => point.x,
+            Normal::Y => point.y,
+            Normal::Z => point.z,
+        };
+        along - self.level
     }
 }
 
@@ -177,9 +202,13 @@ pub struct Section {
 }
 
 impl Section {
-    /// The point (m) of cell `(iu, iv)`'s centre.
-    pub fn point(&self, iu: usize, iv: usize) -> Vector3<f64> {
-        self.plane.point([self.us[iu], self.vs[iv]])
+    /// Every cell centre (m) with whether it lies in the region, row by row as in
+    /// [`inside`](Self::inside).
+    pub fn cells(&self) -> impl Iterator<Item = (Vector3<f64>, bool)> + '_ {
+        self.vs
+            .iter()
+            .flat_map(move |&v| self.us.iter().map(move |&u| self.plane.point([u, v])))
+            .zip(self.inside.iter().copied())
     }
 }
 
@@ -211,22 +240,22 @@ impl Geometric {
                 max: Self::MAX_SECTION_RESOLUTION,
             });
         }
-        let [low, high] = window;
         for corner in window {
             check_position("section window corner", &plane.point(corner))?;
         }
-        if !(low[0] < high[0] && low[1] < high[1]) {
+        let [[u0, v0], [u1, v1]] = window;
+        if !(u0 < u1 && v0 < v1) {
             return Err(Error::EmptySectionWindow {
-                min: low,
-                max: high,
+                min: [u0, v0],
+                max: [u1, v1],
             });
         }
-        let centres = |k: usize| -> Vec<f64> {
+        let centres = |low: f64, high: f64| -> Vec<f64> {
             (0..resolution)
-                .map(|i| low[k] + (high[k] - low[k]) * (i as f64 + 0.5) / resolution as f64)
+                .map(|i| low + (high - low) * (i as f64 + 0.5) / resolution as f64)
                 .collect()
         };
-        let (us, vs) = (centres(0), centres(1));
+        let (us, vs) = (centres(u0, u1), centres(v0, v1));
         let inside = vs
             .iter()
             .flat_map(|&v| us.iter().map(move |&u| [u, v]))
@@ -247,7 +276,7 @@ impl Geometric {
         let mut circles = Vec::with_capacity(2 * g.cable_count());
         for (i, (relative, length)) in g.anchors.iter().zip(g.lengths(readings)).enumerate() {
             let anchor = relative + g.origin;
-            let d = plane.level() - anchor[plane.normal()];
+            let d = -plane.distance(&anchor);
             for (r, sphere) in [
                 (length - self.radius, ShellSphere::Inner),
                 (length + self.radius, ShellSphere::Outer),
@@ -291,15 +320,13 @@ mod tests {
             assert_eq!((section.us.len(), section.vs.len()), (61, 61));
             assert!(section.inside.contains(&true), "{plane:?}");
             assert!(section.inside.contains(&false), "{plane:?}");
-            for iv in 0..61 {
-                for iu in 0..61 {
-                    let p = section.point(iu, iv);
-                    assert_eq!(p[plane.normal()], plane.level());
-                    let inside = section.inside[iv * 61 + iu];
-                    assert_eq!(geometric.contains(&lengths, &p).unwrap(), inside, "{p:?}");
-                    if inside {
-                        assert!((0..3).all(|k| region.min[k] <= p[k] && p[k] <= region.max[k]));
-                    }
+            assert_eq!(section.cells().count(), 61 * 61);
+            for (k, (p, inside)) in section.cells().enumerate() {
+                assert_eq!(p, plane.point([section.us[k % 61], section.vs[k / 61]]));
+                assert_eq!(plane.distance(&p), 0.0);
+                assert_eq!(geometric.contains(&lengths, &p).unwrap(), inside, "{p:?}");
+                if inside {
+                    assert!((0..3).all(|k| region.min[k] <= p[k] && p[k] <= region.max[k]));
                 }
             }
             // Cell centres, half a cell in from the window's edges.
