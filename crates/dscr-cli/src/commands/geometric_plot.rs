@@ -73,17 +73,22 @@ pub fn run(
     let (lo, hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
 
     let radius = options.anchor_radius();
-    let mut grids = Vec::with_capacity(3);
-    for plane in SectionPlane::through(&centroid) {
-        let window = [plane.coordinates(&lo), plane.coordinates(&hi)];
-        grids.push(geometric.section(lengths, &plane, window, SECTION_GRID)?);
-    }
-    let panels = grids
+    let sections = SectionPlane::through(&centroid)
+        .iter()
+        .map(|plane| {
+            let window = [plane.coordinates(&lo), plane.coordinates(&hi)];
+            geometric.section(lengths, plane, window, SECTION_GRID)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let panels = sections
         .iter()
         .map(|section| {
             let plane = &section.plane;
+            let in_plane = |p: &Vector3<f64>| {
+                let [u, v] = plane.coordinates(p);
+                (u, v)
+            };
             let [a, b] = plane.axes();
-            let fixed = plane.normal();
             let level = plane.level();
             let circles = section
                 .circles
@@ -96,12 +101,12 @@ pub fn run(
                 })
                 .collect();
             let mut markers = vec![plot::Marker {
-                at: (centroid[a], centroid[b]),
+                at: in_plane(&centroid),
                 label: "centroid".to_owned(),
             }];
             if let Some(t) = &truth {
                 markers.push(plot::Marker {
-                    at: (t[a], t[b]),
+                    at: in_plane(t),
                     label: "truth".to_owned(),
                 });
             }
@@ -111,7 +116,7 @@ pub fn run(
                 "vertical"
             };
             plot::SectionPanel {
-                title: format!("{kind} section {} = {level:.3} m", AXES[fixed]),
+                title: format!("{kind} section {} = {level:.3} m", AXES[plane.normal()]),
                 x_label: format!("{} (m)", AXES[a]),
                 y_label: format!("{} (m)", AXES[b]),
                 xs: &section.us,
@@ -119,11 +124,8 @@ pub fn run(
                 inside: &section.inside,
                 circles,
                 markers,
-                rectangle: Some((
-                    (region.min[a], region.min[b]),
-                    (region.max[a], region.max[b]),
-                )),
-                view: ((lo[a], lo[b]), (hi[a], hi[b])),
+                rectangle: Some((in_plane(&region.min), in_plane(&region.max))),
+                view: (in_plane(&lo), in_plane(&hi)),
             }
         })
         .collect();
