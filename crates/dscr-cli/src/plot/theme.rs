@@ -122,11 +122,11 @@ pub(super) fn fitted<'a>(
     TextStyle { font, ..style }
 }
 
-/// The figure title, centred on `centre` across the top band, made smaller when it would
-/// reach into the canvas's margins.
-pub(super) fn title(canvas: &Canvas, text: &str, centre: i32) -> Result<()> {
+/// The figure title, centred across the top band, made smaller when it would reach into the
+/// canvas's margins.
+pub(super) fn title(canvas: &Canvas, text: &str) -> Result<()> {
     let canvas_width = canvas.dim_in_pixel().0 as i32;
-    let width = 2 * (centre - MARGIN).min(canvas_width - MARGIN - centre);
+    let (centre, width) = (canvas_width / 2, canvas_width - 2 * MARGIN);
     let style = fitted(font::bold(TITLE_SIZE, &BLACK), text, width, canvas);
     let y = (MARGIN + TITLE_BAND - CAPTION / 2) / 2;
     canvas::text(

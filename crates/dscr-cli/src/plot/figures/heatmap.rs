@@ -229,7 +229,7 @@ impl Layout {
     }
 
     fn draw(&self, canvas: &Canvas, figure: &HeatmapFigure) -> Result<()> {
-        theme::title(canvas, &figure.title, WIDE / 2)?;
+        theme::title(canvas, &figure.title)?;
         let x_axis = Axis::linear_with_step(self.x.clone(), self.step.0);
         let y_axis = Axis::linear_with_step(self.y.clone(), self.step.1);
         for (k, (panel, plot)) in figure.panels.iter().zip(&self.plots).enumerate() {

@@ -153,7 +153,7 @@ fn draw(
     top: f64,
     corner: SeriesLabelPosition,
 ) -> Result<()> {
-    theme::title(canvas, &figure.title, PLOT.x + PLOT.w / 2)?;
+    theme::title(canvas, &figure.title)?;
     let y = 0.0..top;
     let x_axis = Axis::linear_with_step(x.clone(), Axis::fitting_step(&x, PLOT.w, TICK_SIZE));
     // Whole numbers of trials.

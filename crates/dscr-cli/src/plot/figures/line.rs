@@ -77,7 +77,7 @@ fn draw(
     x: Range<f64>,
     y: Range<f64>,
 ) -> Result<()> {
-    theme::title(canvas, &figure.title, PLOT.x + PLOT.w / 2)?;
+    theme::title(canvas, &figure.title)?;
     let x_axis = Axis::linear_with_step(x.clone(), Axis::fitting_step(&x, PLOT.w, TICK_SIZE));
     let y_axis = if figure.log_y {
         Axis::log10(y.clone(), (PLOT.h / 50) as usize)

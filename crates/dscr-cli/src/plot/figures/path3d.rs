@@ -224,7 +224,7 @@ impl Layout {
     }
 
     fn draw(&self, canvas: &Canvas, figure: &Path3dFigure) -> Result<()> {
-        theme::title(canvas, &figure.title, WIDE / 2)?;
+        theme::title(canvas, &figure.title)?;
         for (view, text) in [(self.view, "3-D view"), (self.top, "top view")] {
             let under_caption = Rect {
                 y: TITLE_BAND + CAPTION,

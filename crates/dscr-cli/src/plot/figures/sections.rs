@@ -252,7 +252,7 @@ impl Layout {
     }
 
     fn draw(&self, canvas: &Canvas, figure: &SectionFigure) -> Result<()> {
-        theme::title(canvas, &figure.title, self.size.0 as i32 / 2)?;
+        theme::title(canvas, &figure.title)?;
         for (k, panel) in figure.panels.iter().enumerate() {
             self.draw_panel(canvas, panel, k)?;
         }
