@@ -8,6 +8,8 @@
 
 use thiserror::Error;
 
+use crate::fk::Method;
+
 /// Everything that can go wrong in dscr, as a value.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -153,14 +155,14 @@ pub enum Error {
     },
     /// A robot file could not be read: a TOML syntax error, an unknown key, a value of the wrong
     /// kind, or a value that fails validation.
-    #[error("line {line}, column {column}: {message}")]
+    #[error("line {line}, column {column}: {source}")]
     RobotFile {
         /// Line of the offending text, from 1 (0 when TOML gave no place).
         line: usize,
         /// Column of the offending text, from 1 (0 when TOML gave no place).
         column: usize,
-        /// What is wrong and what to do about it.
-        message: String,
+        /// What is wrong there.
+        source: Box<RobotFileError>,
     },
     /// A method name the library does not know.
     #[error("unknown method `{name}`; expected one of: {expected}")]
@@ -205,8 +207,8 @@ pub enum Error {
         "{method}: the computation overflowed and gave no finite position; the readings are out of scale with this robot"
     )]
     NonFiniteSolution {
-        /// The method's name.
-        method: &'static str,
+        /// The method.
+        method: Method,
     },
     /// The closed form's root is imaginary: cable 1 cannot reach the point the other equations
     /// fix in the anchor plane, so no position has these lengths (THEORY.md eqs. 4 and 19).
@@ -233,7 +235,7 @@ pub enum Error {
     #[error("{method}: {reason}")]
     DegenerateGeometry {
         /// The method that cannot work on this robot.
-        method: &'static str,
+        method: Method,
         /// Why, in words.
         reason: &'static str,
     },
@@ -577,6 +579,152 @@ pub enum Error {
         /// Iterations done.
         iterations: u32,
     },
+    /// An iterative forward-kinematics method stopped at its iteration limit
+    /// ([`FkSolution::check_converged`](crate::fk::FkSolution::check_converged)).
+    #[error(
+        "{method} did not converge in {iterations} iterations (RMS residual {} m)",
+        Shortest(*.residual_rms)
+    )]
+    NotConverged {
+        /// The method.
+        method: Method,
+        /// Iterations done.
+        iterations: u32,
+        /// RMS length residual where it stopped (m).
+        residual_rms: f64,
+    },
+    /// The geometric centroid did not reach its tolerance even on the finest grid
+    /// ([`FkSolution::check_converged`](crate::fk::FkSolution::check_converged)).
+    #[error(
+        "geometric: the centroid is accurate to about {centroid_error:.1e} m, not the {} m asked, even on the finest grid ({points} x {points} points); use a larger --tolerance",
+        Shortest(*.tolerance)
+    )]
+    CentroidNotConverged {
+        /// Estimated distance from the computed to the exact centroid (m).
+        centroid_error: f64,
+        /// The tolerance asked for (m).
+        tolerance: f64,
+        /// Points per axis of the finest grid.
+        points: usize,
+    },
+    /// A setting of [`FkOptions`](crate::fk::FkOptions) or
+    /// [`CalibrationOptions`](crate::calibration::CalibrationOptions) outside its range, as
+    /// its builder method found it.
+    #[error("{key} must be {requirement} (got {})", Shortest(*.value))]
+    OutOfRangeSetting {
+        /// The setting, as the builder method names it (`condition_limit`, `length_noise`).
+        key: &'static str,
+        /// The value given (in the setting's unit).
+        value: f64,
+        /// What the value must be.
+        requirement: Requirement,
+    },
+}
+
+/// What is wrong at a place of a robot file ([`Error::RobotFile`]).
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum RobotFileError {
+    /// TOML syntax, an unknown key (a typo is never ignored), or a value of the wrong kind.
+    #[error("{}", .0.message().trim())]
+    Toml(toml::de::Error),
+    /// A coordinate triple that does not have three coordinates.
+    #[error("{key} has {found} coordinates; expected three, [x, y, z] in metres")]
+    CoordinateCount {
+        /// The key, with the cable where there is one: `cables[0].anchor (cable 1)`.
+        key: String,
+        /// Number of coordinates given.
+        found: usize,
+    },
+    /// A value that fails a check of the robot model ([`Robot::new`](crate::Robot::new) and
+    /// its setters).
+    #[error(transparent)]
+    Invalid(Box<Error>),
+}
+
+/// What a numeric setting must be: the condition of [`Error::OutOfRangeSetting`], worded for a
+/// message (`a finite tolerance > 0`, `at least 1`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Requirement {
+    /// Finite and above 0; the word names the quantity (`tolerance`, `standard deviation`).
+    Positive(&'static str),
+    /// Finite and at least 0; the word names the quantity (`radius`, `length`).
+    NonNegative(&'static str),
+    /// At least this value (infinity allowed; NaN is not).
+    AtLeast(f64),
+    /// Finite.
+    Finite,
+}
+
+impl Requirement {
+    /// Whether `value` meets the requirement.
+    ///
+    /// ```
+    /// use dscr::Requirement;
+    ///
+    /// assert!(Requirement::AtLeast(1.0).holds(f64::INFINITY));
+    /// assert!(!Requirement::AtLeast(1.0).holds(f64::NAN));
+    /// assert!(!Requirement::Positive("tolerance").holds(0.0));
+    /// assert_eq!(Requirement::Positive("tolerance").to_string(), "a finite tolerance > 0");
+    /// ```
+    pub fn holds(self, value: f64) -> bool {
+        match self {
+            Requirement::Positive(_) => value.is_finite() && value > 0.0,
+            Requirement::NonNegative(_) => value.is_finite() && value >= 0.0,
+            Requirement::AtLeast(min) => value >= min,
+            Requirement::Finite => value.is_finite(),
+        }
+    }
+
+    /// `value` when it meets the requirement, else [`Error::OutOfRangeSetting`] naming `key`.
+    pub fn check(self, key: &'static str, value: f64) -> Result<f64> {
+        if self.holds(value) {
+            Ok(value)
+        } else {
+            Err(Error::OutOfRangeSetting {
+                key,
+                value,
+                requirement: self,
+            })
+        }
+    }
+}
+
+impl std::fmt::Display for Requirement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Requirement::Positive(what) => write!(f, "a finite {what} > 0"),
+            Requirement::NonNegative(what) => write!(f, "a finite {what} >= 0"),
+            Requirement::AtLeast(min) => write!(f, "at least {}", Shortest(*min)),
+            Requirement::Finite => f.write_str("finite"),
+        }
+    }
+}
+
+/// A number (in any unit) written with the shortest digits that read back to the same `f64`:
+/// exponent notation below 1e-5 and from 1e16 in magnitude, `inf`, `-inf` and `NaN` as Rust
+/// reads them back. Messages write their numbers so.
+///
+/// ```
+/// use dscr::Shortest;
+///
+/// assert_eq!(Shortest(2.5).to_string(), "2.5");
+/// assert_eq!(Shortest(-1e-9).to_string(), "-1e-9");
+/// assert_eq!(Shortest(f64::INFINITY).to_string(), "inf");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shortest(pub f64);
+
+impl std::fmt::Display for Shortest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let value = self.0;
+        if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&value.abs()) {
+            write!(f, "{value}")
+        } else {
+            write!(f, "{value:e}")
+        }
+    }
 }
 
 impl Error {

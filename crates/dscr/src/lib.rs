@@ -98,5 +98,5 @@ pub mod sensitivity;
 pub mod sim;
 
 pub use admissible::{AdmissibleRegion, Placement};
-pub use error::{Error, Result};
+pub use error::{Error, Requirement, Result, RobotFileError, Shortest};
 pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};

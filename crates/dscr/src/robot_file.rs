@@ -25,7 +25,7 @@
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, RobotFileError};
 use crate::robot::{Cable, Robot, Workspace};
 
 #[derive(Deserialize)]
@@ -116,23 +116,19 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// Attaches the location of `span` in `text` to a validation error.
-fn located(text: &str, span: std::ops::Range<usize>, error: Error) -> Error {
+/// What is wrong at `span` of `text`, with its line and column.
+fn at(text: &str, span: std::ops::Range<usize>, problem: RobotFileError) -> Error {
     let (line, column) = line_column(text, span.start);
     Error::RobotFile {
         line,
         column,
-        message: error.to_string(),
+        source: Box::new(problem),
     }
 }
 
-fn at(text: &str, span: std::ops::Range<usize>, message: String) -> Error {
-    let (line, column) = line_column(text, span.start);
-    Error::RobotFile {
-        line,
-        column,
-        message,
-    }
+/// Attaches the location of `span` in `text` to a validation error.
+fn located(text: &str, span: std::ops::Range<usize>, error: Error) -> Error {
+    at(text, span, RobotFileError::Invalid(Box::new(error)))
 }
 
 /// A coordinate triple `[x, y, z]` from a TOML array, or an error naming `key`.
@@ -142,10 +138,10 @@ fn triple(text: &str, key: &str, value: &Spanned<Vec<f64>>) -> Result<[f64; 3]> 
         other => Err(at(
             text,
             value.span(),
-            format!(
-                "{key} has {} coordinates; expected three, [x, y, z] in metres",
-                other.len()
-            ),
+            RobotFileError::CoordinateCount {
+                key: key.to_owned(),
+                found: other.len(),
+            },
         )),
     }
 }
@@ -184,7 +180,7 @@ impl Robot {
             Error::RobotFile {
                 line,
                 column,
-                message: e.message().trim().to_owned(),
+                source: Box::new(RobotFileError::Toml(e)),
             }
         })?;
         let whole = 0..0;

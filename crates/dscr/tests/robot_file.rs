@@ -31,8 +31,8 @@ fn file_error(text: &str) -> (String, usize, usize) {
         Err(Error::RobotFile {
             line,
             column,
-            message,
-        }) => (message, line, column),
+            source,
+        }) => (source.to_string(), line, column),
         other => panic!("expected a robot-file error for\n{text}\ngot {other:?}"),
     }
 }

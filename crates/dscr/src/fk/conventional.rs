@@ -42,7 +42,7 @@ impl Conventional {
 
     /// The solver for `robot` with `options`; fails when anchors 1-3 lie on one line.
     pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
-        ClosedForm::new(robot, options, Some(3), Method::Conventional.name()).map(Self)
+        ClosedForm::new(robot, options, Some(3), Method::Conventional).map(Self)
     }
 }
 

@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::fk::geometry::CableGeometry;
+use crate::fk::method::Method;
 use crate::fk::solution::{Warning, Warnings};
 use crate::linalg::symmetric_eigen;
 
@@ -65,7 +66,7 @@ pub(crate) enum Estimate {
 
 impl DifferenceSystem {
     /// The system of cables `1..=used`; fails when their anchors lie on one line.
-    pub(crate) fn new(geometry: &CableGeometry, used: usize, method: &'static str) -> Result<Self> {
+    pub(crate) fn new(geometry: &CableGeometry, used: usize, method: Method) -> Result<Self> {
         let collinear = Error::DegenerateGeometry {
             method,
             reason: "the anchors of the cables it uses lie on one line",
@@ -295,7 +296,7 @@ pub(crate) struct ClosedForm {
     pub(crate) geometry: CableGeometry,
     pub(crate) system: DifferenceSystem,
     /// The method's name, for errors.
-    pub(crate) method: &'static str,
+    pub(crate) method: Method,
 }
 
 impl ClosedForm {
@@ -303,7 +304,7 @@ impl ClosedForm {
         robot: &crate::robot::Robot,
         options: crate::fk::options::FkOptions,
         used: Option<usize>,
-        method: &'static str,
+        method: Method,
     ) -> Result<Self> {
         let geometry = CableGeometry::new(robot, options);
         let used = used.unwrap_or(geometry.cable_count());

@@ -6,6 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::admissible::{AdmissibleRegion, Placement};
 use crate::error::{Error, Result};
+use crate::fk::method::Method;
 use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
@@ -257,7 +258,7 @@ impl CableGeometry {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn finish(
         &self,
-        method: &'static str,
+        method: Method,
         p: &Vector3<f64>,
         readings: &[f64],
         used: usize,
@@ -275,6 +276,7 @@ impl CableGeometry {
         let outside = self.workspace.is_some_and(|w| !w.contains(&position));
         let above = self.region.placement(p) == Placement::AboveAnchors;
         Ok(FkSolution {
+            method,
             position,
             residual_rms: (e.cost / self.anchors.len() as f64).sqrt(),
             residual_max: e.max_abs,

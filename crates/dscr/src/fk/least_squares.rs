@@ -46,7 +46,7 @@ impl LeastSquares {
 
     /// The solver for `robot` with `options`.
     pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
-        ClosedForm::new(robot, options, None, Method::LeastSquares.name()).map(Self)
+        ClosedForm::new(robot, options, None, Method::LeastSquares).map(Self)
     }
 }
 

@@ -92,7 +92,7 @@ impl Nonlinear {
 
     /// The solver for `robot` with `options`.
     pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
-        let start = ClosedForm::new(robot, options, None, Method::Nonlinear.name())?;
+        let start = ClosedForm::new(robot, options, None, Method::Nonlinear)?;
         Ok(Self {
             step_tolerance: STEP_TOLERANCE * robot.span(),
             plane: AnchorPlane::fit(&start.geometry.anchors),
@@ -279,7 +279,7 @@ impl Nonlinear {
     fn finish(&self, readings: &[f64], descent: Descent) -> Result<FkSolution> {
         let n = self.start.geometry.cable_count();
         let solution = self.start.geometry.finish(
-            Method::Nonlinear.name(),
+            Method::Nonlinear,
             &descent.p,
             readings,
             n,
