@@ -80,7 +80,47 @@ pub trait ForwardKinematics: Send + Sync {
     }
 }
 
-/// The forward-kinematics methods, by the names the CLI uses.
+/// A reference to a solver solves as the solver does (a [`Tracker`](crate::fk::Tracker) can
+/// borrow one).
+impl<T: ForwardKinematics + ?Sized> ForwardKinematics for &T {
+    fn method(&self) -> Method {
+        (**self).method()
+    }
+    fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
+        (**self).solve(readings)
+    }
+    fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
+        (**self).solve_position(readings)
+    }
+    fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
+        (**self).solve_near(readings, previous)
+    }
+    fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
+        (**self).solve_batch(readings, cable_count)
+    }
+}
+
+/// A boxed solver, as [`Method::solver`] makes it, solves as the solver does.
+impl<T: ForwardKinematics + ?Sized> ForwardKinematics for Box<T> {
+    fn method(&self) -> Method {
+        (**self).method()
+    }
+    fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
+        (**self).solve(readings)
+    }
+    fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
+        (**self).solve_position(readings)
+    }
+    fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
+        (**self).solve_near(readings, previous)
+    }
+    fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
+        (**self).solve_batch(readings, cable_count)
+    }
+}
+
+/// The forward-kinematics methods, by the names the CLI uses; serialises as its
+/// [`Method::name`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Method {
@@ -115,7 +155,10 @@ impl Method {
         }
     }
 
-    /// A solver of this method for `robot`.
+    /// A solver of this method for `robot`: the only place a solver is made from a
+    /// [`Method`]. The geometric method takes its tolerance and home correction from
+    /// `options`, and a home pose it cannot map fails here
+    /// ([`Error::EmptyHomeIntersection`]) rather than at every solve.
     ///
     /// # Example
     ///
@@ -136,7 +179,6 @@ impl Method {
             Method::Nonlinear => Box::new(Nonlinear::with_options(robot, options)?),
             Method::Geometric => {
                 let solver = Geometric::with_options(robot, options)?;
-                // A home pose that cannot be mapped fails here rather than at every solve.
                 solver.home_offset()?;
                 Box::new(solver)
             }
@@ -161,5 +203,11 @@ impl FromStr for Method {
                 name: s.to_owned(),
                 expected: Method::NAMES,
             })
+    }
+}
+
+impl serde::Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }

@@ -8,7 +8,9 @@
 //! - [`Geometric`]: the centroid of the intersection of the cables' shells, with guaranteed
 //!   bounds (Section IV-B); [`monte_carlo_centroid`] is its slow reference.
 //!
-//! [`Method`] names them for the command line; [`FkOptions`] holds the settings they share.
+//! [`Method`] names them for the command line and makes their solvers; [`FkOptions`] holds
+//! the settings they share; [`Tracker`] solves a stream of readings, each sample
+//! warm-started from the previous ones.
 
 mod conventional;
 mod difference;
@@ -20,6 +22,7 @@ mod monte_carlo;
 mod nonlinear;
 mod options;
 mod solution;
+mod tracker;
 
 pub use conventional::Conventional;
 pub use geometric::Geometric;
@@ -29,3 +32,4 @@ pub use monte_carlo::monte_carlo_centroid;
 pub use nonlinear::Nonlinear;
 pub use options::{DEFAULT_CONDITION_LIMIT, DEFAULT_MAX_ITERATIONS, FkOptions};
 pub use solution::{FeasibleRegion, FkSolution, Warning, Warnings};
+pub use tracker::Tracker;

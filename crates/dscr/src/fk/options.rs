@@ -1,6 +1,6 @@
 //! Settings shared by the forward-kinematics methods.
 
-use crate::error::{Error, Result};
+use crate::error::{Requirement, Result};
 use crate::robot::{DEFAULT_LENGTH_TOLERANCE, Robot, length_setting};
 
 /// Default [`FkOptions::condition_limit`] (no unit).
@@ -11,7 +11,9 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 100;
 
 /// Settings of a forward-kinematics solve.
 ///
-/// Each setter validates its value when it is set.
+/// Each setter validates its value when it is set, so a bad value is reported before any
+/// solve; a value out of its range is [`Error::OutOfRangeSetting`](crate::Error::OutOfRangeSetting),
+/// named by the setter (`condition_limit`, `tolerance`).
 ///
 /// # Example
 ///
@@ -22,6 +24,14 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 100;
 /// let options = FkOptions::for_robot(&robot).with_length_tolerance(0.002)?;
 /// assert_eq!(options.consistency_limit(), 0.25 + 0.002);
 /// assert!(FkOptions::for_robot(&robot).with_length_tolerance(-1.0).is_err());
+///
+/// // The geometric method's settings: its centroid tolerance and the home correction.
+/// let geometric = options.with_tolerance(1e-3)?.with_home_correction(false);
+/// assert_eq!(geometric.tolerance(), Some(1e-3));
+/// assert_eq!(
+///     options.with_condition_limit(0.5).unwrap_err().to_string(),
+///     "condition_limit must be at least 1 (got 0.5)"
+/// );
 /// # Ok::<(), dscr::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +40,8 @@ pub struct FkOptions {
     length_tolerance: f64,
     condition_limit: f64,
     max_iterations: u32,
+    tolerance: Option<f64>,
+    home_correction: bool,
 }
 
 impl FkOptions {
@@ -41,19 +53,44 @@ impl FkOptions {
             length_tolerance: robot.length_tolerance().unwrap_or(DEFAULT_LENGTH_TOLERANCE),
             condition_limit: DEFAULT_CONDITION_LIMIT,
             max_iterations: DEFAULT_MAX_ITERATIONS,
+            tolerance: None,
+            home_correction: true,
         }
     }
 
-    /// Anchor-uncertainty radius `R` (m) assumed by the consistency check.
+    /// Anchor-uncertainty radius `R` (m, finite, at least 0 and at most
+    /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE)) assumed by the consistency check, and the
+    /// shells' half thickness of the geometric method (which needs it above 0).
     pub fn with_anchor_radius(mut self, radius: f64) -> Result<Self> {
+        let radius = Requirement::NonNegative("radius").check("anchor_radius", radius)?;
         self.anchor_radius = length_setting("anchor_radius", radius)?;
         Ok(self)
     }
 
-    /// Tolerance on the length readings (m), beyond the anchor radius.
+    /// Tolerance on the length readings (m, finite, at least 0 and at most
+    /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE)), beyond the anchor radius.
     pub fn with_length_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        let tolerance =
+            Requirement::NonNegative("tolerance").check("length_tolerance", tolerance)?;
         self.length_tolerance = length_setting("length_tolerance", tolerance)?;
         Ok(self)
+    }
+
+    /// `geometric` only: the accuracy of the centroid (m, finite and above 0; at least
+    /// [`Geometric::min_tolerance`](crate::fk::Geometric::min_tolerance), which the solver
+    /// checks when it is built); default
+    /// [`Geometric::DEFAULT_TOLERANCE`](crate::fk::Geometric::DEFAULT_TOLERANCE).
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        self.tolerance = Some(Requirement::Positive("tolerance").check("tolerance", tolerance)?);
+        Ok(self)
+    }
+
+    /// `geometric` only: whether to add the home correction (the offset from the home
+    /// readings' centroid to the home position, m) when the robot has a home pose; on by
+    /// default.
+    pub fn with_home_correction(mut self, on: bool) -> Self {
+        self.home_correction = on;
+        self
     }
 
     /// Condition number (no unit, at least 1) above which a solution is flagged
@@ -61,25 +98,14 @@ impl FkOptions {
     ///
     /// [`NearSingular`]: crate::fk::Warning::NearSingular
     pub fn with_condition_limit(mut self, limit: f64) -> Result<Self> {
-        if !(limit >= 1.0) || limit.is_nan() {
-            return Err(Error::NonPositiveSetting {
-                key: "condition_limit (>= 1)",
-                value: limit,
-            });
-        }
-        self.condition_limit = limit;
+        self.condition_limit = Requirement::AtLeast(1.0).check("condition_limit", limit)?;
         Ok(self)
     }
 
     /// Iteration limit of the iterative methods (`nonlinear`: Levenberg-Marquardt steps);
     /// at least 1.
     pub fn with_max_iterations(mut self, iterations: u32) -> Result<Self> {
-        if iterations == 0 {
-            return Err(Error::NonPositiveSetting {
-                key: "max_iterations",
-                value: 0.0,
-            });
-        }
+        Requirement::AtLeast(1.0).check("max_iterations", f64::from(iterations))?;
         self.max_iterations = iterations;
         Ok(self)
     }
@@ -102,6 +128,17 @@ impl FkOptions {
     /// Iteration limit.
     pub fn max_iterations(&self) -> u32 {
         self.max_iterations
+    }
+
+    /// The geometric centroid's tolerance (m) when one was set; `None` for the method's
+    /// default.
+    pub fn tolerance(&self) -> Option<f64> {
+        self.tolerance
+    }
+
+    /// Whether the geometric method adds the home correction.
+    pub fn home_correction(&self) -> bool {
+        self.home_correction
     }
 
     /// Largest length residual (m) that consistent lengths can leave: `R + length_tolerance`.

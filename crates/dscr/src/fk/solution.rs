@@ -3,8 +3,13 @@
 use std::fmt;
 
 use nalgebra::Vector3;
+use serde::Serialize;
 
-/// A reason not to trust a solution fully, though a position was found.
+use crate::error::{Error, Result};
+use crate::fk::Method;
+
+/// A reason not to trust a solution fully, though a position was found. Serialises as its
+/// [`Warning::code`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Warning {
@@ -75,7 +80,20 @@ impl fmt::Display for Warning {
     }
 }
 
-/// A set of [`Warning`]s, stored without allocation.
+impl Serialize for Warning {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.code())
+    }
+}
+
+impl Serialize for Warnings {
+    /// The codes, in the order of [`Warnings::iter`]: `["near-singular"]`, `[]` for none.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.iter())
+    }
+}
+
+/// A set of [`Warning`]s, stored without allocation; serialises as the list of their codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Warnings(u8);
 
@@ -126,8 +144,31 @@ impl fmt::Display for Warnings {
 }
 
 /// The result of one forward-kinematics solve.
+///
+/// It serialises (`serde::Serialize`) as a line of `dscr track --format jsonl`: the position
+/// as `x`, `y`, `z` (m), `residual_rms`, `residual_max` (m), `condition` (null when
+/// infinite), `iterations`, `converged`, `warnings` (their codes), and for the geometric
+/// method its region's fields ([`FeasibleRegion`]); the method is left out.
+///
+/// # Example
+///
+/// ```
+/// use dscr::fk::{FkOptions, Method};
+/// use nalgebra::Vector3;
+///
+/// let robot = dscr::robots::aras_cam();
+/// let solver = Method::Nonlinear.solver(&robot, FkOptions::for_robot(&robot))?;
+/// let solution = solver.solve(&robot.inverse_kinematics(&Vector3::new(0.5, 1.0, -2.0))?)?;
+/// solution.check_converged()?;
+/// let json = serde_json::to_value(solution).expect("a solution serialises");
+/// assert_eq!(json["y"], 1.0);
+/// assert_eq!(json["warnings"], serde_json::json!([]));
+/// # Ok::<(), dscr::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FkSolution {
+    /// The method that found it.
+    pub method: Method,
     /// Estimated end-effector position `P` (m), in the robot's frame.
     pub position: Vector3<f64>,
     /// RMS over all cables of the length residual `|P - A_i| - l_i` (m), with the nominal
@@ -152,12 +193,76 @@ pub struct FkSolution {
     pub region: Option<FeasibleRegion>,
 }
 
+impl FkSolution {
+    /// `Ok` when the method met its tolerance ([`FkSolution::converged`]); otherwise the error
+    /// that says how far it got: [`Error::NotConverged`] with the iterations and residual of
+    /// an iterative method, [`Error::CentroidNotConverged`] with the accuracy the geometric
+    /// centroid reached. A solution that did not converge is still a position, but not one
+    /// to report or to warm-start from.
+    pub fn check_converged(&self) -> Result<()> {
+        if self.converged {
+            return Ok(());
+        }
+        Err(match &self.region {
+            Some(region) => Error::CentroidNotConverged {
+                centroid_error: region.centroid_error,
+                tolerance: region.tolerance,
+                points: crate::fk::Geometric::FINEST_GRID,
+            },
+            None => Error::NotConverged {
+                method: self.method,
+                iterations: self.iterations,
+                residual_rms: self.residual_rms,
+            },
+        })
+    }
+}
+
+impl Serialize for FkSolution {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        /// The solution as it serialises: flat, the region's fields after the others.
+        #[derive(Serialize)]
+        struct Flat<'a> {
+            x: f64,
+            y: f64,
+            z: f64,
+            residual_rms: f64,
+            residual_max: f64,
+            condition: f64,
+            iterations: u32,
+            converged: bool,
+            warnings: Warnings,
+            #[serde(flatten)]
+            region: Option<&'a FeasibleRegion>,
+        }
+        Flat {
+            x: self.position.x,
+            y: self.position.y,
+            z: self.position.z,
+            residual_rms: self.residual_rms,
+            residual_max: self.residual_max,
+            condition: self.condition,
+            iterations: self.iterations,
+            converged: self.converged,
+            warnings: self.warnings,
+            region: self.region.as_ref(),
+        }
+        .serialize(serializer)
+    }
+}
+
 /// The intersection of the lower half-shells `l_i - R <= |P - A_i| <= l_i + R`, `z <= z_i`, of
 /// every cable (THEORY.md, "Geometrical method"): where the end effector can be when every true
 /// anchor lies within `R` of its nominal position and the lengths are exact.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// It serialises as its guaranteed bounds, under the names of the CLI's outputs: `volume`
+/// (m^3), `min` and `max` (`[x, y, z]`, m) and `max_error` ([`FeasibleRegion::max_distance`],
+/// m); the integration's own numbers (centroid, home offset, centroid error, tolerance) are
+/// left out.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FeasibleRegion {
     /// Centroid of the region (m), before the home correction.
+    #[serde(skip)]
     pub centroid: Vector3<f64>,
     /// Volume of the region (m^3).
     pub volume: f64,
@@ -168,15 +273,19 @@ pub struct FeasibleRegion {
     pub max: Vector3<f64>,
     /// Guaranteed upper bound on the distance from the estimate (the solution's `position`)
     /// to any point of the region (m): the worst-case error of the estimate.
+    #[serde(rename = "max_error")]
     pub max_distance: f64,
     /// The home correction added to the centroid to give the position (m); zero when off.
+    #[serde(skip)]
     pub home_offset: Vector3<f64>,
     /// Estimated bound on the distance from `centroid` to the region's exact centroid (m): the
     /// accuracy the integration reached, from how far the centroid moved as the grid was
     /// refined (and never more than the guaranteed box's diagonal). At most `tolerance` when
     /// the solution converged.
+    #[serde(skip)]
     pub centroid_error: f64,
     /// The centroid tolerance asked for (m).
+    #[serde(skip)]
     pub tolerance: f64,
 }
 

@@ -100,7 +100,9 @@ impl Geometric {
     }
 
     /// The solver for `robot` with `options`; `R` is [`FkOptions::anchor_radius`] (m), which
-    /// must be > 0. When the robot has a home pose the correction is on; it is computed at its
+    /// must be > 0, the centroid tolerance [`FkOptions::tolerance`] (m; see
+    /// [`with_tolerance`](Self::with_tolerance)), and the home correction is on when the
+    /// robot has a home pose and [`FkOptions::home_correction`] holds; it is computed at its
     /// first use ([`home_offset`](Self::home_offset) or the first solve), never with the
     /// correction off. Home readings out of range (NaN, negative, beyond
     /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE)) fail here.
@@ -136,7 +138,7 @@ impl Geometric {
         let lowest = heights.clone().fold(f64::INFINITY, f64::min);
         let highest = heights.fold(f64::NEG_INFINITY, f64::max);
         let lowest_below_highest = (lowest < highest - 1e-9 * geometry.span()).then_some(lowest);
-        Ok(Self {
+        let solver = Self {
             lowest_below_highest,
             vertical_plane,
             fit: Nonlinear::with_options(robot, options).ok(),
@@ -148,8 +150,12 @@ impl Geometric {
                 readings: h.cable_lengths.clone(),
                 offset: OnceLock::new(),
             }),
-            home_correction: true,
-        })
+            home_correction: options.home_correction(),
+        };
+        match options.tolerance() {
+            Some(tolerance) => solver.with_tolerance(tolerance),
+            None => Ok(solver),
+        }
     }
 
     /// The same solver with the centroid computed to `tolerance` (m; default
@@ -281,7 +287,7 @@ impl ForwardKinematics for Geometric {
         let mut truncated = false;
         for_each_bounded_cell(&integral.grid, &integral.cells, |_, b| truncated |= b.cut);
         let solution = g.finish(
-            Method::Geometric.name(),
+            Method::Geometric,
             &position,
             readings,
             n,
