@@ -18,13 +18,11 @@ use crate::calibration::report::Calibration;
 use crate::calibration::schur::{Normal, Solved, levenberg_marquardt};
 use crate::error::{Error, Result};
 use crate::linalg::symmetric_eigen;
-use crate::robot::{Cable, MAX_MAGNITUDE, Robot, length_setting};
+use crate::robot::{Cable, MAX_MAGNITUDE, Robot};
 
 /// Prior radius of the anchors (m) when the nominal robot has none.
 const DEFAULT_PRIOR_RADIUS: f64 = 0.25;
 
-/// Smallest length noise (m) a calibration accepts: the residuals are divided by it.
-const MIN_LENGTH_NOISE: f64 = 1e-12;
 
 /// Rounds of alternation before the joint solve.
 const ALTERNATION_ROUNDS: u32 = 8;
@@ -192,36 +190,11 @@ pub(super) fn problem(
     measurements: &[Measurement],
     options: &CalibrationOptions,
 ) -> Result<Problem> {
-    if !(options.length_noise > 0.0) || !options.length_noise.is_finite() {
-        return Err(Error::NonPositiveSetting {
-            key: "length_noise",
-            value: options.length_noise,
-        });
-    }
-    // Residuals are divided by the noise: below a picometre they overflow.
-    if options.length_noise < MIN_LENGTH_NOISE {
-        return Err(Error::InvalidSetting {
-            key: "length_noise (at least 1e-12 m)",
-            value: options.length_noise,
-        });
-    }
-    length_setting("length_noise", options.length_noise)?;
+    options.check()?;
     let huber = match options.loss {
         Loss::Squared => f64::INFINITY,
-        Loss::Huber(c) if c > 0.0 && c.is_finite() => c,
-        Loss::Huber(c) => {
-            return Err(Error::NonPositiveSetting {
-                key: "huber threshold",
-                value: c,
-            });
-        }
+        Loss::Huber(c) => c,
     };
-    if options.max_iterations == 0 {
-        return Err(Error::NonPositiveSetting {
-            key: "max_iterations",
-            value: 0.0,
-        });
-    }
     let n = nominal.cable_count();
     let mut readings = Vec::with_capacity(n * measurements.len());
     for (pose, m) in measurements.iter().enumerate() {

@@ -2,6 +2,12 @@
 
 use nalgebra::Vector3;
 
+use crate::error::{Error, Requirement, Result};
+use crate::robot::length_setting;
+
+/// Smallest length noise (m) a calibration accepts: the residuals are divided by it.
+const MIN_LENGTH_NOISE: f64 = 1e-12;
+
 /// The readings of one pose of the end effector.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
@@ -43,6 +49,27 @@ pub enum Loss {
 }
 
 /// Settings of [`crate::calibration::calibrate`].
+///
+/// Build them with the validating builder methods, so that a bad value is reported before any
+/// work starts; [`calibrate`](crate::calibration::calibrate) checks options written as a struct
+/// literal the same way ([`CalibrationOptions::check`]).
+///
+/// # Example
+///
+/// ```
+/// use dscr::calibration::{CalibrationOptions, Loss};
+///
+/// let options = CalibrationOptions::default()
+///     .with_length_noise(1e-3)?
+///     .with_loss(Loss::Huber(1.345))?
+///     .with_estimate_offsets(true);
+/// assert_eq!(options.length_noise, 1e-3);
+/// assert_eq!(
+///     CalibrationOptions::default().with_length_noise(-1.0).unwrap_err().to_string(),
+///     "length_noise must be a finite standard deviation > 0 (got -1)"
+/// );
+/// # Ok::<(), dscr::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationOptions {
     /// Standard deviation of the length readings (m, from 1e-12 to 1e9); default 0.5e-3. It weighs the readings
@@ -66,5 +93,75 @@ impl Default for CalibrationOptions {
             loss: Loss::Squared,
             max_iterations: 100,
         }
+    }
+}
+
+impl CalibrationOptions {
+    /// The same options with the standard deviation of the length readings `noise` (m,
+    /// finite, from 1e-12 to [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE)).
+    pub fn with_length_noise(mut self, noise: f64) -> Result<Self> {
+        self.length_noise =
+            Requirement::Positive("standard deviation").check("length_noise", noise)?;
+        self.check()?;
+        Ok(self)
+    }
+
+    /// The same options with the loss `loss`; a Huber threshold (no unit) must be finite and
+    /// above 0.
+    pub fn with_loss(mut self, loss: Loss) -> Result<Self> {
+        if let Loss::Huber(threshold) = loss {
+            Requirement::Positive("threshold").check("huber", threshold)?;
+        }
+        self.loss = loss;
+        self.check()?;
+        Ok(self)
+    }
+
+    /// The same options, estimating each cable's length offset (m) too, or not.
+    pub fn with_estimate_offsets(mut self, estimate: bool) -> Self {
+        self.estimate_offsets = estimate;
+        self
+    }
+
+    /// The same options with the iteration limit `iterations` (at least 1).
+    pub fn with_max_iterations(mut self, iterations: u32) -> Result<Self> {
+        Requirement::AtLeast(1.0).check("max_iterations", f64::from(iterations))?;
+        self.max_iterations = iterations;
+        Ok(self)
+    }
+
+    /// Checks every setting: the length noise finite, at least 1e-12 m (the residuals are
+    /// divided by it) and at most [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE); a Huber threshold
+    /// finite and above 0; the iteration limit at least 1.
+    pub fn check(&self) -> Result<()> {
+        let noise = self.length_noise;
+        if !(noise > 0.0) || !noise.is_finite() {
+            return Err(Error::NonPositiveSetting {
+                key: "length_noise",
+                value: noise,
+            });
+        }
+        if noise < MIN_LENGTH_NOISE {
+            return Err(Error::InvalidSetting {
+                key: "length_noise (at least 1e-12 m)",
+                value: noise,
+            });
+        }
+        length_setting("length_noise", noise)?;
+        if let Loss::Huber(c) = self.loss
+            && !(c > 0.0 && c.is_finite())
+        {
+            return Err(Error::NonPositiveSetting {
+                key: "huber threshold",
+                value: c,
+            });
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::NonPositiveSetting {
+                key: "max_iterations",
+                value: 0.0,
+            });
+        }
+        Ok(())
     }
 }

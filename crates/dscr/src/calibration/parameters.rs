@@ -1,7 +1,7 @@
 //! The robot's parameters in a calibration (anchor coordinates, length offsets) by name, and
 //! a direction in them in words.
 
-/// One parameter of the calibrated robot.
+/// One parameter of the calibrated robot. Serialises as its name (`anchor 2 z`, `offset 3`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Parameter {
     /// A coordinate of an anchor (m).
@@ -131,6 +131,12 @@ fn number_list(numbers: &[usize]) -> String {
             .map(ToString::to_string)
             .collect::<Vec<_>>()
             .join(", "),
+    }
+}
+
+impl serde::Serialize for Parameter {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
     }
 }
 

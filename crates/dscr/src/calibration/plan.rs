@@ -18,8 +18,8 @@ const EVALUATION_GRID: usize = 5;
 const PLANNING_NOISE: f64 = 0.5e-3;
 
 /// A planned calibration run: where to drive the robot, and at which of those poses to
-/// measure the position too.
-#[derive(Debug, Clone, PartialEq)]
+/// measure the position too. Serialises with its fields' names, the poses as `[x, y, z]`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CalibrationPlan {
     /// The poses (m), in the order to drive to them.
     pub poses: Vec<Vector3<f64>>,

@@ -1,22 +1,57 @@
 //! What a calibration returns.
 
 use nalgebra::Vector3;
+use serde::ser::{SerializeStruct, Serializer};
+use serde::Serialize;
 
 use crate::calibration::parameters::{Parameter, describe};
 use crate::robot::Robot;
+
+/// Measurement indices (from 0) serialised as measurement numbers (from 1), as in messages.
+fn numbered_from_1<S: Serializer>(indices: &[usize], serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.collect_seq(indices.iter().map(|k| k + 1))
+}
 
 /// The outcome of [`crate::calibration::calibrate`]: the calibrated robot and the numbers that
 /// say how far to trust it.
 ///
 /// Measurements are numbered as in the slice given to `calibrate`: the index fields
 /// ([`Calibration::outliers`], [`FramePrior`]'s) count from 0, the words of every `Display`
-/// from 1 ("measurement 1" is the first).
-#[derive(Debug, Clone, PartialEq)]
+/// and the serialisation from 1 ("measurement 1" is the first).
+///
+/// It serialises (`serde::Serialize`) as the report of `dscr calibrate --json`: every field
+/// under its own name, vectors as `[x, y, z]`, the outliers numbered from 1, and
+/// [`ModelFit::chi_square_per_dof`] with the model fit, except the calibrated robot (write it
+/// with [`Robot::to_toml_string`]), the poses and the poses' residuals.
+///
+/// # Example
+///
+/// ```
+/// use dscr::calibration::{CalibrationOptions, Measurement, calibrate};
+/// use nalgebra::Vector3;
+///
+/// let robot = dscr::robots::aras_cam();
+/// let measurements = (0..12)
+///     .map(|k| {
+///         let t = k as f64;
+///         let p = Vector3::new(2.5 * (0.7 * t).sin(), 1.8 * (1.3 * t).cos(), -1.0 - (0.4 * t).sin().abs());
+///         let readings = robot.inverse_kinematics(&p)?;
+///         Ok(if k < 3 { Measurement::at(p, readings) } else { Measurement::new(readings) })
+///     })
+///     .collect::<Result<Vec<_>, dscr::Error>>()?;
+/// let calibration = calibrate(&robot, &measurements, &CalibrationOptions::default())?;
+/// let json = serde_json::to_value(&calibration).expect("a report serialises");
+/// assert_eq!(json["anchors"][0][2], serde_json::json!(calibration.anchors[0].z));
+/// assert_eq!(json["model_fit"]["verdict"], "good");
+/// # Ok::<(), dscr::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
     /// The calibrated robot: the estimated anchors and length offsets (the nominal offsets when
     /// they were not estimated), the nominal robot's name, workspace and length tolerance, no
     /// home pose, and an anchor radius of 3 times the largest anchor standard deviation (at
     /// least 1 micrometre) (m).
+    #[serde(skip)]
     pub robot: Robot,
     /// Estimated anchors (m), cable 1 first.
     pub anchors: Vec<Vector3<f64>>,
@@ -31,13 +66,16 @@ pub struct Calibration {
     pub offset_std: Vec<f64>,
     /// Position of the end effector at every measurement (m), in the order given; the known
     /// positions as given.
+    #[serde(skip)]
     pub poses: Vec<Vector3<f64>>,
     /// RMS of all length residuals `|P_k - A_i| + o_i - reading_ki` at the solution (m).
     pub residual_rms: f64,
     /// RMS of each pose's length residuals (m), in the order of the measurements.
+    #[serde(skip)]
     pub pose_residuals: Vec<f64>,
     /// Indices (from 0) of the measurements whose residual RMS exceeds 3 standard deviations
     /// of the readings: a bad pose, a slipped cable, a wrong known position.
+    #[serde(serialize_with = "numbered_from_1")]
     pub outliers: Vec<usize>,
     /// Twice the fit's objective (no unit): the sum of the squared (or Huber) residuals in
     /// standard deviations, readings and prior on the anchors together. The test of the
@@ -113,10 +151,25 @@ impl ModelFit {
     }
 }
 
+impl Serialize for ModelFit {
+    /// Its fields and [`ModelFit::chi_square_per_dof`]; the verdict by its name.
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("ModelFit", 6)?;
+        s.serialize_field("chi_square", &self.chi_square)?;
+        s.serialize_field("degrees_of_freedom", &self.degrees_of_freedom)?;
+        s.serialize_field("chi_square_per_dof", &self.chi_square_per_dof())?;
+        s.serialize_field("p_value", &self.p_value)?;
+        s.serialize_field("verdict", &self.verdict)?;
+        s.serialize_field("std_scale", &self.std_scale)?;
+        s.end()
+    }
+}
+
 /// Whether the stated reading noise explains a fit's residuals. A fit whose chi-square per
 /// degree of freedom exceeds 3 is no verdict but an error
-/// ([`crate::Error::CalibrationFailed`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// ([`crate::Error::CalibrationFailed`]). Serialises as its [`FitVerdict::name`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum FitVerdict {
     /// The p-value is at least 0.001: the residuals are what the noise explains.
     Good,
@@ -189,6 +242,41 @@ impl FramePrior {
     pub fn degrees_of_freedom(&self) -> usize {
         self.translations() + self.rotations()
     }
+
+    /// Indices (from 0) of the known measurements that span the line or the point.
+    pub fn known(&self) -> &[usize] {
+        match self {
+            FramePrior::RotationAboutLine { through, .. } => through,
+            FramePrior::RotationsAboutPoint { at } => std::slice::from_ref(at),
+            FramePrior::None | FramePrior::RigidMotion => &[],
+        }
+    }
+}
+
+impl Serialize for FramePrior {
+    /// Its degrees of freedom, translations and rotations, the known measurements that span
+    /// the line or point (`known_rows`, numbered from 1), the line's `axis` (null for the
+    /// others) and its `description` in words.
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        struct Numbered<'a>(&'a [usize]);
+        impl Serialize for Numbered<'_> {
+            fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                numbered_from_1(self.0, serializer)
+            }
+        }
+        let axis = match self {
+            FramePrior::RotationAboutLine { axis, .. } => Some(axis),
+            _ => None,
+        };
+        let mut s = serializer.serialize_struct("FramePrior", 6)?;
+        s.serialize_field("degrees_of_freedom", &self.degrees_of_freedom())?;
+        s.serialize_field("translations", &self.translations())?;
+        s.serialize_field("rotations", &self.rotations())?;
+        s.serialize_field("known_rows", &Numbered(self.known()))?;
+        s.serialize_field("axis", &axis)?;
+        s.serialize_field("description", &self.to_string())?;
+        s.end()
+    }
 }
 
 impl std::fmt::Display for FramePrior {
@@ -237,21 +325,41 @@ pub struct WeakDirection {
     pub frame_motion: Option<FrameMotion>,
 }
 
-/// A rigid motion of all the anchors together.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A rigid motion of all the anchors together. Serialises as `{"rotation_axis": [x, y, z],
+/// "through": [x, y, z]}` or `{"translation": [x, y, z]}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum FrameMotion {
     /// A rotation about the axis through `point` (m) along the unit `axis`.
     Rotation {
         /// Unit vector along the axis.
+        #[serde(rename = "rotation_axis")]
         axis: Vector3<f64>,
         /// A point on the axis (m): the one nearest the anchors' centroid.
+        #[serde(rename = "through")]
         point: Vector3<f64>,
     },
     /// A translation along the unit `along`.
     Translation {
         /// Unit vector of the translation.
+        #[serde(rename = "translation")]
         along: Vector3<f64>,
     },
+}
+
+impl Serialize for WeakDirection {
+    /// Its fields (the parameters by name, the frame motion null when there is none) and its
+    /// `description` in words.
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("WeakDirection", 6)?;
+        s.serialize_field("std", &self.std)?;
+        s.serialize_field("prior_std", &self.prior_std)?;
+        s.serialize_field("parameters", &self.parameters)?;
+        s.serialize_field("description", &self.to_string())?;
+        s.serialize_field("direction", &self.direction)?;
+        s.serialize_field("frame_motion", &self.frame_motion)?;
+        s.end()
+    }
 }
 
 impl std::fmt::Display for WeakDirection {
