@@ -415,45 +415,38 @@ fn method_names() -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(dscr::fk::Method::ALL.map(|m| m.name()))
 }
 
-/// What a numeric option's value must be.
-#[derive(Debug, Clone, Copy)]
-pub enum Rule {
-    /// Finite and above 0; the words say what the value is (`length`, `threshold`).
-    Positive(&'static str),
-    /// Finite and at least 0.
-    NonNegative(&'static str),
-    /// At least this (infinity allowed: `--condition-limit inf` flags nothing).
-    AtLeast(f64),
-    /// Finite.
-    Finite,
-}
+/// What a numeric option's value must be: the library's [`dscr::Requirement`], so that a
+/// rule is worded the same whichever layer applies it.
+pub use dscr::Requirement as Rule;
 
 /// `value` of the option `flag` when it obeys `rule`; otherwise an error that names the
 /// option, the rule and the value, in the terms of the command line rather than the
 /// library's.
 pub fn check(flag: &str, value: f64, rule: Rule) -> anyhow::Result<f64> {
-    let (ok, must) = match rule {
-        Rule::Positive(what) => (
-            value.is_finite() && value > 0.0,
-            format!("a finite {what} > 0"),
-        ),
-        Rule::NonNegative(what) => (
-            value.is_finite() && value >= 0.0,
-            format!("a finite {what} >= 0"),
-        ),
-        Rule::AtLeast(min) => (
-            value >= min,
-            format!("at least {}", crate::number::format(min)),
-        ),
-        Rule::Finite => (value.is_finite(), "finite".to_owned()),
-    };
-    if !ok {
-        anyhow::bail!(
-            "{flag} must be {must} (got {})",
-            crate::number::format(value)
-        );
+    if !rule.holds(value) {
+        anyhow::bail!(refusal(flag, value, rule));
     }
     Ok(value)
+}
+
+/// `built`, an option of the library's set from the option `flag`: a value the builder
+/// refused ([`dscr::Error::OutOfRangeSetting`]) is said in the terms of the command line, as
+/// [`check`] says it; any other error as the library says it.
+pub fn option<T>(flag: &str, built: dscr::Result<T>) -> anyhow::Result<T> {
+    built.map_err(|error| match error {
+        dscr::Error::OutOfRangeSetting {
+            value, requirement, ..
+        } => anyhow::anyhow!(refusal(flag, value, requirement)),
+        other => other.into(),
+    })
+}
+
+/// The message of `flag` given `value`, which breaks `rule`.
+fn refusal(flag: &str, value: f64, rule: Rule) -> String {
+    format!(
+        "{flag} must be {rule} (got {})",
+        crate::number::format(value)
+    )
 }
 
 #[cfg(test)]
@@ -490,6 +483,25 @@ mod tests {
         assert_eq!(
             check("--anchor-radius", 0.0, Rule::NonNegative("radius")).ok(),
             Some(0.0)
+        );
+    }
+
+    /// A value the library's builder refuses is said as `check` says it, with the flag.
+    #[test]
+    fn refused_options_name_the_flag() {
+        let options = dscr::fk::FkOptions::for_robot(&dscr::robots::aras_cam());
+        let message = |flag, built| option(flag, built).unwrap_err().to_string();
+        assert_eq!(
+            message("--condition-limit", options.with_condition_limit(0.5)),
+            "--condition-limit must be at least 1 (got 0.5)"
+        );
+        assert_eq!(
+            message("--tolerance", options.with_tolerance(-1.0)),
+            "--tolerance must be a finite tolerance > 0 (got -1)"
+        );
+        assert_eq!(
+            message("--anchor-radius", options.with_anchor_radius(1e10)),
+            "anchor_radius = 1e10 m is too large: dscr computes with coordinates and lengths up to 1e9 m"
         );
     }
 }

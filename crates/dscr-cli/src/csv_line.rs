@@ -203,6 +203,99 @@ pub fn writes_back(field: &[u8]) -> bool {
     }
 }
 
+/// A field's value as text: quotes removed (see [`unquote`]).
+pub fn unquote_text(field: &str) -> Cow<'_, str> {
+    match unquote(field.as_bytes()) {
+        Cow::Borrowed(_) => field.into(),
+        Cow::Owned(value) => String::from_utf8_lossy(&value).into_owned().into(),
+    }
+}
+
+/// `text` as one CSV field: quoted when it holds a comma, quote or line break.
+pub fn quote(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+/// Where the columns of a CSV stream are, and what goes in each field of an output line:
+/// the input's fields, with the added columns (and `error`) in place of any of the same name.
+pub struct Layout {
+    /// Fields of the header.
+    pub width: usize,
+    /// Field index of each needed input column.
+    pub inputs: Vec<usize>,
+    /// What goes in each field of an output line.
+    pub slots: Vec<Slot>,
+}
+
+/// The content of one output field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    /// Input field k, carried through.
+    Input(usize),
+    /// Added column j.
+    Output(usize),
+    /// The error message.
+    Error,
+}
+
+impl Layout {
+    /// The layout from the header of `lines` (which must hold the `needed` columns), with the
+    /// `added` columns and `error`; and the output's header line: the header as it came, with
+    /// the names of the added columns it lacks after it.
+    pub fn read(
+        source: &str,
+        lines: &mut Lines<impl BufRead>,
+        needed: &[String],
+        added: &[&str],
+    ) -> Result<(Self, String)> {
+        let header = Header::read(lines, needed)?;
+        let inputs = header.columns(source, needed)?;
+        let mut names = header.names.clone();
+        let width = names.len();
+        let mut text = header
+            .fields
+            .iter()
+            .map(|f| quote(&String::from_utf8_lossy(f)))
+            .collect::<Vec<_>>()
+            .join(",");
+        let mut place = |names: &mut Vec<String>, name: &str| {
+            match names.iter().position(|n| n.eq_ignore_ascii_case(name)) {
+                Some(k) => k,
+                None => {
+                    names.push(name.to_owned());
+                    text.push(',');
+                    text.push_str(name);
+                    names.len() - 1
+                }
+            }
+        };
+        let outputs: Vec<usize> = added.iter().map(|c| place(&mut names, c)).collect();
+        let error = place(&mut names, "error");
+        text.push('\n');
+        let slots = (0..names.len())
+            .map(|k| {
+                if k == error {
+                    Slot::Error
+                } else if let Some(j) = outputs.iter().position(|&o| o == k) {
+                    Slot::Output(j)
+                } else {
+                    Slot::Input(k)
+                }
+            })
+            .collect();
+        let layout = Self {
+            width,
+            inputs,
+            slots,
+        };
+        Ok((layout, text))
+    }
+}
+
 /// A CSV header: the column names, found case-insensitively and without the spaces around
 /// them.
 pub struct Header {
@@ -383,6 +476,14 @@ impl Row {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fields_are_quoted_only_when_they_must_be() {
+        assert_eq!(quote("a,b"), r#""a,b""#);
+        assert_eq!(quote(r#"say "hi""#), r#""say ""hi""""#);
+        assert_eq!(quote("plain"), "plain");
+        assert_eq!(unquote_text(r#""say ""hi""""#), r#"say "hi""#);
+    }
 
     fn fields(line: &str) -> Result<Vec<String>, UnclosedQuote> {
         let mut spans = Vec::new();

@@ -9,6 +9,7 @@ pub mod args;
 pub mod commands;
 pub mod csv_line;
 pub mod csv_table;
+pub mod json_line;
 pub mod number;
 pub mod output;
 pub mod plot;

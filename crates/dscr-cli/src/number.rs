@@ -8,15 +8,11 @@ pub fn format(value: f64) -> String {
     text
 }
 
-/// [`format`] appended to `out`, without allocating.
+/// [`format`] appended to `out`, without allocating: [`dscr::Shortest`], as the library
+/// writes numbers in its messages.
 pub fn write(out: &mut impl std::fmt::Write, value: f64) {
-    let magnitude = value.abs();
     // Writing to a String or a byte buffer cannot fail.
-    let _ = if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&magnitude) {
-        write!(out, "{value}")
-    } else {
-        write!(out, "{value:e}")
-    };
+    let _ = write!(out, "{}", dscr::Shortest(value));
 }
 
 /// The number in `field` when it is one, with no message built: the fast path of [`parse`].

@@ -1,54 +1,45 @@
 //! `dscr fk`: cable-length readings to positions, with the diagnostics that say how far to
 //! trust them.
 
-use anyhow::{Context, Result, bail};
-use dscr::fk::{FkOptions, FkSolution, ForwardKinematics, Geometric, Method};
+use anyhow::{Result, anyhow, bail};
+use dscr::Error;
+use dscr::fk::{FkOptions, FkSolution, ForwardKinematics, Method};
 
 use crate::Outcome;
-use crate::args::{self, Io, Rule};
+use crate::args::{self, Io};
 use crate::csv_table;
 use crate::number;
 
 /// The validated settings of one `fk` run.
 pub struct Settings {
     pub method: Method,
+    /// The robot's options with the command line's on top.
+    pub options: FkOptions,
+    /// `--anchor-radius`, when given (m).
     pub anchor_radius: Option<f64>,
-    pub length_tolerance: Option<f64>,
-    pub condition_limit: f64,
-    /// geometric: add the home correction when the robot has a home pose.
-    pub home_correction: bool,
-    /// geometric: centroid accuracy (m).
-    pub tolerance: Option<f64>,
 }
 
 impl Settings {
-    /// The settings `args` give, each option checked in its own terms.
-    pub fn new(args: &crate::args::FkArgs) -> Result<Self> {
-        let optional =
-            |flag, value: Option<f64>, rule| value.map(|v| args::check(flag, v, rule)).transpose();
+    /// The settings `args` give for `robot`, each option checked by the library as it is set.
+    pub fn new(robot: &dscr::Robot, args: &crate::args::FkArgs) -> Result<Self> {
+        let mut options = FkOptions::for_robot(robot);
+        if let Some(r) = args.anchor_radius {
+            options = args::option("--anchor-radius", options.with_anchor_radius(r))?;
+        }
+        if let Some(t) = args.length_tolerance {
+            options = args::option("--length-tolerance", options.with_length_tolerance(t))?;
+        }
+        options = args::option(
+            "--condition-limit",
+            options.with_condition_limit(args.condition_limit),
+        )?;
+        if let Some(t) = args.geometric.tolerance {
+            options = args::option("--tolerance", options.with_tolerance(t))?;
+        }
         Ok(Self {
             method: args.method.parse()?,
-            anchor_radius: optional(
-                "--anchor-radius",
-                args.anchor_radius,
-                Rule::NonNegative("radius"),
-            )?,
-            length_tolerance: optional(
-                "--length-tolerance",
-                args.length_tolerance,
-                Rule::NonNegative("tolerance"),
-            )?,
-            condition_limit: args::check(
-                "--condition-limit",
-                args.condition_limit,
-                Rule::AtLeast(1.0),
-            )?,
-            home_correction: !args.geometric.no_home_correction,
-            tolerance: optional(
-                "--tolerance",
-                args.geometric.tolerance,
-                Rule::Positive("tolerance"),
-            )?,
+            options: options.with_home_correction(!args.geometric.no_home_correction),
+            anchor_radius: args.anchor_radius,
         })
     }
 }
@@ -78,54 +69,39 @@ pub const COLUMNS: [&str; 9] = [
     "warning",
 ];
 
-/// The options of `settings` on top of the robot's own (the settings are checked already).
-pub fn options(robot: &dscr::Robot, settings: &Settings) -> Result<FkOptions> {
-    let mut options = FkOptions::for_robot(robot).with_condition_limit(settings.condition_limit)?;
-    if let Some(r) = settings.anchor_radius {
-        options = options.with_anchor_radius(r)?;
-    }
-    if let Some(t) = settings.length_tolerance {
-        options = options.with_length_tolerance(t)?;
-    }
-    Ok(options)
-}
-
-/// The solver `settings` ask for. A bad option's message names the option; what the robot
-/// does not allow is said as such.
+/// The solver `settings` ask for ([`Method::solver`]). A bad option's message names the
+/// option; what the robot does not allow is said as such.
 pub fn solver(robot: &dscr::Robot, settings: &Settings) -> Result<Box<dyn ForwardKinematics>> {
-    let options = options(robot, settings)?;
     let on_robot = || format!("method {} cannot be used on this robot", settings.method);
-    let solver: Box<dyn ForwardKinematics> = match settings.method {
-        Method::Geometric => {
-            let radius = geometric_radius(options.anchor_radius(), settings.anchor_radius)?;
-            let mut g = Geometric::with_options(robot, options)
-                .with_context(on_robot)?
-                .with_home_correction(settings.home_correction);
-            if let Some(t) = settings.tolerance {
-                let smallest = g.min_tolerance();
-                if !(t >= smallest) {
-                    bail!(
-                        "--tolerance must be at least {} m with anchor radius {} m ({} R, the \
-                         smallest the geometric method supports: its finest grid has {points} x \
-                         {points} points) (got {})",
-                        number::format(smallest),
-                        number::format(radius),
-                        number::format(Geometric::MIN_TOLERANCE_PER_RADIUS),
-                        number::format(t),
-                        points = Geometric::FINEST_GRID,
-                    );
-                }
-                g = g.with_tolerance(t)?;
+    settings
+        .method
+        .solver(robot, settings.options)
+        .map_err(|error| match error {
+            Error::GeometricNeedsAnchorRadius { anchor_radius } => {
+                geometric_radius(anchor_radius, settings.anchor_radius)
+                    .err()
+                    .unwrap_or_else(|| anyhow!(error))
             }
+            Error::GeometricToleranceTooSmall {
+                tolerance,
+                smallest,
+                anchor_radius,
+                points,
+            } => anyhow!(
+                "--tolerance must be at least {} m with anchor radius {} m ({} R, the smallest \
+                 the geometric method supports: its finest grid has {points} x {points} \
+                 points) (got {})",
+                number::format(smallest),
+                number::format(anchor_radius),
+                number::format(dscr::fk::Geometric::MIN_TOLERANCE_PER_RADIUS),
+                number::format(tolerance),
+            ),
             // A [home] that cannot be mapped stops the command here, not at every row.
-            g.home_offset()
+            Error::EmptyHomeIntersection { .. } => anyhow!(error)
                 .context("the home correction (--no-home-correction turns it off)")
-                .with_context(on_robot)?;
-            Box::new(g)
-        }
-        method => method.solver(robot, options).with_context(on_robot)?,
-    };
-    Ok(solver)
+                .context(on_robot()),
+            other => anyhow!(other).context(on_robot()),
+        })
 }
 
 /// The anchor radius R the geometric method works with: `radius`, from `--anchor-radius`
@@ -151,23 +127,25 @@ pub fn geometric_radius(radius: f64, given: Option<f64>) -> Result<f64> {
 pub fn run(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome> {
     let solver = solver(robot, settings)?;
     let needed = super::length_columns(robot.cable_count());
-    let geometric = settings.method == Method::Geometric;
+    csv_table::process(io, &needed, &columns(settings.method), |readings| {
+        cells(&solver.solve(readings).map_err(|e| e.to_string())?)
+    })
+}
+
+/// The columns `fk` and `track` add for `method`: [`COLUMNS`], then [`REGION_COLUMNS`] for
+/// the geometric method.
+pub fn columns(method: Method) -> Vec<&'static str> {
     let mut columns = COLUMNS.to_vec();
-    if geometric {
+    if method == Method::Geometric {
         columns.extend(REGION_COLUMNS);
     }
-    csv_table::process(io, &needed, &columns, |readings| {
-        cells(
-            settings.method,
-            &solver.solve(readings).map_err(|e| e.to_string())?,
-        )
-    })
+    columns
 }
 
 /// The output cells of a solution, in the order of [`COLUMNS`] (and [`REGION_COLUMNS`] when it
 /// describes a region), or the error a solution that did not converge is reported as.
-pub fn cells(method: Method, s: &FkSolution) -> Result<Vec<String>, String> {
-    converged(method, s)?;
+pub fn cells(s: &FkSolution) -> Result<Vec<String>, String> {
+    s.check_converged().map_err(|e| e.to_string())?;
     Ok((0..cell_count(s))
         .map(|j| {
             let mut cell = String::new();
@@ -220,54 +198,4 @@ pub fn write_cell(out: &mut impl std::fmt::Write, s: &FkSolution, j: usize) {
         _ => return,
     };
     number::write(out, value);
-}
-
-/// A solution that did not converge is an error for the CLI: for an iterative method with its
-/// iterations and residual, for the geometric centroid with the accuracy it reached.
-pub fn converged(method: Method, s: &FkSolution) -> Result<(), String> {
-    if s.converged {
-        return Ok(());
-    }
-    if let Some(region) = &s.region {
-        return Err(format!(
-            "{method}: the centroid is accurate to about {} m, not the {} m asked, even on the \
-             finest grid ({points} x {points} points); use a larger --tolerance",
-            format_args!("{:.1e}", region.centroid_error),
-            number::format(region.tolerance),
-            points = Geometric::FINEST_GRID,
-        ));
-    }
-    Err(format!(
-        "{method} did not converge in {} iterations (RMS residual {} m)",
-        s.iterations,
-        number::format(s.residual_rms)
-    ))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A geometric centroid short of its tolerance is reported with the accuracy reached and
-    /// the one asked, not as an iterative method's residual.
-    #[test]
-    fn a_centroid_short_of_its_tolerance_says_how_short() {
-        let robot = dscr::robots::aras_cam();
-        let mut s = Geometric::new(&robot)
-            .and_then(|g| g.solve(&[5.0, 5.1, 5.2, 5.3]))
-            .expect("a solvable pose");
-        assert_eq!(converged(Method::Geometric, &s), Ok(()));
-        s.converged = false;
-        let region = s.region.as_mut().expect("geometric describes its region");
-        region.centroid_error = 3.14e-7;
-        region.tolerance = 2.5e-7;
-        assert_eq!(
-            converged(Method::Geometric, &s),
-            Err(format!(
-                "geometric: the centroid is accurate to about 3.1e-7 m, not the 2.5e-7 m asked, \
-                 even on the finest grid ({0} x {0} points); use a larger --tolerance",
-                Geometric::FINEST_GRID
-            ))
-        );
-    }
 }

@@ -27,9 +27,9 @@ pub fn run(args: Args) -> Result<Outcome> {
             Ok(Outcome::Success)
         }
         Command::Ik { io } => ik::run(&robot, &io),
-        Command::Fk { fk, io } => fk::run(&robot, &fk::Settings::new(&fk)?, &io),
+        Command::Fk { fk, io } => fk::run(&robot, &fk::Settings::new(&robot, &fk)?, &io),
         Command::Track { fk, format, io } => {
-            track::run(&robot, &fk::Settings::new(&fk)?, format, &io)
+            track::run(&robot, &fk::Settings::new(&robot, &fk)?, format, &io)
         }
         Command::Simulate {
             anchor_error,

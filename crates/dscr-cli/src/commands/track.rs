@@ -1,20 +1,17 @@
 //! `dscr track`: forward kinematics on a live stream of encoder readings, one line in, one line
 //! out, each flushed as soon as no further input is waiting.
 
-use std::collections::BTreeMap;
 use std::io::{BufReader, Read, Write};
 
 use anyhow::{Context, Result, bail};
 use dscr::fk::{FkSolution, ForwardKinematics, Method};
-use nalgebra::Vector3;
-use serde_json::Value;
-use serde_json::value::RawValue;
 
-use super::fk::{self, COLUMNS, REGION_COLUMNS, Settings};
+use super::fk::{self, Settings};
 use crate::Outcome;
 use crate::args::{Io, StreamFormat};
-use crate::csv_line::{self, Header, Lines, row_at};
+use crate::csv_line::{self, Layout, Lines, Slot, quote, row_at, unquote_text};
 use crate::csv_table::{open_input, open_io};
+use crate::json_line;
 use crate::number;
 use crate::output::Output;
 
@@ -48,50 +45,25 @@ pub fn run(
     Ok(outcome)
 }
 
-/// The state of one stream: the solver, the previous solution for the warm start, counts.
+/// One stream: the library's [`dscr::fk::Tracker`], which keeps the warm start, and the
+/// state of the lines.
 pub struct Tracker<'a> {
-    solver: &'a dyn ForwardKinematics,
+    tracker: dscr::fk::Tracker<&'a dyn ForwardKinematics>,
     method: Method,
     cables: usize,
-    previous: Option<Vector3<f64>>,
-    /// The solution before `previous`, when both were solved in a row.
-    before: Option<Vector3<f64>>,
     failed: usize,
     /// Reused per line: the fields' byte ranges and the readings.
     spans: Vec<(usize, usize)>,
     readings: Vec<f64>,
 }
 
-/// Where the columns of a CSV stream are.
-struct CsvLayout {
-    /// Fields of the header.
-    width: usize,
-    /// Field index of l1..ln.
-    inputs: Vec<usize>,
-    /// What goes in each field of an output line.
-    slots: Vec<Slot>,
-}
-
-/// The content of one output field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Slot {
-    /// Input field k, carried through.
-    Input(usize),
-    /// Cell j of the solution ([`fk::write_cell`]).
-    Output(usize),
-    /// The error message.
-    Error,
-}
-
 impl<'a> Tracker<'a> {
     /// A tracker for a robot of `cables` cables solved by `solver` (of `method`).
     pub fn new(solver: &'a dyn ForwardKinematics, method: Method, cables: usize) -> Self {
         Self {
-            solver,
+            tracker: dscr::fk::Tracker::new(solver),
             method,
             cables,
-            previous: None,
-            before: None,
             failed: 0,
             spans: Vec::new(),
             readings: Vec::new(),
@@ -114,7 +86,8 @@ impl<'a> Tracker<'a> {
         let mut number = 0usize;
         if format == StreamFormat::Csv {
             let needed = super::length_columns(self.cables);
-            let (l, header) = self.csv_header(source, &mut lines, &needed)?;
+            let added = fk::columns(self.method);
+            let (l, header) = Layout::read(source, &mut lines, &needed, &added)?;
             layout = Some(l);
             output.write_all(header.as_bytes())?;
             if !lines.pending() {
@@ -163,85 +136,16 @@ impl<'a> Tracker<'a> {
         })
     }
 
-    /// The solution for `readings`: warm-started where there is a previous solution (the
-    /// solver falls back to a cold start when that fails), from the pose the last two
-    /// solutions extrapolate to at constant velocity, which on a smooth feed is much nearer
-    /// than the last pose.
+    /// The solution for `readings` ([`dscr::fk::Tracker::update`]), or its error's message.
     fn solve(&mut self, readings: &[f64]) -> Result<FkSolution, String> {
-        let result = match (&self.previous, &self.before) {
-            (Some(p), Some(q)) => self.solver.solve_near(readings, &(2.0 * p - q)),
-            (Some(p), None) => self.solver.solve_near(readings, p),
-            _ => self.solver.solve(readings),
-        };
-        let solution = result
-            .map_err(|e| e.to_string())
-            .and_then(|s| fk::converged(self.method, &s).map(|()| s));
-        let position = solution.as_ref().ok().map(|s| s.position);
-        self.before = position.and(self.previous);
-        self.previous = position;
-        solution
-    }
-
-    /// The layout of the stream and the output header line, from the input's header.
-    fn csv_header(
-        &self,
-        source: &str,
-        lines: &mut Lines<BufReader<impl Read>>,
-        needed: &[String],
-    ) -> Result<(CsvLayout, String)> {
-        let header = Header::read(lines, needed)?;
-        let inputs = header.columns(source, needed)?;
-        let mut names = header.names.clone();
-        let width = names.len();
-        // The header as it came, with the names of the added columns after it.
-        let mut text = header
-            .fields
-            .iter()
-            .map(|f| quote(&String::from_utf8_lossy(f)))
-            .collect::<Vec<_>>()
-            .join(",");
-        let find =
-            |names: &[String], name: &str| names.iter().position(|n| n.eq_ignore_ascii_case(name));
-        let mut place = |names: &mut Vec<String>, name: &str| match find(names, name) {
-            Some(k) => k,
-            None => {
-                names.push(name.to_owned());
-                text.push(',');
-                text.push_str(name);
-                names.len() - 1
-            }
-        };
-        let mut columns = COLUMNS.to_vec();
-        if self.method == Method::Geometric {
-            columns.extend(REGION_COLUMNS);
-        }
-        let outputs: Vec<usize> = columns.iter().map(|c| place(&mut names, c)).collect();
-        let error = place(&mut names, "error");
-        text.push('\n');
-        let slots = (0..names.len())
-            .map(|k| {
-                if k == error {
-                    Slot::Error
-                } else if let Some(j) = outputs.iter().position(|&o| o == k) {
-                    Slot::Output(j)
-                } else {
-                    Slot::Input(k)
-                }
-            })
-            .collect();
-        let layout = CsvLayout {
-            width,
-            inputs,
-            slots,
-        };
-        Ok((layout, text))
+        self.tracker.update(readings).map_err(|e| e.to_string())
     }
 
     /// One CSV sample of line `line`: its fields with the outputs (or the error) in place,
     /// into `out`.
     fn csv_line(
         &mut self,
-        layout: &CsvLayout,
+        layout: &Layout,
         text: &str,
         line: usize,
         out: &mut String,
@@ -281,7 +185,7 @@ impl<'a> Tracker<'a> {
                     if csv_line::writes_back(field.as_bytes()) {
                         out.push_str(field);
                     } else {
-                        out.push_str(&quote(&unquote(field)));
+                        out.push_str(&quote(&unquote_text(field)));
                     }
                 }
                 (Slot::Output(j), Ok(s)) => fk::write_cell(out, s, *j),
@@ -293,7 +197,7 @@ impl<'a> Tracker<'a> {
     }
 
     /// The readings l1..ln of a CSV sample into `self.readings`.
-    fn csv_readings(&mut self, layout: &CsvLayout, text: &str) -> Result<(), String> {
+    fn csv_readings(&mut self, layout: &Layout, text: &str) -> Result<(), String> {
         self.readings.clear();
         for (i, &k) in layout.inputs.iter().enumerate() {
             let field = self
@@ -303,7 +207,7 @@ impl<'a> Tracker<'a> {
                 .unwrap_or_default();
             let value = match number::parse_fast(field) {
                 Some(v) => v,
-                None => number::parse(&format!("l{}", i + 1), &unquote(field))?,
+                None => number::parse(&format!("l{}", i + 1), &unquote_text(field))?,
             };
             self.readings.push(value);
         }
@@ -312,154 +216,10 @@ impl<'a> Tracker<'a> {
 
     /// One JSON sample: the object with the outputs (or the error) added, into `out`.
     fn json_line(&mut self, text: &str, out: &mut String) -> Result<(), String> {
-        // Every value is kept as its text, so that a carried value is written back as it came
-        // (an integer of 30 digits stays that integer, not the nearest f64).
-        let mut object = serde_json::from_str::<JsonObject>(text).unwrap_or_default();
-        let result =
-            json_readings(text, &object, self.cables).and_then(|readings| self.solve(&readings));
-        for key in JSON_OUTPUTS {
-            object.remove(key);
-        }
-        let mut insert = |key: &str, value: Value| {
-            // A Value always serialises.
-            if let Ok(raw) = serde_json::value::to_raw_value(&value) {
-                object.insert(key.to_owned(), raw);
-            }
-        };
-        let message = match result {
-            Ok(s) => {
-                for (key, value) in ["x", "y", "z"].into_iter().zip(s.position.iter()) {
-                    insert(key, Value::from(*value));
-                }
-                insert("residual_rms", Value::from(s.residual_rms));
-                insert("residual_max", Value::from(s.residual_max));
-                // JSON has no infinity: an infinite condition number is null.
-                insert("condition", Value::from(s.condition));
-                insert("iterations", Value::from(s.iterations));
-                insert("converged", Value::from(s.converged));
-                let codes: Vec<Value> = s.warnings.iter().map(|w| Value::from(w.code())).collect();
-                insert("warnings", Value::from(codes));
-                if let Some(region) = &s.region {
-                    insert("volume", Value::from(region.volume));
-                    insert("min", Value::from(region.min.as_slice().to_vec()));
-                    insert("max", Value::from(region.max.as_slice().to_vec()));
-                    insert("max_error", Value::from(region.max_distance));
-                }
-                None
-            }
-            Err(message) => {
-                insert("error", Value::from(message.clone()));
-                Some(message)
-            }
-        };
-        out.push_str(&serde_json::to_string(&object).map_err(|e| e.to_string())?);
-        message.map_or(Ok(()), Err)
-    }
-}
-
-/// A JSON sample's members, each value as its text.
-type JsonObject = BTreeMap<String, Box<RawValue>>;
-
-/// The members `track` writes into a JSON sample (any the input has are replaced).
-const JSON_OUTPUTS: [&str; 14] = [
-    "x",
-    "y",
-    "z",
-    "residual_rms",
-    "residual_max",
-    "condition",
-    "iterations",
-    "converged",
-    "warnings",
-    "error",
-    "volume",
-    "min",
-    "max",
-    "max_error",
-];
-
-/// The readings of a JSON sample: numbers `l1`..`ln`, or an array `lengths` of n numbers
-/// (not both).
-fn json_readings(text: &str, object: &JsonObject, cables: usize) -> Result<Vec<f64>, String> {
-    if object.is_empty() {
-        return match serde_json::from_str::<Value>(text) {
-            Ok(Value::Object(_)) => Err(format!(
-                "the object has no readings: expected numbers l1..l{cables} or an array lengths"
-            )),
-            Ok(_) => Err("the line is not a JSON object".to_owned()),
-            Err(e) => Err(format!("the line is not valid JSON: {e}")),
-        };
-    }
-    // A JSON number is also a Rust float literal, read to the nearest f64 (beyond f64's
-    // range: infinite, which the solver reports as it reports it from CSV).
-    let number = |name: &str, raw: &str| {
-        let text = raw.trim();
-        match text.as_bytes().first() {
-            Some(b'-' | b'0'..=b'9') => text.parse::<f64>().ok(),
-            _ => None,
-        }
-        .ok_or_else(|| format!("{name} = {text} is not a number"))
-    };
-    let names: Vec<String> = (1..=cables).map(|i| format!("l{i}")).collect();
-    if let Some(lengths) = object.get("lengths") {
-        if let Some(name) = names.iter().find(|n| object.contains_key(n.as_str())) {
-            return Err(format!(
-                "the object has both lengths and {name}: give the readings once, as l1..l{cables} \
-                 or as lengths"
-            ));
-        }
-        let Ok(array) = serde_json::from_str::<Vec<Box<RawValue>>>(lengths.get()) else {
-            return Err("lengths is not an array".to_owned());
-        };
-        if array.len() != cables {
-            return Err(format!(
-                "lengths has {} values; the robot has {cables} cables",
-                array.len()
-            ));
-        }
-        return array
-            .iter()
-            .enumerate()
-            .map(|(i, v)| number(&format!("lengths[{i}]"), v.get()))
-            .collect();
-    }
-    names
-        .iter()
-        .map(|name| {
-            object
-                .get(name)
-                .ok_or_else(|| format!("{name} is missing (expected l1..l{cables} or lengths)"))
-                .and_then(|v| number(name, v.get()))
-        })
-        .collect()
-}
-
-/// A field's value as text: quotes removed (see [`csv_line::unquote`]).
-fn unquote(field: &str) -> std::borrow::Cow<'_, str> {
-    match csv_line::unquote(field.as_bytes()) {
-        std::borrow::Cow::Borrowed(_) => field.into(),
-        std::borrow::Cow::Owned(value) => String::from_utf8_lossy(&value).into_owned().into(),
-    }
-}
-
-/// `text` as one CSV field: quoted when it holds a comma, quote or line break.
-fn quote(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_owned()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fields_are_quoted_only_when_they_must_be() {
-        assert_eq!(quote("a,b"), r#""a,b""#);
-        assert_eq!(quote(r#"say "hi""#), r#""say ""hi""""#);
-        assert_eq!(quote("plain"), "plain");
-        assert_eq!(unquote(r#""say ""hi""""#), r#"say "hi""#);
+        let object = json_line::parse(text);
+        let result = json_line::readings(text, &object, self.cables)
+            .and_then(|readings| self.solve(&readings));
+        out.push_str(&json_line::answer(object, &result)?);
+        result.map(|_| ())
     }
 }

@@ -1,0 +1,117 @@
+//! `track`'s JSON lines: one JSON object per sample, its readings in, the solution's
+//! serialisation (or the error) added to it out, every other member carried as it came.
+
+use std::collections::BTreeMap;
+
+use dscr::fk::FkSolution;
+use serde_json::Value;
+use serde_json::value::RawValue;
+
+/// A JSON sample's members, each value as its text, so that a carried value is written back
+/// as it came (an integer of 30 digits stays that integer, not the nearest f64).
+pub type JsonObject = BTreeMap<String, Box<RawValue>>;
+
+/// The members `track` writes into a JSON sample (any the input has are replaced): the
+/// fields of [`FkSolution`]'s serialisation, and `error`.
+const OUTPUTS: [&str; 14] = [
+    "x",
+    "y",
+    "z",
+    "residual_rms",
+    "residual_max",
+    "condition",
+    "iterations",
+    "converged",
+    "warnings",
+    "error",
+    "volume",
+    "min",
+    "max",
+    "max_error",
+];
+
+/// The object of a line, empty when the line is not one.
+pub fn parse(text: &str) -> JsonObject {
+    serde_json::from_str(text).unwrap_or_default()
+}
+
+/// `object` with the outputs of a sample in place of any it had: the solution's
+/// serialisation, or `error` with the message; as one line of JSON.
+pub fn answer(
+    mut object: JsonObject,
+    result: &Result<FkSolution, String>,
+) -> Result<String, String> {
+    for key in OUTPUTS {
+        object.remove(key);
+    }
+    let members = match result {
+        Ok(solution) => serde_json::to_value(solution),
+        Err(message) => Ok(serde_json::json!({ "error": message })),
+    };
+    // JSON has no infinity: an infinite condition number is null.
+    if let Ok(Value::Object(members)) = members {
+        for (key, value) in members {
+            // A Value always serialises.
+            if let Ok(raw) = serde_json::value::to_raw_value(&value) {
+                object.insert(key, raw);
+            }
+        }
+    }
+    serde_json::to_string(&object).map_err(|e| e.to_string())
+}
+
+/// The readings of a JSON sample: numbers `l1`..`ln`, or an array `lengths` of n numbers
+/// (not both).
+pub fn readings(text: &str, object: &JsonObject, cables: usize) -> Result<Vec<f64>, String> {
+    if object.is_empty() {
+        return match serde_json::from_str::<Value>(text) {
+            Ok(Value::Object(_)) => Err(format!(
+                "the object has no readings: expected numbers l1..l{cables} or an array lengths"
+            )),
+            Ok(_) => Err("the line is not a JSON object".to_owned()),
+            Err(e) => Err(format!("the line is not valid JSON: {e}")),
+        };
+    }
+    // A JSON number is also a Rust float literal, read to the nearest f64 (beyond f64's
+    // range: infinite, which the solver reports as it reports it from CSV).
+    let number = |name: &str, raw: &str| {
+        let text = raw.trim();
+        match text.as_bytes().first() {
+            Some(b'-' | b'0'..=b'9') => text.parse::<f64>().ok(),
+            _ => None,
+        }
+        .ok_or_else(|| format!("{name} = {text} is not a number"))
+    };
+    let names: Vec<String> = (1..=cables).map(|i| format!("l{i}")).collect();
+    if let Some(lengths) = object.get("lengths") {
+        if let Some(name) = names.iter().find(|n| object.contains_key(n.as_str())) {
+            return Err(format!(
+                "the object has both lengths and {name}: give the readings once, as l1..l{cables} \
+                 or as lengths"
+            ));
+        }
+        let Ok(array) = serde_json::from_str::<Vec<Box<RawValue>>>(lengths.get()) else {
+            return Err("lengths is not an array".to_owned());
+        };
+        if array.len() != cables {
+            return Err(format!(
+                "lengths has {} values; the robot has {cables} cables",
+                array.len()
+            ));
+        }
+        return array
+            .iter()
+            .enumerate()
+            .map(|(i, v)| number(&format!("lengths[{i}]"), v.get()))
+            .collect();
+    }
+    names
+        .iter()
+        .map(|name| {
+            object
+                .get(name)
+                .ok_or_else(|| format!("{name} is missing (expected l1..l{cables} or lengths)"))
+                .and_then(|v| number(name, v.get()))
+        })
+        .collect()
+}
