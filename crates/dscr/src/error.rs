@@ -154,8 +154,10 @@ pub enum Error {
         axis: &'static str,
     },
     /// A robot file could not be read: a TOML syntax error, an unknown key, a value of the wrong
-    /// kind, or a value that fails validation.
-    #[error("line {line}, column {column}: {source}")]
+    /// kind, or a value that fails validation. It says where; what is wrong there is its
+    /// [`source`](std::error::Error::source), which an error report (`{:#}` of `anyhow`)
+    /// prints after it: `line 1, column 3: key with no value, expected `=``.
+    #[error("line {line}, column {column}")]
     RobotFile {
         /// Line of the offending text, from 1 (0 when TOML gave no place).
         line: usize,

@@ -150,7 +150,8 @@ impl Robot {
     /// Reads a robot from the text of a robot file (format in the module docs of
     /// [`robot_file`](crate::robot_file) and the README).
     ///
-    /// Every error names its line and column and the key, cable or value at fault: TOML
+    /// Every error ([`Error::RobotFile`], with the fault as its source, except the faults of
+    /// the cables as a whole) names its line and column and the key, cable or value at fault: TOML
     /// syntax, unknown keys (a typo is never ignored), values of the wrong kind, and every
     /// check of [`Robot::new`] and its setters.
     ///
@@ -171,7 +172,9 @@ impl Robot {
     ///
     /// let typo = text.replace("anchor = [1.0", "anchr = [1.0");
     /// let error = dscr::Robot::from_toml_str(&typo).unwrap_err();
-    /// assert!(error.to_string().contains("unknown field `anchr`"));
+    /// // Where (the error), then what is wrong there (its source).
+    /// let problem = std::error::Error::source(&error).expect("what is wrong there");
+    /// assert!(format!("{error}: {problem}").contains("unknown field `anchr`"));
     /// # Ok::<(), dscr::Error>(())
     /// ```
     pub fn from_toml_str(text: &str) -> Result<Robot> {
