@@ -262,15 +262,16 @@ impl Layout {
             .map(|f| quote(&String::from_utf8_lossy(f)))
             .collect::<Vec<_>>()
             .join(",");
-        let mut place = |names: &mut Vec<String>, name: &str| {
-            match names.iter().position(|n| n.eq_ignore_ascii_case(name)) {
-                Some(k) => k,
-                None => {
-                    names.push(name.to_owned());
-                    text.push(',');
-                    text.push_str(name);
-                    names.len() - 1
-                }
+        let mut place = |names: &mut Vec<String>, name: &str| match names
+            .iter()
+            .position(|n| n.eq_ignore_ascii_case(name))
+        {
+            Some(k) => k,
+            None => {
+                names.push(name.to_owned());
+                text.push(',');
+                text.push_str(name);
+                names.len() - 1
             }
         };
         let outputs: Vec<usize> = added.iter().map(|c| place(&mut names, c)).collect();

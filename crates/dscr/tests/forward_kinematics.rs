@@ -674,7 +674,9 @@ fn conventional_needs_anchors_one_to_three_off_a_line() {
         let robot =
             Robot::from_anchors("line", &anchors).expect("the fourth anchor is off the line");
         match Conventional::new(&robot) {
-            Err(Error::DegenerateGeometry { method, .. }) => assert_eq!(method, Method::Conventional),
+            Err(Error::DegenerateGeometry { method, .. }) => {
+                assert_eq!(method, Method::Conventional)
+            }
             other => panic!("{anchors:?}: {other:?}"),
         }
         assert!(matches!(

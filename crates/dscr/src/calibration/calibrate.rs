@@ -23,7 +23,6 @@ use crate::robot::{Cable, MAX_MAGNITUDE, Robot};
 /// Prior radius of the anchors (m) when the nominal robot has none.
 const DEFAULT_PRIOR_RADIUS: f64 = 0.25;
 
-
 /// Rounds of alternation before the joint solve.
 const ALTERNATION_ROUNDS: u32 = 8;
 

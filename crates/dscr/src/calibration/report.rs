@@ -1,8 +1,8 @@
 //! What a calibration returns.
 
 use nalgebra::Vector3;
-use serde::ser::{SerializeStruct, Serializer};
 use serde::Serialize;
+use serde::ser::{SerializeStruct, Serializer};
 
 use crate::calibration::parameters::{Parameter, describe};
 use crate::robot::Robot;

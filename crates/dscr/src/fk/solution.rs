@@ -305,4 +305,91 @@ mod tests {
         assert_eq!(w.to_string(), "near-singular;outside-workspace");
         assert_eq!(w.iter().count(), 2);
     }
+
+    /// A geometric centroid short of its tolerance is reported with the accuracy reached and
+    /// the one asked, not as an iterative method's residual.
+    #[test]
+    fn a_centroid_short_of_its_tolerance_says_how_short() {
+        use crate::fk::{ForwardKinematics, Geometric};
+        let robot = crate::robots::aras_cam();
+        let mut s = Geometric::new(&robot)
+            .and_then(|g| g.solve(&[5.0, 5.1, 5.2, 5.3]))
+            .expect("a solvable pose");
+        assert_eq!(s.check_converged(), Ok(()));
+        s.converged = false;
+        let region = s.region.as_mut().expect("geometric describes its region");
+        region.centroid_error = 3.14e-7;
+        region.tolerance = 2.5e-7;
+        assert_eq!(
+            s.check_converged().map_err(|e| e.to_string()),
+            Err(format!(
+                "geometric: the centroid is accurate to about 3.1e-7 m, not the 2.5e-7 m asked, \
+                 even on the finest grid ({0} x {0} points); use a larger --tolerance",
+                Geometric::FINEST_GRID
+            ))
+        );
+    }
+
+    /// An iterative method that stopped at its limit says after how many iterations, and
+    /// where.
+    #[test]
+    fn an_iterative_method_short_of_its_tolerance_says_where_it_stopped() {
+        use crate::fk::{ForwardKinematics, Nonlinear};
+        let robot = crate::robots::aras_cam();
+        let mut s = Nonlinear::new(&robot)
+            .and_then(|n| n.solve(&[5.0, 5.1, 5.2, 5.3]))
+            .expect("a solvable pose");
+        s.converged = false;
+        s.iterations = 100;
+        s.residual_rms = 1e-7;
+        assert_eq!(
+            s.check_converged().map_err(|e| e.to_string()),
+            Err("nonlinear did not converge in 100 iterations (RMS residual 1e-7 m)".to_owned())
+        );
+    }
+
+    /// The serialisation is the JSON line of `track`: flat, the region's bounds after the
+    /// rest, an infinite condition number as null.
+    #[test]
+    fn a_solution_serialises_as_a_track_line() {
+        use crate::fk::{ForwardKinematics, Geometric};
+        let robot = crate::robots::aras_cam();
+        let mut s = Geometric::new(&robot)
+            .and_then(|g| g.solve(&[5.0, 5.1, 5.2, 5.3]))
+            .expect("a solvable pose");
+        s.condition = f64::INFINITY;
+        s.warnings.insert(Warning::NearSingular);
+        let json = serde_json::to_value(s).unwrap();
+        let keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        assert_eq!(
+            keys,
+            [
+                "condition",
+                "converged",
+                "iterations",
+                "max",
+                "max_error",
+                "min",
+                "residual_max",
+                "residual_rms",
+                "volume",
+                "warnings",
+                "x",
+                "y",
+                "z"
+            ]
+        );
+        assert_eq!(json["condition"], serde_json::Value::Null);
+        assert_eq!(json["warnings"], serde_json::json!(["near-singular"]));
+        let region = s.region.unwrap();
+        assert_eq!(
+            json["max"],
+            serde_json::json!([region.max.x, region.max.y, region.max.z])
+        );
+    }
 }

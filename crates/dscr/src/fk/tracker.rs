@@ -134,7 +134,9 @@ mod tests {
         let solver = Nonlinear::new(&robot).unwrap();
         let mut tracker = Tracker::new(&solver);
         for k in 0..10 {
-            tracker.update(&robot.inverse_kinematics(&path(k)).unwrap()).unwrap();
+            tracker
+                .update(&robot.inverse_kinematics(&path(k)).unwrap())
+                .unwrap();
         }
         assert!(tracker.start().is_some());
         for bad in [vec![f64::NAN, 5.0, 5.0, 5.0], vec![5.0, 5.0], vec![-1.0; 4]] {
@@ -159,12 +161,9 @@ mod tests {
     fn a_closed_form_tracks_as_it_solves() {
         let robot = crate::robots::aras_cam();
         let solver = LeastSquares::new(&robot).unwrap();
-        let mut tracker = Tracker::for_method(
-            Method::LeastSquares,
-            &robot,
-            FkOptions::for_robot(&robot),
-        )
-        .unwrap();
+        let mut tracker =
+            Tracker::for_method(Method::LeastSquares, &robot, FkOptions::for_robot(&robot))
+                .unwrap();
         for k in 0..50 {
             let lengths = robot.inverse_kinematics(&path(k)).unwrap();
             assert_eq!(tracker.update(&lengths), solver.solve(&lengths));
