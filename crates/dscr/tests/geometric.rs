@@ -782,3 +782,53 @@ fn a_region_holding_both_mirror_poses_is_flagged() {
         assert!((0..3).all(|k| region.min[k] <= p[k] && p[k] <= region.max[k]));
     }
 }
+
+/// `Method::solver` is the one place a geometric solver is made from settings: it takes the
+/// tolerance and the home correction from `FkOptions`, refuses a tolerance below the finest
+/// grid's, and a home pose it cannot map unless the correction is off.
+#[test]
+fn method_solver_builds_the_geometric_settings_of_the_options() {
+    let robot = robots::aras_cam()
+        .with_anchor_radius(4.5)
+        .unwrap()
+        .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
+        .unwrap();
+    let options = FkOptions::for_robot(&robot)
+        .with_anchor_radius(0.25)
+        .unwrap();
+    assert!(matches!(
+        Method::Geometric.solver(&robot, options),
+        Err(Error::EmptyHomeIntersection { .. })
+    ));
+    let off = options
+        .with_home_correction(false)
+        .with_tolerance(1e-3)
+        .unwrap();
+    let truth = Vector3::new(0.5, 0.5, -2.0);
+    let lengths = robot.inverse_kinematics(&truth).unwrap();
+    let solution = Method::Geometric
+        .solver(&robot, off)
+        .unwrap()
+        .solve(&lengths)
+        .unwrap();
+    let region = solution.region.unwrap();
+    assert_eq!(region.tolerance, 1e-3);
+    assert_eq!(region.home_offset, Vector3::zeros());
+    assert_eq!(
+        solution,
+        Geometric::with_options(&robot, off)
+            .unwrap()
+            .solve(&lengths)
+            .unwrap()
+    );
+    let fine = off.with_tolerance(1e-9).unwrap();
+    assert_eq!(
+        Method::Geometric.solver(&robot, fine).err(),
+        Some(Error::GeometricToleranceTooSmall {
+            tolerance: 1e-9,
+            smallest: 0.25e-6,
+            anchor_radius: 0.25,
+            points: Geometric::FINEST_GRID,
+        })
+    );
+}

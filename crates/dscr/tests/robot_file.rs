@@ -619,3 +619,34 @@ fn an_empty_workspace_names_the_axis() {
     );
     assert_eq!((line, column), (9, 7));
 }
+
+/// A robot-file error says where; what is wrong there is its source, kept as the error it is
+/// (TOML's, a coordinate count, or the model's check), not as a message.
+#[test]
+fn a_robot_file_error_keeps_what_is_wrong_as_its_source() {
+    use dscr::RobotFileError;
+    let source = |text: &str| match Robot::from_toml_str(text) {
+        Err(Error::RobotFile { source, .. }) => *source,
+        other => panic!("expected a robot-file error, got {other:?}"),
+    };
+    assert!(matches!(source("name\n"), RobotFileError::Toml(_)));
+    let two = TRIPOD.replace("[1.0, 2.0, 2.0]", "[1.0, 2.0]");
+    assert_eq!(
+        source(&two),
+        RobotFileError::CoordinateCount {
+            key: "cables[2].anchor (cable 3)".to_owned(),
+            found: 2
+        }
+    );
+    let negative = format!("{TRIPOD}[uncertainty]\nanchor_radius = -1.0\n");
+    assert!(matches!(
+        source(&negative),
+        RobotFileError::Invalid(e) if matches!(*e, Error::InvalidSetting { key: "uncertainty.anchor_radius", .. })
+    ));
+    let error = Robot::from_toml_str(&two).unwrap_err();
+    let problem = std::error::Error::source(&error).map(ToString::to_string);
+    assert_eq!(
+        problem.as_deref(),
+        Some("cables[2].anchor (cable 3) has 2 coordinates; expected three, [x, y, z] in metres")
+    );
+}

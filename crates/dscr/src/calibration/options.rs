@@ -165,3 +165,65 @@ impl CalibrationOptions {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every builder checks its value when it is set; the messages name the setting, the rule
+    /// and the value, or say what limit beyond the rule the value broke.
+    #[test]
+    fn invalid_options_are_refused_when_set() {
+        let options = CalibrationOptions::default();
+        let message = |built: Result<CalibrationOptions>| built.unwrap_err().to_string();
+        assert_eq!(
+            message(options.with_length_noise(0.0)),
+            "length_noise must be a finite standard deviation > 0 (got 0)"
+        );
+        assert_eq!(
+            message(options.with_length_noise(1e-13)),
+            "length_noise (at least 1e-12 m) = 0.0000000000001 must be a finite number >= 0 (metres)"
+        );
+        assert_eq!(
+            message(options.with_length_noise(1e10)),
+            "length_noise = 1e10 m is too large: dscr computes with coordinates and lengths up to 1e9 m"
+        );
+        assert_eq!(
+            message(options.with_loss(Loss::Huber(f64::NAN))),
+            "huber must be a finite threshold > 0 (got NaN)"
+        );
+        assert_eq!(
+            message(options.with_max_iterations(0)),
+            "max_iterations must be at least 1 (got 0)"
+        );
+        let built = options
+            .with_length_noise(1e-3)
+            .and_then(|o| o.with_loss(Loss::Huber(1.345)))
+            .and_then(|o| o.with_max_iterations(20))
+            .unwrap()
+            .with_estimate_offsets(true);
+        assert_eq!(
+            built,
+            CalibrationOptions {
+                length_noise: 1e-3,
+                estimate_offsets: true,
+                loss: Loss::Huber(1.345),
+                max_iterations: 20,
+            }
+        );
+        assert_eq!(built.check(), Ok(()));
+    }
+
+    /// Options written as a struct literal are checked by `check`, as `calibrate` does.
+    #[test]
+    fn literal_options_are_checked_as_calibrate_checks_them() {
+        let bad = CalibrationOptions {
+            length_noise: 0.0,
+            ..CalibrationOptions::default()
+        };
+        assert_eq!(
+            bad.check().unwrap_err().to_string(),
+            "length_noise = 0 must be a finite number > 0"
+        );
+    }
+}
