@@ -11,25 +11,6 @@ use serde_json::value::RawValue;
 /// as it came (an integer of 30 digits stays that integer, not the nearest f64).
 pub type JsonObject = BTreeMap<String, Box<RawValue>>;
 
-/// The members `track` writes into a JSON sample (any the input has are replaced): the
-/// fields of [`FkSolution`]'s serialisation, and `error`.
-const OUTPUTS: [&str; 14] = [
-    "x",
-    "y",
-    "z",
-    "residual_rms",
-    "residual_max",
-    "condition",
-    "iterations",
-    "converged",
-    "warnings",
-    "error",
-    "volume",
-    "min",
-    "max",
-    "max_error",
-];
-
 /// The object of a line, empty when the line is not one.
 pub fn parse(text: &str) -> JsonObject {
     serde_json::from_str(text).unwrap_or_default()
@@ -41,8 +22,9 @@ pub fn answer(
     mut object: JsonObject,
     result: &Result<FkSolution, String>,
 ) -> Result<String, String> {
-    for key in OUTPUTS {
-        object.remove(key);
+    // The members `track` writes replace any the input has.
+    for key in FkSolution::FIELDS.iter().chain(&["error"]) {
+        object.remove(*key);
     }
     let members = match result {
         Ok(solution) => serde_json::to_value(solution),

@@ -947,31 +947,35 @@ fn methods_by_name() {
 #[test]
 fn invalid_fk_options_are_refused_when_set() {
     let options = FkOptions::for_robot(&robots::aras_cam());
-    let message = |built: Result<FkOptions, Error>| built.unwrap_err().to_string();
-    assert_eq!(
-        message(options.with_anchor_radius(-0.1)),
-        "anchor_radius must be a finite radius >= 0 (got -0.1)"
-    );
-    assert_eq!(
-        message(options.with_length_tolerance(f64::NAN)),
-        "length_tolerance must be a finite tolerance >= 0 (got NaN)"
-    );
-    assert_eq!(
-        message(options.with_condition_limit(0.5)),
-        "condition_limit must be at least 1 (got 0.5)"
-    );
-    assert_eq!(
-        message(options.with_max_iterations(0)),
-        "max_iterations must be at least 1 (got 0)"
-    );
-    assert_eq!(
-        message(options.with_tolerance(f64::INFINITY)),
-        "tolerance must be a finite tolerance > 0 (got inf)"
-    );
-    assert_eq!(
-        message(options.with_anchor_radius(2e9)),
-        "anchor_radius = 2e9 m is too large: dscr computes with coordinates and lengths up to 1e9 m"
-    );
+    let refused = [
+        (
+            options.with_anchor_radius(-0.1),
+            "anchor_radius must be a finite radius >= 0 (got -0.1)",
+        ),
+        (
+            options.with_length_tolerance(f64::NAN),
+            "length_tolerance must be a finite tolerance >= 0 (got NaN)",
+        ),
+        (
+            options.with_condition_limit(0.5),
+            "condition_limit must be at least 1 (got 0.5)",
+        ),
+        (
+            options.with_max_iterations(0),
+            "max_iterations must be at least 1 (got 0)",
+        ),
+        (
+            options.with_tolerance(f64::INFINITY),
+            "tolerance must be a finite tolerance > 0 (got inf)",
+        ),
+        (
+            options.with_anchor_radius(2e9),
+            "anchor_radius = 2e9 m is too large: dscr computes with coordinates and lengths up to 1e9 m",
+        ),
+    ];
+    for (built, message) in refused {
+        assert_eq!(built.unwrap_err().to_string(), message);
+    }
     assert!(options.with_condition_limit(f64::INFINITY).is_ok());
     assert_eq!(options.tolerance(), None);
     assert!(options.home_correction());

@@ -362,15 +362,11 @@ fn the_home_mapping_recovers_the_home_position() {
     assert!((corrected.position - uncorrected.position - (home - raw.position)).norm() <= 1e-12);
 }
 
-/// A [home] whose lengths no position has cannot be mapped: the correction fails, with the
-/// robot file's key in the message, and turned off it is never computed.
-#[test]
-fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
-    let plain = robots::aras_cam();
-    // Readings 4.4 m short fit the home position only with anchors known within 4.5 m; with
-    // the geometric method's R of 0.25 m no point has them.
-    let robot = plain
-        .clone()
+/// The built-in robot with a home pose whose readings are 4.4 m short: they fit the home
+/// position only with anchors known within 4.5 m (the robot's anchor radius), and with the
+/// geometric method's R of 0.25 m (the options') no point has them.
+fn unmappable_home() -> (Robot, FkOptions) {
+    let robot = robots::aras_cam()
         .with_anchor_radius(4.5)
         .unwrap()
         .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
@@ -378,6 +374,15 @@ fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
     let options = FkOptions::for_robot(&robot)
         .with_anchor_radius(0.25)
         .unwrap();
+    (robot, options)
+}
+
+/// A [home] whose lengths no position has cannot be mapped: the correction fails, with the
+/// robot file's key in the message, and turned off it is never computed.
+#[test]
+fn a_home_pose_with_no_intersection_fails_unless_the_correction_is_off() {
+    let plain = robots::aras_cam();
+    let (robot, options) = unmappable_home();
     let expected = Error::EmptyHomeIntersection {
         position: [0.0, 0.0, -2.0],
         anchor_radius: 0.25,
@@ -788,14 +793,7 @@ fn a_region_holding_both_mirror_poses_is_flagged() {
 /// grid's, and a home pose it cannot map unless the correction is off.
 #[test]
 fn method_solver_builds_the_geometric_settings_of_the_options() {
-    let robot = robots::aras_cam()
-        .with_anchor_radius(4.5)
-        .unwrap()
-        .with_home([0.0, 0.0, -2.0], vec![1.0; 4])
-        .unwrap();
-    let options = FkOptions::for_robot(&robot)
-        .with_anchor_radius(0.25)
-        .unwrap();
+    let (robot, options) = unmappable_home();
     assert!(matches!(
         Method::Geometric.solver(&robot, options),
         Err(Error::EmptyHomeIntersection { .. })

@@ -44,7 +44,8 @@ impl Settings {
     }
 }
 
-/// Columns `fk --method geometric` adds after [`COLUMNS`].
+/// Columns `fk --method geometric` adds after the others: the region's bounds, each
+/// coordinate of the box in its own column.
 pub const REGION_COLUMNS: [&str; 8] = [
     "volume",
     "xmin",
@@ -54,19 +55,6 @@ pub const REGION_COLUMNS: [&str; 8] = [
     "zmin",
     "zmax",
     "max_error",
-];
-
-/// Columns `fk` adds, in order.
-pub const COLUMNS: [&str; 9] = [
-    "x",
-    "y",
-    "z",
-    "residual_rms",
-    "residual_max",
-    "condition",
-    "iterations",
-    "converged",
-    "warning",
 ];
 
 /// The solver `settings` ask for ([`Method::solver`]). A bad option's message names the
@@ -132,21 +120,25 @@ pub fn run(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome>
     })
 }
 
-/// The columns `fk` and `track` add for `method`: [`COLUMNS`], then [`REGION_COLUMNS`] for
-/// the geometric method.
+/// The columns `fk` and `track` add for `method`: the members of [`FkSolution`]'s
+/// serialisation up to `converged`, then `warning` (the codes joined by `;`), then
+/// [`REGION_COLUMNS`] for the geometric method.
 pub fn columns(method: Method) -> Vec<&'static str> {
-    let mut columns = COLUMNS.to_vec();
+    let scalars = FkSolution::FIELDS
+        .into_iter()
+        .take_while(|&f| f != "warnings");
+    let mut columns: Vec<&str> = scalars.chain(["warning"]).collect();
     if method == Method::Geometric {
         columns.extend(REGION_COLUMNS);
     }
     columns
 }
 
-/// The output cells of a solution, in the order of [`COLUMNS`] (and [`REGION_COLUMNS`] when it
-/// describes a region), or the error a solution that did not converge is reported as.
+/// The output cells of a solution, in the order of [`columns`], or the error a solution that
+/// did not converge is reported as.
 pub fn cells(s: &FkSolution) -> Result<Vec<String>, String> {
     s.check_converged().map_err(|e| e.to_string())?;
-    Ok((0..cell_count(s))
+    Ok((0..columns(s.method).len())
         .map(|j| {
             let mut cell = String::new();
             write_cell(&mut cell, s, j);
@@ -155,17 +147,7 @@ pub fn cells(s: &FkSolution) -> Result<Vec<String>, String> {
         .collect())
 }
 
-/// How many cells [`write_cell`] has for `s`.
-pub fn cell_count(s: &FkSolution) -> usize {
-    COLUMNS.len()
-        + if s.region.is_some() {
-            REGION_COLUMNS.len()
-        } else {
-            0
-        }
-}
-
-/// Cell `j` of `s` (the column `j` of [`COLUMNS`] then [`REGION_COLUMNS`]) appended to `out`.
+/// Cell `j` of `s` (column `j` of [`columns`]) appended to `out`.
 pub fn write_cell(out: &mut impl std::fmt::Write, s: &FkSolution, j: usize) {
     let region = s.region.as_ref();
     let value = match j {

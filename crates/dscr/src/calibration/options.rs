@@ -175,27 +175,31 @@ mod tests {
     #[test]
     fn invalid_options_are_refused_when_set() {
         let options = CalibrationOptions::default();
-        let message = |built: Result<CalibrationOptions>| built.unwrap_err().to_string();
-        assert_eq!(
-            message(options.with_length_noise(0.0)),
-            "length_noise must be a finite standard deviation > 0 (got 0)"
-        );
-        assert_eq!(
-            message(options.with_length_noise(1e-13)),
-            "length_noise (at least 1e-12 m) = 0.0000000000001 must be a finite number >= 0 (metres)"
-        );
-        assert_eq!(
-            message(options.with_length_noise(1e10)),
-            "length_noise = 1e10 m is too large: dscr computes with coordinates and lengths up to 1e9 m"
-        );
-        assert_eq!(
-            message(options.with_loss(Loss::Huber(f64::NAN))),
-            "huber must be a finite threshold > 0 (got NaN)"
-        );
-        assert_eq!(
-            message(options.with_max_iterations(0)),
-            "max_iterations must be at least 1 (got 0)"
-        );
+        let refused = [
+            (
+                options.with_length_noise(0.0),
+                "length_noise must be a finite standard deviation > 0 (got 0)",
+            ),
+            (
+                options.with_length_noise(1e-13),
+                "length_noise (at least 1e-12 m) = 0.0000000000001 must be a finite number >= 0 (metres)",
+            ),
+            (
+                options.with_length_noise(1e10),
+                "length_noise = 1e10 m is too large: dscr computes with coordinates and lengths up to 1e9 m",
+            ),
+            (
+                options.with_loss(Loss::Huber(f64::NAN)),
+                "huber must be a finite threshold > 0 (got NaN)",
+            ),
+            (
+                options.with_max_iterations(0),
+                "max_iterations must be at least 1 (got 0)",
+            ),
+        ];
+        for (built, message) in refused {
+            assert_eq!(built.unwrap_err().to_string(), message);
+        }
         let built = options
             .with_length_noise(1e-3)
             .and_then(|o| o.with_loss(Loss::Huber(1.345)))

@@ -80,44 +80,34 @@ pub trait ForwardKinematics: Send + Sync {
     }
 }
 
-/// A reference to a solver solves as the solver does (a [`Tracker`](crate::fk::Tracker) can
-/// borrow one).
-impl<T: ForwardKinematics + ?Sized> ForwardKinematics for &T {
-    fn method(&self) -> Method {
-        (**self).method()
-    }
-    fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
-        (**self).solve(readings)
-    }
-    fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
-        (**self).solve_position(readings)
-    }
-    fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
-        (**self).solve_near(readings, previous)
-    }
-    fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
-        (**self).solve_batch(readings, cable_count)
-    }
+/// `ForwardKinematics` for a pointer to a solver: it solves as the solver does.
+macro_rules! forward_through_pointer {
+    ($($pointer:ty => $doc:literal),*) => {$(
+        #[doc = $doc]
+        impl<T: ForwardKinematics + ?Sized> ForwardKinematics for $pointer {
+            fn method(&self) -> Method {
+                (**self).method()
+            }
+            fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
+                (**self).solve(readings)
+            }
+            fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
+                (**self).solve_position(readings)
+            }
+            fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
+                (**self).solve_near(readings, previous)
+            }
+            fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
+                (**self).solve_batch(readings, cable_count)
+            }
+        }
+    )*};
 }
 
-/// A boxed solver, as [`Method::solver`] makes it, solves as the solver does.
-impl<T: ForwardKinematics + ?Sized> ForwardKinematics for Box<T> {
-    fn method(&self) -> Method {
-        (**self).method()
-    }
-    fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
-        (**self).solve(readings)
-    }
-    fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
-        (**self).solve_position(readings)
-    }
-    fn solve_near(&self, readings: &[f64], previous: &Vector3<f64>) -> Result<FkSolution> {
-        (**self).solve_near(readings, previous)
-    }
-    fn solve_batch(&self, readings: &[f64], cable_count: usize) -> Vec<Result<FkSolution>> {
-        (**self).solve_batch(readings, cable_count)
-    }
-}
+forward_through_pointer!(
+    &T => "A reference to a solver solves as the solver does (a [`Tracker`](crate::fk::Tracker) can borrow one).",
+    Box<T> => "A boxed solver, as [`Method::solver`] makes it, solves as the solver does."
+);
 
 /// The forward-kinematics methods, by the names the CLI uses; serialises as its
 /// [`Method::name`].

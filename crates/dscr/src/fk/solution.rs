@@ -194,6 +194,24 @@ pub struct FkSolution {
 }
 
 impl FkSolution {
+    /// The members of the serialisation, in its order; the last four (the region's) only
+    /// for the geometric method.
+    pub const FIELDS: [&'static str; 13] = [
+        "x",
+        "y",
+        "z",
+        "residual_rms",
+        "residual_max",
+        "condition",
+        "iterations",
+        "converged",
+        "warnings",
+        "volume",
+        "min",
+        "max",
+        "max_error",
+    ];
+
     /// `Ok` when the method met its tolerance ([`FkSolution::converged`]); otherwise the error
     /// that says how far it got: [`Error::NotConverged`] with the iterations and residual of
     /// an iterative method, [`Error::CentroidNotConverged`] with the accuracy the geometric
@@ -306,15 +324,20 @@ mod tests {
         assert_eq!(w.iter().count(), 2);
     }
 
+    /// A solution of the built-in robot's readings (5, 5.1, 5.2, 5.3 m) by `method`.
+    fn solved(method: Method) -> FkSolution {
+        let robot = crate::robots::aras_cam();
+        method
+            .solver(&robot, crate::fk::FkOptions::for_robot(&robot))
+            .and_then(|solver| solver.solve(&[5.0, 5.1, 5.2, 5.3]))
+            .expect("a solvable pose")
+    }
+
     /// A geometric centroid short of its tolerance is reported with the accuracy reached and
     /// the one asked, not as an iterative method's residual.
     #[test]
     fn a_centroid_short_of_its_tolerance_says_how_short() {
-        use crate::fk::{ForwardKinematics, Geometric};
-        let robot = crate::robots::aras_cam();
-        let mut s = Geometric::new(&robot)
-            .and_then(|g| g.solve(&[5.0, 5.1, 5.2, 5.3]))
-            .expect("a solvable pose");
+        let mut s = solved(Method::Geometric);
         assert_eq!(s.check_converged(), Ok(()));
         s.converged = false;
         let region = s.region.as_mut().expect("geometric describes its region");
@@ -325,7 +348,7 @@ mod tests {
             Err(format!(
                 "geometric: the centroid is accurate to about 3.1e-7 m, not the 2.5e-7 m asked, \
                  even on the finest grid ({0} x {0} points); use a larger --tolerance",
-                Geometric::FINEST_GRID
+                crate::fk::Geometric::FINEST_GRID
             ))
         );
     }
@@ -334,11 +357,7 @@ mod tests {
     /// where.
     #[test]
     fn an_iterative_method_short_of_its_tolerance_says_where_it_stopped() {
-        use crate::fk::{ForwardKinematics, Nonlinear};
-        let robot = crate::robots::aras_cam();
-        let mut s = Nonlinear::new(&robot)
-            .and_then(|n| n.solve(&[5.0, 5.1, 5.2, 5.3]))
-            .expect("a solvable pose");
+        let mut s = solved(Method::Nonlinear);
         s.converged = false;
         s.iterations = 100;
         s.residual_rms = 1e-7;
@@ -352,11 +371,7 @@ mod tests {
     /// rest, an infinite condition number as null.
     #[test]
     fn a_solution_serialises_as_a_track_line() {
-        use crate::fk::{ForwardKinematics, Geometric};
-        let robot = crate::robots::aras_cam();
-        let mut s = Geometric::new(&robot)
-            .and_then(|g| g.solve(&[5.0, 5.1, 5.2, 5.3]))
-            .expect("a solvable pose");
+        let mut s = solved(Method::Geometric);
         s.condition = f64::INFINITY;
         s.warnings.insert(Warning::NearSingular);
         let json = serde_json::to_value(s).unwrap();
@@ -366,24 +381,9 @@ mod tests {
             .keys()
             .map(String::as_str)
             .collect();
-        assert_eq!(
-            keys,
-            [
-                "condition",
-                "converged",
-                "iterations",
-                "max",
-                "max_error",
-                "min",
-                "residual_max",
-                "residual_rms",
-                "volume",
-                "warnings",
-                "x",
-                "y",
-                "z"
-            ]
-        );
+        let mut fields = FkSolution::FIELDS;
+        fields.sort_unstable();
+        assert_eq!(keys, fields);
         assert_eq!(json["condition"], serde_json::Value::Null);
         assert_eq!(json["warnings"], serde_json::json!(["near-singular"]));
         let region = s.region.unwrap();
