@@ -161,7 +161,8 @@ impl fmt::Display for Warnings {
 /// let solution = solver.solve(&robot.inverse_kinematics(&Vector3::new(0.5, 1.0, -2.0))?)?;
 /// solution.check_converged()?;
 /// let json = serde_json::to_value(solution).expect("a solution serialises");
-/// assert_eq!(json["y"], 1.0);
+/// assert_eq!(json["y"], solution.position.y); // m, within 1e-12 of 1
+/// assert!((solution.position.y - 1.0).abs() < 1e-12);
 /// assert_eq!(json["warnings"], serde_json::json!([]));
 /// # Ok::<(), dscr::Error>(())
 /// ```
