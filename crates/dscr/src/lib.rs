@@ -99,7 +99,7 @@ pub mod sim;
 mod workspace_grid;
 
 pub use admissible::{AdmissibleRegion, Placement};
-pub use error::{Error, Result};
+pub use error::{Error, Requirement, Result, RobotFileError, Shortest};
 pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};
 pub use workspace_grid::WorkspaceGrid;
 #[cfg(any(test, feature = "testing"))]
