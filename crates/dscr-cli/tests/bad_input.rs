@@ -648,17 +648,7 @@ fn every_kind_of_bad_input_gets_its_answer() {
             warning: false,
         },
     ];
-    let mut failures = Vec::new();
-    for case in &cases {
-        if let Err(e) = std::panic::catch_unwind(|| check(case, dir.path())) {
-            let message = e
-                .downcast_ref::<String>()
-                .cloned()
-                .unwrap_or_else(|| "panic".to_owned());
-            failures.push(message);
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    check_all(&cases, dir.path());
 }
 
 /// Subnormal positions are positions: ik computes their lengths.
@@ -760,9 +750,14 @@ fn every_kind_of_bad_calibration_log_gets_its_answer() {
             warning: false,
         },
     ];
+    check_all(&cases, dir.path());
+}
+
+/// Checks every case, and fails with the messages of all that fail (not only the first).
+fn check_all(cases: &[Case], dir: &Path) {
     let mut failures = Vec::new();
-    for case in &cases {
-        if let Err(e) = std::panic::catch_unwind(|| check(case, dir.path())) {
+    for case in cases {
+        if let Err(e) = std::panic::catch_unwind(|| check(case, dir)) {
             let message = e
                 .downcast_ref::<String>()
                 .cloned()

@@ -60,19 +60,10 @@
 
 #![deny(missing_docs)]
 // Errors are values: nothing a user or a file controls may panic the library (STYLE.md).
-#![deny(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::panic,
-    clippy::indexing_slicing,
-    clippy::unreachable,
-    clippy::todo,
-    clippy::unimplemented
-)]
-// Unit tests may panic: that is how they fail.
+// Unit tests may: that is how they fail.
 #![cfg_attr(
-    test,
-    allow(
+    not(test),
+    deny(
         clippy::unwrap_used,
         clippy::expect_used,
         clippy::panic,

@@ -189,19 +189,13 @@ fn refine_pose(
         };
         let next = pose + step;
         let next_cost = problem.pose_cost(fixed, k, &next);
-        if next_cost <= cost {
+        let (accepted, stop) = judge_step(&mut lambda, cost, next_cost);
+        if accepted {
             pose = next;
-            let done = cost - next_cost <= 1e-12 * cost;
             cost = next_cost;
-            lambda = (lambda / 3.0).max(1e-12);
-            if done {
-                break;
-            }
-        } else {
-            lambda *= 10.0;
-            if lambda > 1e12 {
-                break;
-            }
+        }
+        if stop {
+            break;
         }
     }
     (pose, cost)
@@ -287,20 +281,28 @@ fn refine_anchors_from(problem: &Problem, state: &mut State, marks_only: bool) {
                 *offset += step.w;
             }
             let next_cost = cable_cost(&next);
-            if next_cost <= cost {
-                let done = cost - next_cost <= 1e-12 * cost;
+            let (accepted, stop) = judge_step(&mut lambda, cost, next_cost);
+            if accepted {
                 *state = next;
                 cost = next_cost;
-                lambda = (lambda / 3.0).max(1e-12);
-                if done {
-                    break;
-                }
-            } else {
-                lambda *= 10.0;
-                if lambda > 1e12 {
-                    break;
-                }
+            }
+            if stop {
+                break;
             }
         }
+    }
+}
+
+/// The Levenberg-Marquardt rule of the small solves, for a trial step from `cost` to
+/// `next_cost` (twice the objective): whether to take it, and whether to stop (the decrease
+/// is at round-off, or the damping `lambda` grew beyond use). Taking a step relaxes the
+/// damping three times, refusing one raises it ten times.
+fn judge_step(lambda: &mut f64, cost: f64, next_cost: f64) -> (bool, bool) {
+    if next_cost <= cost {
+        *lambda = (*lambda / 3.0).max(1e-12);
+        (true, cost - next_cost <= 1e-12 * cost)
+    } else {
+        *lambda *= 10.0;
+        (false, *lambda > 1e12)
     }
 }

@@ -227,6 +227,18 @@ pub(crate) struct Solved {
     pub converged: bool,
 }
 
+impl Solved {
+    /// A solve that reached its minimum (to round-off) at linearisation `iterations`.
+    fn converged(state: State, cost: f64, iterations: u32) -> Self {
+        Self {
+            state,
+            cost,
+            iterations,
+            converged: true,
+        }
+    }
+}
+
 /// Levenberg-Marquardt on every unknown from `start`, for at most `max_iterations`
 /// linearisations. Fails when the objective stops being finite.
 pub(crate) fn levenberg_marquardt(
@@ -248,12 +260,7 @@ pub(crate) fn levenberg_marquardt(
             let Some((dc, dp)) = normal.step(lambda) else {
                 lambda *= 10.0;
                 if lambda > 1e16 {
-                    return Ok(Solved {
-                        state,
-                        cost,
-                        iterations: iteration,
-                        converged: true,
-                    });
+                    return Ok(Solved::converged(state, cost, iteration));
                 }
                 continue;
             };
@@ -270,32 +277,17 @@ pub(crate) fn levenberg_marquardt(
                 cost = next_cost;
                 lambda = (lambda / 3.0).max(1e-12);
                 if decrease <= 1e-12 * cost || largest <= step_tolerance {
-                    return Ok(Solved {
-                        state,
-                        cost,
-                        iterations: iteration,
-                        converged: true,
-                    });
+                    return Ok(Solved::converged(state, cost, iteration));
                 }
                 break;
             }
             // A rejected step below the tolerance: the minimum is found to round-off.
             if largest <= step_tolerance {
-                return Ok(Solved {
-                    state,
-                    cost,
-                    iterations: iteration,
-                    converged: true,
-                });
+                return Ok(Solved::converged(state, cost, iteration));
             }
             lambda *= 10.0;
             if lambda > 1e16 {
-                return Ok(Solved {
-                    state,
-                    cost,
-                    iterations: iteration,
-                    converged: true,
-                });
+                return Ok(Solved::converged(state, cost, iteration));
             }
         }
         if !cost.is_finite() {
