@@ -1,12 +1,13 @@
 //! `dscr::calibration::calibrate` on arbitrary logs: 0 to 12 measurements of a built-in robot
 //! (mostly ARAS-CAM) whose readings are the inverse kinematics of a perturbed robot (or
-//! arbitrary numbers, NaN, wrong counts), some with known positions, and fuzzed options with a
-//! small iteration limit (0, rejected, to 8) so one execution stays fast. It must return Ok or Err, never
-//! panic; an Ok calibration must have finite anchors, poses and residual RMS, and not every
-//! pose an outlier. Then the planner: the predicted accuracy of the log's known positions as a
-//! run (a number >= 0, never NaN), and in one input of 32 a plan of up to 8 poses (in the
-//! workspace, the marks first). One input in 16 calibrates the shared scenario of
-//! `dscr::testing` instead, with a fuzzed seed.
+//! arbitrary numbers, NaN, wrong counts), some with known positions, and fuzzed options built
+//! with the validating builders, with a small iteration limit (0, refused, to 8) so one
+//! execution stays fast; an input whose options a builder refuses (an `Err`, never a panic)
+//! ends there. It must return Ok or Err, never panic; an Ok calibration must have finite
+//! anchors, poses and residual RMS, and not every pose an outlier. Then the planner: the
+//! predicted accuracy of the log's known positions as a run (a number >= 0, never NaN), and in
+//! one input of 32 a plan of up to 8 poses (in the workspace, the marks first). One input in 16
+//! calibrates the shared scenario of `dscr::testing` instead, with a fuzzed seed.
 
 #![no_main]
 
@@ -19,25 +20,36 @@ use dscr_fuzz::{fraction, num, perturbation, position};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector3;
 
-fn options(u: &mut Unstructured) -> CalibrationOptions {
+/// Fuzzed options, built with the validating builders; `None` when a builder refused a value
+/// (it must refuse with an `Err`, never panic).
+fn options(u: &mut Unstructured) -> Option<CalibrationOptions> {
     let defaults = CalibrationOptions::default();
     let flags: u8 = u.arbitrary().unwrap_or(0);
-    CalibrationOptions {
-        length_noise: match flags % 8 {
-            0 => num(u),
-            1 => fraction(u, 1e-6, 0.05),
-            _ => defaults.length_noise,
-        },
-        estimate_offsets: flags & 8 != 0,
-        loss: match (flags >> 4) % 4 {
-            0 => Loss::Huber(1.345),
-            1 => Loss::Huber(num(u)),
-            _ => Loss::Squared,
-        },
-        max_iterations: match (flags >> 6) % 4 {
-            0 => u32::from(u.arbitrary::<u8>().unwrap_or(0) % 9),
-            _ => 1 + u32::from(u.arbitrary::<u8>().unwrap_or(0) % 8),
-        },
+    let length_noise = match flags % 8 {
+        0 => num(u),
+        1 => fraction(u, 1e-6, 0.05),
+        _ => defaults.length_noise(),
+    };
+    let loss = match (flags >> 4) % 4 {
+        0 => Loss::Huber(1.345),
+        1 => Loss::Huber(num(u)),
+        _ => Loss::Squared,
+    };
+    let max_iterations = match (flags >> 6) % 4 {
+        0 => u32::from(u.arbitrary::<u8>().unwrap_or(0) % 9),
+        _ => 1 + u32::from(u.arbitrary::<u8>().unwrap_or(0) % 8),
+    };
+    let options = defaults
+        .with_length_noise(length_noise)
+        .and_then(|o| o.with_loss(loss))
+        .and_then(|o| o.with_max_iterations(max_iterations))
+        .map(|o| o.with_estimate_offsets(flags & 8 != 0));
+    match options {
+        Ok(options) => {
+            assert_eq!(options.check(), Ok(()), "the builders accepted {options:?}");
+            Some(options)
+        }
+        Err(_) => None,
     }
 }
 
@@ -48,7 +60,11 @@ fuzz_target!(|data: &[u8]| {
         1 => dscr::robots::stadium(),
         _ => dscr::robots::aras_cam(),
     };
-    let options = options(&mut u);
+    // A builder that refuses a value returns an `Err` (checked above, no panic): nothing to
+    // calibrate then.
+    let Some(options) = options(&mut u) else {
+        return;
+    };
     // The installed robot: the nominal anchors moved by up to about the anchor radius.
     let radius = nominal.anchor_radius().unwrap_or(0.25);
     let anchors: Vec<[f64; 3]> = nominal

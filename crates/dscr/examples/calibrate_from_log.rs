@@ -81,10 +81,7 @@ fn run(args: &[String]) -> Result<(), Box<dyn Error>> {
         measurements.len(),
         1e3 * noise
     );
-    let options = CalibrationOptions {
-        length_noise: noise,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default().with_length_noise(noise)?;
     let calibration = calibrate(&nominal, &measurements, &options)?;
     print_anchors(&nominal, &calibration, truth.as_ref());
     print_fit(&calibration);

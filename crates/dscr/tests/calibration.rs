@@ -110,10 +110,9 @@ fn recovers_anchors_within_10_mm_and_fk_near_the_noise_floor() {
 #[test]
 fn noiseless_readings_recover_the_anchors_to_a_micrometre() {
     let nominal = dscr::robots::aras_cam();
-    let options = CalibrationOptions {
-        length_noise: 1e-9,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default()
+        .with_length_noise(1e-9)
+        .expect("valid options");
     for trial in 0..3 {
         let truth = true_robot(&nominal, 100 + trial);
         let poses = marks_and_random(&nominal, 30, trial);
@@ -130,10 +129,7 @@ fn noiseless_readings_recover_the_anchors_to_a_micrometre() {
 #[test]
 fn estimates_length_offsets_with_40_poses() {
     let nominal = dscr::robots::aras_cam();
-    let options = CalibrationOptions {
-        estimate_offsets: true,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default().with_estimate_offsets(true);
     let poses = planned(&nominal, 40, true);
     for trial in 0..3 {
         let mut rng = ChaCha8Rng::seed_from_u64(200 + trial);
@@ -199,10 +195,9 @@ fn huber_loss_flags_a_bad_pose_that_least_squares_cannot_explain() {
         matches!(squared, Err(Error::CalibrationFailed { chi_square_per_dof, .. }) if chi_square_per_dof > 3.0),
         "{squared:?}"
     );
-    let options = CalibrationOptions {
-        loss: Loss::Huber(1.345),
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default()
+        .with_loss(Loss::Huber(1.345))
+        .expect("valid options");
     let robust = calibrate(&nominal, &measurements, &options).expect("robust calibration");
     assert_eq!(robust.outliers, vec![10]);
     assert!(anchor_error(&robust.anchors, &truth) < 0.010);
@@ -270,14 +265,13 @@ fn bad_measurements_are_errors_naming_the_pose() {
         "measurement 6: cable 4 reading NaN is not finite"
     );
     measurements[5].readings[3] = 5.0;
-    let options = CalibrationOptions {
-        length_noise: 0.0,
-        ..CalibrationOptions::default()
-    };
-    let error = calibrate(&nominal, &measurements, &options).unwrap_err();
+    // A zero noise cannot even be set: the builder refuses it before any calibration.
+    let error = CalibrationOptions::default()
+        .with_length_noise(0.0)
+        .unwrap_err();
     assert_eq!(
         error.to_string(),
-        "length_noise = 0 must be a finite number > 0"
+        "length_noise must be a finite standard deviation > 0 (got 0)"
     );
     assert_eq!(error.measurement(), None);
 }
@@ -386,10 +380,7 @@ fn the_plans_predicted_accuracy_matches_simulated_calibrations() {
         for trial in 0..8 {
             let truth = true_robot(&nominal, 400 + trial);
             let measurements = measure(&truth, &plan.poses, 3, NOISE, trial);
-            let options = CalibrationOptions {
-                estimate_offsets: offsets,
-                ..CalibrationOptions::default()
-            };
+            let options = CalibrationOptions::default().with_estimate_offsets(offsets);
             let calibration = calibrate(&nominal, &measurements, &options).expect("calibration");
             let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, trial);
             let calibrated = spiral_error(
@@ -461,10 +452,7 @@ proptest! {
             .collect();
         let truth = Robot::from_anchors("installed", &anchors)?;
         let measurements = measure(&truth, &poses, 3, 0.0, 0);
-        let options = CalibrationOptions {
-            length_noise: 1e-9 * span,
-            ..CalibrationOptions::default()
-        };
+        let options = CalibrationOptions::default().with_length_noise(1e-9 * span)?;
         match calibrate(&nominal, &measurements, &options) {
             Ok(calibration) => {
                 let error = anchor_error(&calibration.anchors, &truth);
@@ -506,10 +494,7 @@ proptest! {
             .collect();
         let truth = Robot::from_anchors("installed", &anchors)?;
         let true_anchors: Vec<Vector3<f64>> = truth.anchors().collect();
-        let options = CalibrationOptions {
-            length_noise: 1e-9 * span,
-            ..CalibrationOptions::default()
-        };
+        let options = CalibrationOptions::default().with_length_noise(1e-9 * span)?;
         match calibrate(&nominal, &measure(&truth, &poses, known, 0.0, 0), &options) {
             Ok(calibration) => {
                 let frame = calibration.frame_prior;
@@ -570,10 +555,7 @@ proptest! {
             .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2]])
             .collect();
         let truth = Robot::from_anchors("installed", &anchors)?;
-        let options = CalibrationOptions {
-            length_noise: 1e-9 * span,
-            ..CalibrationOptions::default()
-        };
+        let options = CalibrationOptions::default().with_length_noise(1e-9 * span)?;
         let result = calibrate(&nominal, &measure(&truth, &poses, 0, 0.0, 0), &options);
         let Err(Error::DegeneratePoses { parameters, advice, .. }) = &result else {
             return Err(TestCaseError::fail(format!("{:?}", result.map(|c| c.smallest_singular_value))));
@@ -642,10 +624,7 @@ fn measure_calibration_over_200_trials() {
                     }
                 }
             }
-            let options = CalibrationOptions {
-                estimate_offsets: offsets,
-                ..CalibrationOptions::default()
-            };
+            let options = CalibrationOptions::default().with_estimate_offsets(offsets);
             let Ok(calibration) = calibrate(&nominal, &measurements, &options) else {
                 failed += 1;
                 continue;
@@ -704,19 +683,16 @@ fn settings_and_readings_out_of_range_are_errors() {
     let poses = marks_and_random(&nominal, 30, 7);
     let measurements = measure(&truth, &poses, 3, 0.0, 7);
     for noise in [1e-300, 1e-13, 1e10] {
-        let options = CalibrationOptions {
-            length_noise: noise,
-            loss: Loss::Huber(1.5),
-            ..CalibrationOptions::default()
-        };
-        let result = calibrate(&nominal, &measurements, &options);
+        // Such a noise cannot even be set: the builder refuses it before any calibration.
+        let result = CalibrationOptions::default()
+            .with_loss(Loss::Huber(1.5))
+            .and_then(|options| options.with_length_noise(noise));
         assert!(
             matches!(
                 result,
                 Err(Error::InvalidSetting { .. } | Error::OutOfRange { .. })
             ),
-            "noise {noise}: {:?}",
-            result.map(|c| c.residual_rms)
+            "noise {noise}: {result:?}"
         );
     }
     let mut huge = measurements.clone();
@@ -756,12 +732,11 @@ fn a_huber_fit_that_rejects_every_pose_fails() {
             vec![10.0, 8.002, 0.2498, 6.005],
         ),
     ];
-    let options = CalibrationOptions {
-        length_noise: 6.717,
-        loss: Loss::Huber(1.345),
-        max_iterations: 8,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default()
+        .with_length_noise(6.717)
+        .and_then(|o| o.with_loss(Loss::Huber(1.345)))
+        .and_then(|o| o.with_max_iterations(8))
+        .expect("valid options");
     let result = calibrate(&nominal, &measurements, &options);
     assert!(
         matches!(result, Err(Error::CalibrationFailed { .. })),
@@ -862,10 +837,9 @@ fn unmodelled_stretch_makes_a_poor_fit_with_widened_standard_deviations() {
         control.model_fit.p_value
     );
 
-    let restated = CalibrationOptions {
-        length_noise: NOISE * fit.std_scale,
-        ..options
-    };
+    let restated = options
+        .with_length_noise(NOISE * fit.std_scale)
+        .expect("valid options");
     let honest = calibrate(&nominal, &stretched(&exact, STRETCH), &restated).expect("calibration");
     assert_eq!(honest.model_fit.verdict, FitVerdict::Good);
     for (widened, restated) in poor.anchor_std.iter().zip(&honest.anchor_std) {
@@ -954,11 +928,10 @@ fn coplanar_anchors_with_offsets_name_the_heights_and_offsets() {
         Vector3::new(0.0, 0.1, -3.0),
     ];
     poses.extend(random_poses(&truth, 37, 4));
-    let options = CalibrationOptions {
-        estimate_offsets: true,
-        length_noise: 1e-4,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default()
+        .with_estimate_offsets(true)
+        .with_length_noise(1e-4)
+        .expect("valid options");
     let result = calibrate(&nominal, &measure(&truth, &poses, 3, 1e-4, 1), &options);
     let Err(Error::DegeneratePoses {
         parameters, advice, ..
@@ -989,10 +962,9 @@ fn coplanar_anchors_with_offsets_name_the_heights_and_offsets() {
             1e-4,
             1,
         ),
-        &CalibrationOptions {
-            length_noise: 1e-4,
-            ..CalibrationOptions::default()
-        },
+        &CalibrationOptions::default()
+            .with_length_noise(1e-4)
+            .expect("valid options"),
     );
     assert!(
         fixed.is_ok(),
@@ -1087,10 +1059,9 @@ fn error_after(
 #[test]
 fn one_or_two_known_positions_leave_rotations_to_the_prior() {
     let nominal = dscr::robots::aras_cam();
-    let options = CalibrationOptions {
-        length_noise: 1e-9,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default()
+        .with_length_noise(1e-9)
+        .expect("valid options");
     for trial in 0..3 {
         let truth = true_robot(&nominal, 600 + trial);
         let true_anchors: Vec<Vector3<f64>> = truth.anchors().collect();
@@ -1180,10 +1151,9 @@ fn anchors_in_one_plane_with_poses_in_it_have_their_heights_named() {
     let low: Vec<Vector3<f64>> = truth.anchors().take(3).collect();
     let normal = (low[1] - low[0]).cross(&(low[2] - low[0])).normalize();
     let noise = 1e-4;
-    let options = CalibrationOptions {
-        length_noise: noise,
-        ..CalibrationOptions::default()
-    };
+    let options = CalibrationOptions::default()
+        .with_length_noise(noise)
+        .expect("valid options");
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let in_plane: Vec<Vector3<f64>> = (0..40)
         .map(|_| {
@@ -1289,10 +1259,9 @@ fn huber_fits_test_a_finite_chi_square_at_every_threshold() {
     let mut measurements = measure(&truth, &poses, 3, NOISE, 3);
     measurements[10].readings[1] += 0.05;
     for k in 1..=10 {
-        let options = CalibrationOptions {
-            loss: Loss::Huber(k as f64),
-            ..CalibrationOptions::default()
-        };
+        let options = CalibrationOptions::default()
+            .with_loss(Loss::Huber(k as f64))
+            .expect("valid options");
         let robust = calibrate(&nominal, &measurements, &options).expect("robust calibration");
         assert_eq!(robust.outliers, vec![10], "huber {k}");
         let fit = robust.model_fit;
@@ -1313,10 +1282,9 @@ fn huber_fits_test_a_finite_chi_square_at_every_threshold() {
             fit.p_value,
             fit.verdict.name()
         );
-        let understated = CalibrationOptions {
-            length_noise: NOISE / 5.0,
-            ..options
-        };
+        let understated = options
+            .with_length_noise(NOISE / 5.0)
+            .expect("valid options");
         let error = calibrate(&nominal, &measurements, &understated).expect_err("fails");
         let message = error.to_string();
         assert!(

@@ -50,9 +50,12 @@ pub enum Loss {
 
 /// Settings of [`crate::calibration::calibrate`].
 ///
-/// Build them with the validating builder methods, so that a bad value is reported before any
-/// work starts; [`calibrate`](crate::calibration::calibrate) checks options written as a struct
-/// literal the same way ([`CalibrationOptions::check`]).
+/// Build them from [`CalibrationOptions::default`] with the validating builder methods, so that
+/// a bad value is reported before any work starts; the fields are private, so every
+/// configuration outside the crate has passed these checks. Read the settings back with the
+/// getters ([`CalibrationOptions::length_noise`] and the others);
+/// [`calibrate`](crate::calibration::calibrate) still checks its options
+/// ([`CalibrationOptions::check`]).
 ///
 /// # Example
 ///
@@ -63,7 +66,10 @@ pub enum Loss {
 ///     .with_length_noise(1e-3)?
 ///     .with_loss(Loss::Huber(1.345))?
 ///     .with_estimate_offsets(true);
-/// assert_eq!(options.length_noise, 1e-3);
+/// assert_eq!(options.length_noise(), 1e-3);
+/// assert_eq!(options.loss(), Loss::Huber(1.345));
+/// assert!(options.estimate_offsets());
+/// assert_eq!(options.max_iterations(), 100);
 /// assert_eq!(
 ///     CalibrationOptions::default().with_length_noise(-1.0).unwrap_err().to_string(),
 ///     "length_noise must be a finite standard deviation > 0 (got -1)"
@@ -75,14 +81,14 @@ pub struct CalibrationOptions {
     /// Standard deviation of the length readings (m, from 1e-12 to 1e9); default 0.5e-3. It weighs the readings
     /// against the prior on the anchors and scales every reported standard deviation and the
     /// chi-square.
-    pub length_noise: f64,
+    pub(crate) length_noise: f64,
     /// Whether to estimate each cable's constant length offset (m) too; default false (the
     /// nominal robot's offsets are then taken as exact).
-    pub estimate_offsets: bool,
+    pub(crate) estimate_offsets: bool,
     /// How the residuals enter the fit; default [`Loss::Squared`].
-    pub loss: Loss,
+    pub(crate) loss: Loss,
     /// Iteration limit of the joint Levenberg-Marquardt solve; default 100, at least 1.
-    pub max_iterations: u32,
+    pub(crate) max_iterations: u32,
 }
 
 impl Default for CalibrationOptions {
@@ -128,6 +134,26 @@ impl CalibrationOptions {
         Requirement::AtLeast(1.0).check("max_iterations", f64::from(iterations))?;
         self.max_iterations = iterations;
         Ok(self)
+    }
+
+    /// Standard deviation of the length readings (m); default 0.5e-3.
+    pub fn length_noise(&self) -> f64 {
+        self.length_noise
+    }
+
+    /// Whether each cable's constant length offset (m) is estimated too; default false.
+    pub fn estimate_offsets(&self) -> bool {
+        self.estimate_offsets
+    }
+
+    /// How the residuals enter the fit; default [`Loss::Squared`].
+    pub fn loss(&self) -> Loss {
+        self.loss
+    }
+
+    /// Iteration limit of the joint Levenberg-Marquardt solve; default 100, at least 1.
+    pub fn max_iterations(&self) -> u32 {
+        self.max_iterations
     }
 
     /// Checks every setting: the length noise finite, at least 1e-12 m (the residuals are

@@ -415,12 +415,11 @@ impl Estimators<'_> {
                 known_position: plan.marks.contains(&k).then_some(*p),
             });
         }
-        let options = CalibrationOptions {
-            // The calibration needs a stated noise; exact lengths get a tiny one.
-            length_noise: self.config.length_noise().max(1e-6),
-            estimate_offsets: !self.config.length_offsets().is_empty(),
-            ..CalibrationOptions::default()
-        };
+        // The calibration needs a stated noise; exact lengths get a tiny one.
+        let options = CalibrationOptions::default()
+            .with_length_noise(self.config.length_noise().max(1e-6))
+            .map_err(|e| Error::SimulatedCalibrationFailed { error: Box::new(e) })?
+            .with_estimate_offsets(!self.config.length_offsets().is_empty());
         let calibration = calibrate(self.nominal, &measurements, &options)
             .map_err(|e| Error::SimulatedCalibrationFailed { error: Box::new(e) })?;
         Method::Nonlinear.solver(&calibration.robot, self.options)
