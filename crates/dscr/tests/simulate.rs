@@ -444,3 +444,47 @@ fn calibration_runs_that_needed_random_restarts_succeed() {
         );
     }
 }
+
+/// docs/findings.md: the simulation computes the geometric centroids to 1 mm
+/// ([`dscr::sim::SIMULATION_CENTROID_TOLERANCE`]); at the method's own default of 0.1 mm every
+/// `geometric` and `geometric+home` figure of the 1000-trial table (`dscr simulate --trials
+/// 1000`: the built-in robot, 5 % anchor error, the 200-point spiral, seed 1) moves by less than
+/// 0.3 mm. A measurement (two runs of 1000 trials, a few minutes):
+/// `cargo test --release -p dscr --test simulate -- --ignored centroid_tolerance --nocapture`.
+#[test]
+#[ignore = "a measurement: two runs of 1000 trials"]
+fn the_centroid_tolerance_moves_no_geometric_figure_by_0_3_mm() {
+    let robot = dscr::robots::aras_cam();
+    let path = spiral_path(&robot.workspace_or_default(), 200);
+    let table = |config: &SimConfig| {
+        simulate_trials(&robot, &path, config, 1000, &|_| {}).expect("the simulation runs")
+    };
+    let coarse = table(&SimConfig::default());
+    let fine = table(
+        &SimConfig::default()
+            .with_centroid_tolerance(1e-4)
+            .expect("a valid tolerance"),
+    );
+    let mut largest: f64 = 0.0;
+    for estimator in [Estimator::Geometric, Estimator::GeometricHome] {
+        let stats = |summary: &dscr::sim::TrialsSummary| {
+            let (_, s) = summary
+                .methods
+                .iter()
+                .find(|(e, _)| *e == estimator)
+                .expect("every estimator is in the table");
+            [s.mean, s.median, s.p95, s.max]
+        };
+        let (a, b) = (stats(&coarse), stats(&fine));
+        for ((name, a), b) in ["mean", "median", "p95", "max"].iter().zip(a).zip(b) {
+            println!(
+                "{estimator} {name}: {:.3} mm at 1 mm, {:.3} mm at 0.1 mm",
+                a * 1e3,
+                b * 1e3
+            );
+            largest = largest.max((a - b).abs());
+        }
+    }
+    println!("largest move {:.3} mm", largest * 1e3);
+    assert!(largest < 3e-4, "a figure moved by {largest} m");
+}

@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use crate::error::{Error, Result};
 use crate::robot::{Robot, check_position, length_setting};
 use crate::sim::anchor_error::AnchorError;
+use crate::sim::experiment::SIMULATION_CENTROID_TOLERANCE;
 
 /// What a simulation draws and adds to the readings.
 ///
@@ -33,6 +34,7 @@ pub struct SimConfig {
     length_offsets: Vec<f64>,
     seed: u64,
     home: Option<Vector3<f64>>,
+    centroid_tolerance: f64,
 }
 
 impl SimConfig {
@@ -84,6 +86,28 @@ impl SimConfig {
             home: Some(home),
             ..self
         })
+    }
+
+    /// With the `geometric` estimators' centroids computed to `tolerance` (m; default
+    /// [`SIMULATION_CENTROID_TOLERANCE`], 1 mm, where the method's own default is 0.1 mm);
+    /// fails unless it is finite and > 0 (a tolerance below what the geometric method can
+    /// reach for the robot's anchor radius fails when the simulation starts).
+    pub fn with_centroid_tolerance(self, tolerance: f64) -> Result<Self> {
+        if !(tolerance > 0.0 && tolerance.is_finite()) {
+            return Err(Error::NonPositiveSetting {
+                key: "centroid_tolerance",
+                value: tolerance,
+            });
+        }
+        Ok(Self {
+            centroid_tolerance: tolerance,
+            ..self
+        })
+    }
+
+    /// The `geometric` estimators' centroid tolerance (m).
+    pub fn centroid_tolerance(&self) -> f64 {
+        self.centroid_tolerance
     }
 
     /// How far the true anchors lie from the nominal ones; default the paper's 5 %.
@@ -160,6 +184,7 @@ impl Default for SimConfig {
             length_offsets: Vec::new(),
             seed: 1,
             home: None,
+            centroid_tolerance: SIMULATION_CENTROID_TOLERANCE,
         }
     }
 }

@@ -287,7 +287,7 @@ impl<'a> Estimators<'a> {
             options.with_anchor_radius(geometric_radius)?,
         )?
         .with_home_correction(false)
-        .with_tolerance(SIMULATION_CENTROID_TOLERANCE)?;
+        .with_tolerance(config.centroid_tolerance())?;
         let with_offsets = !offsets.is_empty();
         let poses = if with_offsets {
             CALIBRATION_POSES_WITH_OFFSETS
