@@ -830,3 +830,85 @@ fn method_solver_builds_the_geometric_settings_of_the_options() {
         })
     );
 }
+
+/// docs/findings.md, "The geometric centroid's accuracy": against centroids converged far
+/// beyond the tolerance (the method's smallest tolerance, `1e-6 R`), the estimate at 1 mm,
+/// 0.1 mm and 10 um (and 1 um where the reference is at least 4 times finer) errs by at most
+/// 0.46 of its tolerance, on 6,000 poses: 1,500 each of the built-in robot, the tripod, a
+/// hexagon with anchors at different heights, and three random robots (500 each), the true
+/// anchors up to R off. A measurement (several minutes on 2 cores):
+/// `cargo test --release -p dscr --test geometric -- --ignored --nocapture tolerance_audit`.
+#[test]
+#[ignore = "a measurement: 6,000 poses at four tolerances"]
+fn tolerance_audit_the_error_estimate_bounds_the_centroid_error() {
+    use rayon::prelude::*;
+    let hexagon = Robot::from_anchors(
+        "hexagon",
+        &[
+            [2.0, 0.0, 1.2],
+            [1.0, 1.732, -0.3],
+            [-1.0, 1.732, 0.5],
+            [-2.0, 0.0, 0.9],
+            [-1.0, -1.732, 0.0],
+            [1.0, -1.732, 1.0],
+        ],
+    )
+    .and_then(|r| r.with_anchor_radius(0.1))
+    .unwrap();
+    let tripod = robots::tripod();
+    let tripod = match tripod.anchor_radius() {
+        Some(_) => tripod,
+        None => tripod.with_anchor_radius(0.1).unwrap(),
+    };
+    let robots = [
+        (robots::aras_cam(), 1500),
+        (tripod, 1500),
+        (hexagon, 1500),
+        (random_robot(1), 500),
+        (random_robot(2), 500),
+        (random_robot(3), 500),
+    ];
+    let mut worst: Vec<(f64, f64, usize)> = Vec::new();
+    for (seed, (robot, count)) in robots.iter().enumerate() {
+        let solver = Geometric::new(robot).unwrap();
+        let finest = solver.min_tolerance();
+        let reference = solver.clone().with_tolerance(finest).unwrap();
+        let tolerances: Vec<f64> = [1e-3, 1e-4, 1e-5, 1e-6]
+            .into_iter()
+            .filter(|t| *t >= 4.0 * finest)
+            .collect();
+        let readings = random_readings(robot, *count, 100 + seed as u64);
+        // Per tolerance: the largest error over the tolerance, and the poses measured.
+        let ratios: Vec<Vec<f64>> = readings
+            .par_iter()
+            .filter_map(|lengths| {
+                let exact = reference.solve(lengths).ok().filter(|s| s.converged)?;
+                Some(
+                    tolerances
+                        .iter()
+                        .map(|&t| {
+                            let s = solver.clone().with_tolerance(t).unwrap().solve(lengths);
+                            s.map_or(f64::NAN, |s| (s.position - exact.position).norm() / t)
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        for (k, &t) in tolerances.iter().enumerate() {
+            let largest = ratios.iter().map(|r| r[k]).fold(0.0, f64::max);
+            println!(
+                "{}: tolerance {t:e} m, {} poses, largest error {largest:.3} of the tolerance",
+                robot.name(),
+                ratios.len()
+            );
+            worst.push((largest, t, ratios.len()));
+        }
+    }
+    let measured: usize = worst.iter().filter(|w| w.1 == 1e-4).map(|w| w.2).sum();
+    let largest = worst.iter().map(|w| w.0).fold(0.0, f64::max);
+    println!("{measured} poses; largest error {largest:.3} of the tolerance");
+    assert!(
+        largest <= 0.5,
+        "an estimate erred by {largest} of its tolerance"
+    );
+}
