@@ -347,9 +347,11 @@ pub(super) fn runs(row: u32, cells: &[FineCell; FINE_CELLS]) -> ([Run; FINE_CELL
 /// twice the largest of the last three moves, each divided by 4 per level since, or 8 times a
 /// first move. Measured against centroids converged far beyond the tolerance, on 6,000
 /// poses of the built-in robot, a tripod, a hexagon and random robots with anchor errors up
-/// to R, at tolerances of 1 mm, 0.1 mm and 10 um (and 1 um on 4,500 of them), the error
-/// stayed below 0.46 of the tolerance; the rule "the last move is below the tolerance" missed
-/// it on 12 to 33 of 4,500 poses at 0.1 mm to 1 um, by up to 5 times.
+/// to R, the error stayed below 0.46 of the tolerance at 1 mm and 0.1 mm; the rule "the last
+/// move is below the tolerance" missed it on 12 to 33 of 4,500 poses at 0.1 mm to 1 um, by up
+/// to 5 times. At finer tolerances this estimate is not a bound either: the re-measured audit
+/// (`tolerance_audit_the_error_estimate_bounds_the_centroid_error` in tests/geometric.rs, and
+/// docs/findings.md) found 0.65 of the tolerance at 10 um and 3.3 times it at 1 um (a tripod).
 pub(super) fn error_estimate(moves: [Option<f64>; 3]) -> f64 {
     match moves {
         [Some(latest), None, _] => 8.0 * latest,
