@@ -444,13 +444,7 @@ proptest! {
     ) {
         let span = layout.span();
         let nominal = layout.robot().with_anchor_radius(0.05 * span)?;
-        let anchors: Vec<[f64; 3]> = layout
-            .anchors
-            .iter()
-            .zip(&errors)
-            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2] + e[2] * span])
-            .collect();
-        let truth = Robot::from_anchors("installed", &anchors)?;
+        let truth = layout.installed(&errors)?;
         let measurements = measure(&truth, &poses, 3, 0.0, 0);
         let options = CalibrationOptions::default().with_length_noise(1e-9 * span)?;
         match calibrate(&nominal, &measurements, &options) {
@@ -486,13 +480,7 @@ proptest! {
     ) {
         let span = layout.span();
         let nominal = layout.robot().with_anchor_radius(0.05 * span)?;
-        let anchors: Vec<[f64; 3]> = layout
-            .anchors
-            .iter()
-            .zip(&errors)
-            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2] + e[2] * span])
-            .collect();
-        let truth = Robot::from_anchors("installed", &anchors)?;
+        let truth = layout.installed(&errors)?;
         let true_anchors: Vec<Vector3<f64>> = truth.anchors().collect();
         let options = CalibrationOptions::default().with_length_noise(1e-9 * span)?;
         match calibrate(&nominal, &measure(&truth, &poses, known, 0.0, 0), &options) {
@@ -548,13 +536,8 @@ proptest! {
     ) {
         let span = layout.span();
         let nominal = layout.robot().with_anchor_radius(0.05 * span)?;
-        let anchors: Vec<[f64; 3]> = layout
-            .anchors
-            .iter()
-            .zip(&errors)
-            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2]])
-            .collect();
-        let truth = Robot::from_anchors("installed", &anchors)?;
+        let in_plane: Vec<[f64; 3]> = errors.iter().map(|e| [e[0], e[1], 0.0]).collect();
+        let truth = layout.installed(&in_plane)?;
         let options = CalibrationOptions::default().with_length_noise(1e-9 * span)?;
         let result = calibrate(&nominal, &measure(&truth, &poses, 0, 0.0, 0), &options);
         let Err(Error::DegeneratePoses { parameters, advice, .. }) = &result else {

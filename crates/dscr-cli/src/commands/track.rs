@@ -4,7 +4,7 @@
 use std::io::{BufReader, Read, Write};
 
 use anyhow::{Context, Result, bail};
-use dscr::fk::{FkSolution, ForwardKinematics, Method};
+use dscr::fk::{FkSolution, ForwardKinematics};
 
 use super::fk::{self, Settings};
 use crate::Outcome;
@@ -34,7 +34,7 @@ pub fn run(
     // is answered, and a stream stopped by Ctrl-C keeps what it answered.
     let mut output = open_io(io, Output::live)?;
     let (source, input) = open_input(io.input.as_deref())?;
-    let mut tracker = Tracker::new(solver.as_ref(), settings.method, robot.cable_count());
+    let mut tracker = Tracker::new(solver.as_ref(), robot.cable_count());
     let outcome = tracker.run(
         &source,
         format,
@@ -49,7 +49,6 @@ pub fn run(
 /// state of the lines.
 pub struct Tracker<'a> {
     tracker: dscr::fk::Tracker<&'a dyn ForwardKinematics>,
-    method: Method,
     cables: usize,
     failed: usize,
     /// Reused per line: the fields' byte ranges and the readings.
@@ -58,11 +57,10 @@ pub struct Tracker<'a> {
 }
 
 impl<'a> Tracker<'a> {
-    /// A tracker for a robot of `cables` cables solved by `solver` (of `method`).
-    pub fn new(solver: &'a dyn ForwardKinematics, method: Method, cables: usize) -> Self {
+    /// A tracker for a robot of `cables` cables solved by `solver`.
+    pub fn new(solver: &'a dyn ForwardKinematics, cables: usize) -> Self {
         Self {
             tracker: dscr::fk::Tracker::new(solver),
-            method,
             cables,
             failed: 0,
             spans: Vec::new(),
@@ -86,7 +84,7 @@ impl<'a> Tracker<'a> {
         let mut number = 0usize;
         if format == StreamFormat::Csv {
             let needed = super::length_columns(self.cables);
-            let added = fk::columns(self.method);
+            let added = fk::columns(self.tracker.solver().method());
             let (l, header) = Layout::read(source, &mut lines, &needed, &added)?;
             layout = Some(l);
             output.write_all(header.as_bytes())?;

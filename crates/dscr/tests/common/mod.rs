@@ -43,6 +43,18 @@ impl Layout {
     pub fn span(&self) -> f64 {
         self.robot().span()
     }
+
+    /// The robot as installed: anchor i moved by `errors[i]` times the span (m per m).
+    pub fn installed(&self, errors: &[[f64; 3]]) -> dscr::Result<Robot> {
+        let span = self.span();
+        let anchors: Vec<[f64; 3]> = self
+            .anchors
+            .iter()
+            .zip(errors)
+            .map(|(a, e)| [a[0] + e[0] * span, a[1] + e[1] * span, a[2] + e[2] * span])
+            .collect();
+        Robot::from_anchors("installed", &anchors)
+    }
 }
 
 /// Span (m), log-uniform from 2 m to 100 m.
