@@ -193,6 +193,62 @@ pub enum Error {
         /// The value (m).
         value: f64,
     },
+    /// A pulley or spool value that no winch has (see [`crate::winch`]).
+    #[error("{key} = {value} is not {requirement}")]
+    InvalidWinch {
+        /// The key in the robot file: `pulley.radius`, `spool.gear_ratio`, ...
+        key: &'static str,
+        /// The value given (for an axis, its length).
+        value: f64,
+        /// What the value must be, in words.
+        requirement: &'static str,
+    },
+    /// What is wrong with one cable, named.
+    #[error("cable {cable}: {source}")]
+    Cable {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The problem.
+        source: Box<Error>,
+    },
+    /// The spool's buildup takes its radius to zero within the lengths the workspace needs.
+    #[error(
+        "spool.buildup = {buildup} m: winding in to the shortest length the workspace needs ({shortest:.4} m) would take the spool radius to zero or below; lower the buildup or raise spool.reference_length"
+    )]
+    SpoolRadiusInRange {
+        /// Shortest cable length the workspace box needs (m).
+        shortest: f64,
+        /// The buildup (m).
+        buildup: f64,
+    },
+    /// A motor angle the spool model cannot turn into a length, or a length no motor angle
+    /// gives.
+    #[error("motor angle {angle} degrees: {reason}")]
+    MotorAngleOutOfRange {
+        /// The angle (degrees), NaN when a length had no angle.
+        angle: f64,
+        /// Why, in words.
+        reason: &'static str,
+    },
+    /// A position where a cable's pulley model has no path.
+    #[error("cable {cable}: position {position:?} {}", match .trouble {
+        crate::winch::PulleyTrouble::OnSwivelAxis => "lies on the pulley's swivel axis, where the pulley's plane is undefined",
+        crate::winch::PulleyTrouble::InsidePulley => "lies within the pulley's circle, where no cable reaches",
+    })]
+    PulleyPosition {
+        /// Cable number, from 1.
+        cable: usize,
+        /// The position (m).
+        position: [f64; 3],
+        /// What is wrong there.
+        trouble: crate::winch::PulleyTrouble,
+    },
+    /// Motor angles given for a cable that has no spool.
+    #[error("cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length")]
+    NoSpool {
+        /// Cable number, from 1.
+        cable: usize,
+    },
     /// A cable length is NaN, infinite, or negative once the cable's length offset is removed.
     #[error("cable {cable}: length {reading} (offset {offset}) is not a finite length >= 0")]
     InvalidCableLength {

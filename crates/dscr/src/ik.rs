@@ -1,5 +1,6 @@
 //! Inverse kinematics (THEORY.md eqs. 1-3): the cable lengths for an end-effector position,
-//! `l_i = |P - A_i|`.
+//! `l_i = |P - A_i|` for a straight cable, or over the cable's pulley ([`crate::winch`]), and
+//! the motor angles of cables with spools.
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -39,10 +40,41 @@ impl Robot {
                 found: readings.len(),
             });
         }
-        for (out, cable) in readings.iter_mut().zip(self.cables()) {
-            *out = (position - cable.anchor).norm() + cable.length_offset;
+        for (i, (out, cable)) in readings.iter_mut().zip(self.cables()).enumerate() {
+            *out = self.cable_path(i, position)?.length + cable.length_offset;
         }
         Ok(())
+    }
+
+    /// Motor angles (degrees) at `position` (m), one per cable, through each cable's pulley
+    /// and spool model ([`crate::winch`]): the angles whose
+    /// [`Robot::readings_from_motor_angles`] are the readings of
+    /// [`Robot::inverse_kinematics`]. Fails naming a cable without a spool, or one whose
+    /// spool cannot reach the length.
+    pub fn motor_angles_into(&self, position: &Vector3<f64>, angles: &mut [f64]) -> Result<()> {
+        check_position(position)?;
+        if angles.len() != self.cable_count() {
+            return Err(Error::CableCount {
+                expected: self.cable_count(),
+                found: angles.len(),
+            });
+        }
+        for (i, (out, cable)) in angles.iter_mut().zip(self.cables()).enumerate() {
+            let spool = cable.spool.as_ref().ok_or(Error::NoSpool { cable: i + 1 })?;
+            let length = self.cable_path(i, position)?.length;
+            *out = spool.motor_angle(length).map_err(|e| Error::Cable {
+                cable: i + 1,
+                source: Box::new(e),
+            })?;
+        }
+        Ok(())
+    }
+
+    /// [`Robot::motor_angles_into`] into a new vector.
+    pub fn motor_angles(&self, position: &Vector3<f64>) -> Result<Vec<f64>> {
+        let mut angles = vec![0.0; self.cable_count()];
+        self.motor_angles_into(position, &mut angles)?;
+        Ok(angles)
     }
 
     /// Cable-length readings at `position` (m), as a new vector: `|P - A_i|` (eq. 3) plus

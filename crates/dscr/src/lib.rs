@@ -87,11 +87,12 @@ pub mod robot_file;
 pub mod robots;
 pub mod sensitivity;
 pub mod sim;
+pub mod winch;
 mod workspace_grid;
 
 pub use admissible::{AdmissibleRegion, Placement};
 pub use error::{Error, Requirement, Result, RobotFileError, Shortest};
-pub use robot::{Cable, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};
+pub use robot::{Cable, CablePath, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};
 pub use workspace_grid::WorkspaceGrid;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;

@@ -8,21 +8,44 @@ use nalgebra::Vector3;
 
 use crate::admissible::AdmissibleRegion;
 use crate::error::{Error, Result};
+use crate::winch::{Pulley, PulleyTrouble, Spool};
 
 /// Default tolerance on measured cable lengths (m): how far the lengths may disagree with any
 /// single position, beyond what the anchor uncertainty explains, before a forward-kinematics
 /// method calls them inconsistent.
 pub const DEFAULT_LENGTH_TOLERANCE: f64 = 0.01;
 
-/// One cable: the anchor it runs from and its encoder's constant offset.
+/// One cable: the anchor it runs from, its encoder's constant offset, and optionally the
+/// pulley it runs over and the spool it winds on ([`crate::winch`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cable {
-    /// Nominal anchor position `A_i` (m): the winch's exit point as surveyed.
+    /// Nominal anchor position `A_i` (m): the winch's exit point as surveyed, or with a
+    /// pulley the point on its swivel axis where the cable meets the groove.
     pub anchor: Vector3<f64>,
     /// Constant offset of the length reading (m): what the encoder reads minus the true length.
     pub length_offset: f64,
     /// Optional label ("north-east winch"); no meaning to the kinematics.
     pub name: Option<String>,
+    /// The swivelling pulley at the anchor; `None` for a straight cable from the anchor.
+    pub pulley: Option<Pulley>,
+    /// The spool and transmission that turn motor angles into length; `None` when the
+    /// readings are lengths only.
+    pub spool: Option<Spool>,
+}
+
+/// A cable's straight part to one end-effector position, from the cable's model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CablePath {
+    /// Model length from the anchor to the end effector (m), without the length offset: the
+    /// straight distance, or with a pulley the arc plus the straight part.
+    pub length: f64,
+    /// Where the straight part starts (m): the anchor, or the pulley's exit point.
+    pub exit: Vector3<f64>,
+    /// Unit vector from the exit point to the end effector (zero at the anchor itself): the
+    /// gradient of the length with respect to the position.
+    pub direction: Vector3<f64>,
+    /// Derivative of the length with respect to the pulley radius (m/m); 0 without a pulley.
+    pub d_radius: f64,
 }
 
 impl Cable {
@@ -32,6 +55,53 @@ impl Cable {
             anchor: Vector3::from(anchor),
             length_offset: 0.0,
             name: None,
+            pulley: None,
+            spool: None,
+        }
+    }
+
+    /// The same cable running over `pulley` at its anchor.
+    pub fn with_pulley(mut self, pulley: Pulley) -> Self {
+        self.pulley = Some(pulley);
+        self
+    }
+
+    /// The same cable wound on `spool`.
+    pub fn with_spool(mut self, spool: Spool) -> Self {
+        self.spool = Some(spool);
+        self
+    }
+
+    /// The cable's path to the end effector at `position` (m) with the anchor at `anchor`
+    /// (m): the straight segment, or over the pulley. Fails where the pulley model has none
+    /// (on its swivel axis, within its circle).
+    #[inline]
+    pub(crate) fn path_from(
+        &self,
+        anchor: &Vector3<f64>,
+        position: &Vector3<f64>,
+    ) -> std::result::Result<CablePath, PulleyTrouble> {
+        let relative = position - anchor;
+        match &self.pulley {
+            None => {
+                let length = relative.norm();
+                Ok(CablePath {
+                    length,
+                    exit: *anchor,
+                    direction: if length > 0.0 {
+                        relative / length
+                    } else {
+                        Vector3::zeros()
+                    },
+                    d_radius: 0.0,
+                })
+            }
+            Some(pulley) => pulley.path(&relative).map(|p| CablePath {
+                length: p.length,
+                exit: anchor + p.exit,
+                direction: p.direction,
+                d_radius: p.d_radius,
+            }),
         }
     }
 
@@ -161,15 +231,97 @@ impl Robot {
     /// Fails with the offending cable named when there are fewer than 3 cables, an anchor or a
     /// length offset is not finite, two anchors coincide, or all anchors lie on one line.
     pub fn new(name: impl Into<String>, cables: Vec<Cable>) -> Result<Self> {
+        let robot = Self::without_spool_check(name, cables)?;
+        robot.check_spools()?;
+        Ok(robot)
+    }
+
+    /// [`Robot::new`] without the spools' range check, for a robot file whose workspace
+    /// comes later (the check then runs with it).
+    pub(crate) fn without_spool_check(name: impl Into<String>, cables: Vec<Cable>) -> Result<Self> {
         validate_cables(&cables)?;
-        Ok(Self {
+        let robot = Self {
             name: name.into(),
             cables,
             anchor_radius: None,
             length_tolerance: None,
             home: None,
             workspace: None,
-        })
+        };
+        Ok(robot)
+    }
+
+    /// Checks that every spool's radius stays positive down to the shortest length the
+    /// workspace box (or the default box) needs: the distance from the anchor to the box,
+    /// which no cable path (straight or over a pulley) undercuts.
+    pub(crate) fn check_spools(&self) -> Result<()> {
+        let workspace = self.workspace_or_default();
+        for (i, cable) in self.cables.iter().enumerate() {
+            if let Some(spool) = &cable.spool {
+                let nearest = cable.anchor.sup(&workspace.min).inf(&workspace.max);
+                let shortest = (nearest - cable.anchor).norm();
+                spool.check_range(shortest).map_err(|e| Error::Cable {
+                    cable: i + 1,
+                    source: Box::new(e),
+                })?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The path of cable `cable` (from 0) to the end effector at `position` (m): its model
+    /// length (without the offset), exit point and direction. Fails naming the cable where
+    /// its pulley model has no path, or for a cable the robot does not have.
+    pub fn cable_path(&self, cable: usize, position: &Vector3<f64>) -> Result<CablePath> {
+        let c = self.cables.get(cable).ok_or(Error::CableCount {
+            expected: self.cables.len(),
+            found: cable + 1,
+        })?;
+        c.path_from(&c.anchor, position)
+            .map_err(|trouble| Error::PulleyPosition {
+                cable: cable + 1,
+                position: (*position).into(),
+                trouble,
+            })
+    }
+
+    /// Whether any cable runs over a pulley.
+    pub fn has_pulleys(&self) -> bool {
+        self.cables.iter().any(|c| c.pulley.is_some())
+    }
+
+    /// Whether every cable has a spool, so that readings can be motor angles.
+    pub fn has_spools(&self) -> bool {
+        self.cables.iter().all(|c| c.spool.is_some())
+    }
+
+    /// Length readings (m, as the encoders would show them: model length plus the length
+    /// offset) from motor angles (degrees, one per cable) through each cable's spool.
+    /// Fails naming the cable that has no spool or whose angle the spool cannot turn into a
+    /// length, or on a wrong count.
+    pub fn readings_from_motor_angles_into(&self, angles: &[f64], readings: &mut [f64]) -> Result<()> {
+        if angles.len() != self.cables.len() || readings.len() != self.cables.len() {
+            return Err(Error::CableCount {
+                expected: self.cables.len(),
+                found: angles.len(),
+            });
+        }
+        for (i, ((out, angle), cable)) in readings.iter_mut().zip(angles).zip(&self.cables).enumerate() {
+            let spool = cable.spool.as_ref().ok_or(Error::NoSpool { cable: i + 1 })?;
+            let length = spool.length(*angle).map_err(|e| Error::Cable {
+                cable: i + 1,
+                source: Box::new(e),
+            })?;
+            *out = length + cable.length_offset;
+        }
+        Ok(())
+    }
+
+    /// [`Robot::readings_from_motor_angles_into`] into a new vector.
+    pub fn readings_from_motor_angles(&self, angles: &[f64]) -> Result<Vec<f64>> {
+        let mut readings = vec![0.0; self.cables.len()];
+        self.readings_from_motor_angles_into(angles, &mut readings)?;
+        Ok(readings)
     }
 
     /// A robot from constants known to be valid (the canonical robots); their validity is
@@ -254,8 +406,11 @@ impl Robot {
         let radius = self.anchor_radius.unwrap_or(0.0);
         let tolerance = self.length_tolerance.unwrap_or(DEFAULT_LENGTH_TOLERANCE);
         let limit = radius + tolerance;
-        for (i, (cable, reading)) in self.cables.iter().zip(&home.cable_lengths).enumerate() {
-            let distance = (home.position - cable.anchor).norm();
+        for (i, reading) in home.cable_lengths.iter().enumerate() {
+            let Some(cable) = self.cables.get(i) else {
+                break;
+            };
+            let distance = self.cable_path(i, &home.position)?.length;
             let length = reading - cable.length_offset;
             let residual = distance - length;
             if !(residual.abs() <= limit) {
@@ -289,7 +444,9 @@ impl Robot {
                 cable,
             });
         }
-        Ok(self.with_workspace_unchecked(workspace))
+        let robot = self.with_workspace_unchecked(workspace);
+        robot.check_spools()?;
+        Ok(robot)
     }
 
     /// The same robot with a workspace box (m) taken from a robot already checked: a
@@ -366,11 +523,13 @@ impl Robot {
             })
             .collect();
         validate_cables(&cables)?;
-        Ok(Self {
+        let robot = Self {
             cables,
             home: None,
             ..self.clone()
-        })
+        };
+        robot.check_spools()?;
+        Ok(robot)
     }
 
     /// The same robot without its home pose.

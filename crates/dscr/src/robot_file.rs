@@ -9,6 +9,17 @@
 //! length_offset = 0.0         # optional: encoder reading minus true length (m)
 //! name = "south-west"         # optional label
 //!
+//! [cables.pulley]             # optional: a swivelling pulley at the anchor (dscr::winch)
+//! radius = 0.03               # m
+//! axis = [0.0, 0.0, 1.0]      # the cable's direction along the swivel axis as it arrives
+//!
+//! [cables.spool]              # optional: motor angles to length (dscr::winch)
+//! radius = 0.03               # m, at motor angle 0
+//! reference_length = 5.385    # m: the cable's length at motor angle 0
+//! buildup = 1.6e-5            # optional, m (line area / (pi spool width)); default 0
+//! gear_ratio = 1.0            # optional: motor turns per spool turn; default 1
+//! mechanical_advantage = 1.0  # optional: line wound per metre of length change; default 1
+//!
 //! [uncertainty]               # optional
 //! anchor_radius = 0.25        # each true anchor lies within this distance of its nominal one (m)
 //! length_tolerance = 0.01     # how far readings may disagree beyond that (m)
@@ -27,6 +38,7 @@ use toml::Spanned;
 
 use crate::error::{Error, Result, RobotFileError};
 use crate::robot::{Cable, Robot, Workspace};
+use crate::winch::{Pulley, Spool};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -45,6 +57,32 @@ struct CableIn {
     anchor: Spanned<Vec<f64>>,
     length_offset: Option<Spanned<f64>>,
     name: Option<String>,
+    pulley: Option<Spanned<PulleyIn>>,
+    spool: Option<Spanned<SpoolIn>>,
+}
+
+#[derive(Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct PulleyIn {
+    radius: f64,
+    axis: Vec<f64>,
+}
+
+#[derive(Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct SpoolIn {
+    radius: f64,
+    reference_length: f64,
+    #[serde(default)]
+    buildup: f64,
+    #[serde(default = "one")]
+    gear_ratio: f64,
+    #[serde(default = "one")]
+    mechanical_advantage: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 #[derive(Deserialize)]
@@ -86,6 +124,10 @@ struct CableOut<'a> {
     name: Option<&'a str>,
     anchor: [f64; 3],
     length_offset: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pulley: Option<PulleyIn>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spool: Option<SpoolIn>,
 }
 
 #[derive(Serialize)]
@@ -198,6 +240,45 @@ impl Robot {
             if let Some(name) = &c.name {
                 cable = cable.with_name(name.clone());
             }
+            let of_cable = |span: std::ops::Range<usize>, e: Error| {
+                located(
+                    text,
+                    span,
+                    Error::Cable {
+                        cable: i + 1,
+                        source: Box::new(e),
+                    },
+                )
+            };
+            if let Some(pulley) = &c.pulley {
+                let p = pulley.get_ref();
+                let key = format!("cables[{}].pulley.axis (cable {})", i, i + 1);
+                let axis = match p.axis.as_slice() {
+                    &[x, y, z] => [x, y, z],
+                    other => {
+                        return Err(at(
+                            text,
+                            pulley.span(),
+                            RobotFileError::CoordinateCount {
+                                key,
+                                found: other.len(),
+                            },
+                        ));
+                    }
+                };
+                let pulley_model =
+                    Pulley::new(p.radius, axis).map_err(|e| of_cable(pulley.span(), e))?;
+                cable = cable.with_pulley(pulley_model);
+            }
+            if let Some(spool) = &c.spool {
+                let sp = spool.get_ref();
+                let model = Spool::new(sp.radius, sp.reference_length)
+                    .and_then(|m| m.with_buildup(sp.buildup))
+                    .and_then(|m| m.with_gear_ratio(sp.gear_ratio))
+                    .and_then(|m| m.with_mechanical_advantage(sp.mechanical_advantage))
+                    .map_err(|e| of_cable(spool.span(), e))?;
+                cable = cable.with_spool(model);
+            }
             cables.push(cable);
         }
         let cable_span = |cable: usize| {
@@ -205,7 +286,7 @@ impl Robot {
                 .get(cable.saturating_sub(1))
                 .map_or(whole.clone(), |c| c.span())
         };
-        let mut robot = Robot::new(file.name.clone().unwrap_or_default(), cables).map_err(|e| {
+        let mut robot = Robot::without_spool_check(file.name.clone().unwrap_or_default(), cables).map_err(|e| {
             let span = match &e {
                 Error::NonFiniteAnchor { cable, .. }
                 | Error::AnchorTooLarge { cable, .. }
@@ -220,6 +301,18 @@ impl Robot {
                 located(text, span, e)
             }
         })?;
+        // A spool's range fault is at its [cables.spool] table; any other at `otherwise`.
+        let spool_located = |e: Error, otherwise: std::ops::Range<usize>| {
+            let span = match &e {
+                Error::Cable { cable, .. } => file
+                    .cables
+                    .get(cable.saturating_sub(1))
+                    .and_then(|c| c.get_ref().spool.as_ref())
+                    .map_or(otherwise, |s| s.span()),
+                _ => otherwise,
+            };
+            located(text, span, e)
+        };
         if let Some(u) = &file.uncertainty {
             if let Some(r) = &u.get_ref().anchor_radius {
                 robot = robot
@@ -254,8 +347,9 @@ impl Robot {
             let workspace = Workspace::new(min, max).map_err(|e| located(text, ws.span(), e))?;
             robot = robot
                 .with_workspace(workspace)
-                .map_err(|e| located(text, w.max.span(), e))?;
+                .map_err(|e| spool_located(e, w.max.span()))?;
         }
+        robot.check_spools().map_err(|e| spool_located(e, whole.clone()))?;
         Ok(robot)
     }
 
@@ -271,6 +365,17 @@ impl Robot {
                     name: c.name.as_deref(),
                     anchor: c.anchor.into(),
                     length_offset: c.length_offset,
+                    pulley: c.pulley.map(|p| PulleyIn {
+                        radius: p.radius(),
+                        axis: p.axis().iter().copied().collect(),
+                    }),
+                    spool: c.spool.map(|s| SpoolIn {
+                        radius: s.radius(),
+                        reference_length: s.reference_length(),
+                        buildup: s.buildup(),
+                        gear_ratio: s.gear_ratio(),
+                        mechanical_advantage: s.mechanical_advantage(),
+                    }),
                 })
                 .collect(),
             uncertainty: (self.anchor_radius().is_some() || self.length_tolerance().is_some())

@@ -441,7 +441,7 @@ fn unknown_keys_are_errors_where_they_stand() {
         (
             TRIPOD.replace("anchor = [2.0", "anchr = [2.0"),
             "anchr",
-            "expected one of `anchor`, `length_offset`, `name`",
+            "expected one of `anchor`, `length_offset`, `name`, `pulley`, `spool`",
         ),
         (
             TRIPOD.replace(
@@ -449,7 +449,7 @@ fn unknown_keys_are_errors_where_they_stand() {
                 "anchor = [1.0, 2.0, 2.0]\noffset = 0.1",
             ),
             "offset",
-            "expected one of `anchor`, `length_offset`, `name`",
+            "expected one of `anchor`, `length_offset`, `name`, `pulley`, `spool`",
         ),
         (
             format!("{TRIPOD}[uncertainty]\nanchor_radius = 0.1\nradius = 0.2\n"),

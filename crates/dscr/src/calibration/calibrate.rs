@@ -457,7 +457,7 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
         .map(|(c, (a, o))| Cable {
             anchor: *a,
             length_offset: *o,
-            name: c.name.clone(),
+            ..c.clone()
         })
         .collect();
     let mut robot = Robot::new(nominal.name(), cables)?

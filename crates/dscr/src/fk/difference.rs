@@ -32,6 +32,12 @@ const RANK_TOLERANCE: f64 = 1e-10;
 /// part comes from cable 1's sphere instead, which is still exact on exact lengths.
 const NEAR_COPLANAR: f64 = 1e-3;
 
+/// Most rounds of the closed forms' iteration to the pulley model.
+const MODEL_ROUNDS: usize = 50;
+
+/// Step, relative to the span, at which the iteration to the pulley model has converged.
+const MODEL_TOLERANCE: f64 = 1e-10;
+
 /// The anchor plane of a rank-2 system.
 #[derive(Debug, Clone)]
 struct Plane {
@@ -209,26 +215,41 @@ impl DifferenceSystem {
         geometry: &CableGeometry,
         readings: &[f64],
     ) -> Result<(Vector3<f64>, Warnings)> {
+        let (p, warnings, gap) = self.solve_lenient(geometry, readings);
+        match gap {
+            Some(gap) => Err(Error::NoRealRoot {
+                used: self.used,
+                gap,
+            }),
+            None => Ok((p, warnings)),
+        }
+    }
+
+    /// [`Self::solve`] that takes an imaginary root as zero (the point in the plane) and
+    /// says by how much it was imaginary, beyond round-off (m^2), instead of failing.
+    #[inline]
+    pub(crate) fn solve_lenient(
+        &self,
+        geometry: &CableGeometry,
+        readings: &[f64],
+    ) -> (Vector3<f64>, Warnings, Option<f64>) {
         match self.estimate(geometry, readings) {
-            Estimate::Full(p) => Ok((p, Warnings::NONE)),
+            Estimate::Full(p) => (p, Warnings::NONE, None),
             Estimate::Plane {
                 in_plane,
                 out_of_plane_sq,
             } => {
                 let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
                 let round_off = 1e-12 * (l1 * l1 + (in_plane).norm_squared());
-                if out_of_plane_sq < -round_off || out_of_plane_sq.is_nan() {
-                    return Err(Error::NoRealRoot {
-                        used: self.used,
-                        gap: -out_of_plane_sq,
-                    });
-                }
-                Ok(self.choose_root(
+                let gap = (out_of_plane_sq < -round_off || out_of_plane_sq.is_nan())
+                    .then_some(-out_of_plane_sq);
+                let (p, w) = self.choose_root(
                     geometry,
                     readings,
                     in_plane,
                     out_of_plane_sq.max(0.0).sqrt(),
-                ))
+                );
+                (p, w, gap)
             }
         }
     }
@@ -294,6 +315,9 @@ impl DifferenceSystem {
 #[derive(Debug, Clone)]
 pub(crate) struct ClosedForm {
     pub(crate) geometry: CableGeometry,
+    /// `geometry` with straight cables, on which the system's roots are chosen when it is
+    /// solved on straight-cable equivalent readings (the same as `geometry` without pulleys).
+    straight: CableGeometry,
     pub(crate) system: DifferenceSystem,
     /// The method's name, for errors.
     pub(crate) method: Method,
@@ -310,16 +334,92 @@ impl ClosedForm {
         let used = used.unwrap_or(geometry.cable_count());
         let system = DifferenceSystem::new(&geometry, used, method)?;
         Ok(Self {
+            straight: geometry.straight(),
             method,
             geometry,
             system,
         })
     }
 
+    /// The system's solution for checked `readings` (relative to the origin), iterated to
+    /// the pulley model when cables run over pulleys: the readings are replaced by their
+    /// straight-cable equivalents at the last estimate (each less what its pulley adds to the
+    /// straight distance there) and solved again, until the estimate moves less than 1e-10 of
+    /// the span. The fixed point meets the pulley model exactly on the cables the system
+    /// uses; the correction's gradient is the difference of two unit vectors, about `r / l`,
+    /// so each round shrinks the error by about that times the pose's conditioning. An
+    /// iteration that stops contracting or runs out of rounds keeps its last estimate with
+    /// [`Warning::StraightCableModel`].
+    fn solve_model(&self, readings: &[f64]) -> Result<(Vector3<f64>, Warnings)> {
+        self.solve_model_rounds(readings, MODEL_ROUNDS)
+    }
+
+    /// [`Self::solve_model`] with at most `rounds` rounds of correction.
+    pub(crate) fn solve_model_rounds(
+        &self,
+        readings: &[f64],
+        rounds: usize,
+    ) -> Result<(Vector3<f64>, Warnings)> {
+        if !self.geometry.has_pulleys() {
+            return self.system.solve(&self.geometry, readings);
+        }
+        // The straight cables' spheres may not meet where the pulley model's surfaces do
+        // (a large pulley on a short cable): until the last round an imaginary root counts
+        // as zero.
+        let (mut p, mut warnings, _) = self.system.solve_lenient(&self.geometry, readings);
+        let mut gap;
+        let no_root = |gap: Option<f64>| {
+            gap.map(|gap| Error::NoRealRoot {
+                used: self.system.used(),
+                gap,
+            })
+        };
+        let n = readings.len();
+        let mut stack = [0.0; 16];
+        let mut heap = Vec::new();
+        let straight: &mut [f64] = match stack.get_mut(..n) {
+            Some(s) => s,
+            None => {
+                heap.resize(n, 0.0);
+                &mut heap
+            }
+        };
+        let span = self.geometry.span();
+        let mut last_step = f64::INFINITY;
+        for _ in 0..rounds {
+            self.geometry.straight_equivalent(&p, readings, straight);
+            let (q, w, g) = self.system.solve_lenient(&self.straight, straight);
+            let step = (q - p).norm();
+            p = q;
+            warnings = w;
+            gap = g;
+            if step <= MODEL_TOLERANCE * span {
+                return match no_root(gap) {
+                    Some(e) => Err(e),
+                    None => Ok((p, warnings)),
+                };
+            }
+            // Round-off stops the contraction short of the tolerance near a singularity:
+            // converged when it stalls there, not when it stalls far from it.
+            if step >= last_step {
+                let stalled_at_round_off = step <= 1e3 * MODEL_TOLERANCE * span;
+                if stalled_at_round_off && let Some(e) = no_root(gap) {
+                    return Err(e);
+                }
+                return Ok((
+                    p,
+                    warnings.with_if(Warning::StraightCableModel, !stalled_at_round_off),
+                ));
+            }
+            last_step = step;
+        }
+        Ok((p, warnings.with_if(Warning::StraightCableModel, true)))
+    }
+
     /// The position without the diagnostics (m).
     pub(crate) fn solve_position(&self, readings: &[f64]) -> Result<Vector3<f64>> {
         self.geometry.check(readings)?;
-        let (p, _) = self.system.solve(&self.geometry, readings)?;
+        let (p, _) = self.solve_model(readings)?;
         let position = p + self.geometry.origin;
         if !position.iter().all(|c| c.is_finite()) {
             return Err(Error::NonFiniteSolution {
@@ -331,7 +431,7 @@ impl ClosedForm {
 
     pub(crate) fn solve(&self, readings: &[f64]) -> Result<crate::fk::solution::FkSolution> {
         self.geometry.check(readings)?;
-        let (p, warnings) = self.system.solve(&self.geometry, readings)?;
+        let (p, warnings) = self.solve_model(readings)?;
         self.geometry.finish(
             self.method,
             &p,

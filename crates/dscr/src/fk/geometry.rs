@@ -11,6 +11,7 @@ use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
 use crate::robot::{MAX_MAGNITUDE, Robot, Workspace};
+use crate::winch::{Pulley, PulleyPath};
 
 /// Anchors, offsets and limits of one robot, prepared once per solver.
 #[derive(Debug, Clone)]
@@ -20,6 +21,10 @@ pub(crate) struct CableGeometry {
     /// Nominal anchors relative to `origin` (m).
     pub(crate) anchors: Vec<Vector3<f64>>,
     offsets: Vec<f64>,
+    /// Each cable's pulley, `None` for a straight cable ([`crate::winch`]).
+    pulleys: Vec<Option<Pulley>>,
+    /// Whether any cable has a pulley: the straight-cable loops skip the model.
+    has_pulleys: bool,
     workspace: Option<Workspace>,
     /// Where the end effector can be, relative to `origin`.
     pub(crate) region: AdmissibleRegion,
@@ -84,6 +89,8 @@ impl CableGeometry {
             origin,
             anchors: robot.anchors().map(|a| a - origin).collect(),
             offsets: robot.cables().iter().map(|c| c.length_offset).collect(),
+            pulleys: robot.cables().iter().map(|c| c.pulley).collect(),
+            has_pulleys: robot.has_pulleys(),
             workspace: robot.workspace().copied(),
             region: robot.admissible_region().relative_to(&origin),
             span: robot.span(),
@@ -170,6 +177,102 @@ impl CableGeometry {
                 })
     }
 
+    /// The same geometry with straight cables: what the closed forms solve on.
+    pub(crate) fn straight(&self) -> Self {
+        Self {
+            pulleys: vec![None; self.pulleys.len()],
+            has_pulleys: false,
+            ..self.clone()
+        }
+    }
+
+    /// Whether any cable runs over a pulley.
+    pub(crate) fn has_pulleys(&self) -> bool {
+        self.has_pulleys
+    }
+
+    /// Cable `i`'s path over its pulley to `p` (relative to the origin) from `anchor` (its
+    /// anchor, relative to the origin); `None` for a straight cable, and where the pulley
+    /// model has no path (on the swivel axis, within the pulley), which the straight distance
+    /// stands in for during an iteration ([`Self::pulley_trouble`] reports it at the end).
+    #[inline(always)]
+    pub(crate) fn pulley_path(
+        &self,
+        i: usize,
+        anchor: &Vector3<f64>,
+        p: &Vector3<f64>,
+    ) -> Option<PulleyPath> {
+        if !self.has_pulleys {
+            return None;
+        }
+        let pulley = self.pulleys.get(i).copied().flatten()?;
+        pulley.path(&(p - anchor)).ok()
+    }
+
+    /// Model length of cable `i` to `p` (relative to the origin), without the offset (m).
+    pub(crate) fn model_length(&self, i: usize, p: &Vector3<f64>) -> f64 {
+        let anchor = self.anchors.get(i).copied().unwrap_or_default();
+        match self.pulley_path(i, &anchor, p) {
+            Some(path) => path.length,
+            None => (p - anchor).norm(),
+        }
+    }
+
+    /// The first cable whose pulley model has no path to `p` (relative to the origin), as
+    /// an error.
+    pub(crate) fn pulley_trouble(&self, p: &Vector3<f64>) -> Result<()> {
+        for (i, (pulley, anchor)) in self.pulleys.iter().zip(&self.anchors).enumerate() {
+            if let Some(pulley) = pulley
+                && let Err(trouble) = pulley.path(&(p - anchor))
+            {
+                return Err(Error::PulleyPosition {
+                    cable: i + 1,
+                    position: (p + self.origin).into(),
+                    trouble,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Straight-cable readings equivalent at `p` (relative to the origin): each reading
+    /// less what its pulley adds to the straight distance there,
+    /// `reading - (l_pulley(p) - |p - A|)`, written into `out`. A closed form solved on them
+    /// meets the pulley model exactly at `p`: iterated, the fixed point fits the pulley
+    /// model (see [`crate::fk::Conventional`]).
+    pub(crate) fn straight_equivalent(&self, p: &Vector3<f64>, readings: &[f64], out: &mut [f64]) {
+        for (i, ((o, r), a)) in out.iter_mut().zip(readings).zip(&self.anchors).enumerate() {
+            *o = match self.pulley_path(i, a, p) {
+                Some(path) => r - (path.length - (p - a).norm()),
+                None => *r,
+            };
+        }
+    }
+
+    /// A bound (m) on how much any cable's pulley correction (pulley length minus straight
+    /// distance) varies over the box `[min, max]` (relative to the origin): the box's
+    /// diagonal times the largest bound on the correction's gradient. The gradient is
+    /// `u_C - u_A`, the difference of the unit vectors to the end effector from the exit
+    /// point and from the anchor, which lie at most `2 r` apart: at distance `d` from the
+    /// anchor their angle is at most `asin(2 r / d)`, and the vectors' difference at most
+    /// that angle (at most 2 when `d <= 2 r`).
+    pub(crate) fn pulley_variation(&self, min: &Vector3<f64>, max: &Vector3<f64>) -> f64 {
+        let diagonal = (max - min).norm();
+        let slope = self
+            .pulleys
+            .iter()
+            .zip(&self.anchors)
+            .filter_map(|(p, a)| p.map(|p| (p, a)))
+            .map(|(pulley, a)| {
+                let nearest = a.sup(min).inf(max);
+                let d = (nearest - a).norm();
+                let ratio = 2.0 * pulley.radius() / d;
+                if ratio < 1.0 { ratio.asin() } else { 2.0 }
+            })
+            .fold(0.0, f64::max);
+        diagonal * slope
+    }
+
     /// Offset-corrected cable lengths `l_i` (m).
     pub(crate) fn lengths<'a>(&'a self, readings: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
         readings.iter().zip(&self.offsets).map(|(r, o)| r - o)
@@ -213,9 +316,18 @@ impl CableGeometry {
         let [mut cxx, mut cxy, mut cxz, mut cyy, mut cyz, mut czz] = [0.0; 6];
         let mut trace = 0.0;
         for (i, (anchor, length)) in self.anchors.iter().zip(self.lengths(readings)).enumerate() {
-            let d = p - anchor;
-            let distance = d.norm();
-            let r = distance - length;
+            // The straight part of the cable: from the anchor, or from the pulley's exit point
+            // (whose length gradient is the unit vector along it; the curvature term below is
+            // then the straight part's, which leaves out the exit point's slow motion).
+            let (d, distance, model) = match self.pulley_path(i, anchor, p) {
+                Some(path) => (p - anchor - path.exit, path.free_length, path.length),
+                None => {
+                    let d = p - anchor;
+                    let distance = d.norm();
+                    (d, distance, distance)
+                }
+            };
+            let r = model - length;
             e.cost += r * r;
             e.max_abs = e.max_abs.max(r.abs());
             // At the anchor itself the direction is undefined and the cable constrains nothing
@@ -269,6 +381,7 @@ impl CableGeometry {
         if !p.iter().all(|c| c.is_finite()) {
             return Err(Error::NonFiniteSolution { method });
         }
+        self.pulley_trouble(p)?;
         let e = self.evaluate(p, readings, used);
         let condition = condition_from_gram(&e.gram);
         let position = p + self.origin;

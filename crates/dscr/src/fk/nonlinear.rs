@@ -18,6 +18,9 @@ const STEP_TOLERANCE: f64 = 1e-10;
 /// the iteration has converged: the round-off of the residuals themselves.
 const RESIDUAL_TOLERANCE: f64 = 1e-14;
 
+/// Rounds of the closed form's iteration to the pulley model in a cold start.
+const START_ROUNDS: usize = 3;
+
 /// Distance between two minima, in step tolerances, within which they are the same.
 const SAME_MINIMUM: f64 = 1e3;
 
@@ -82,6 +85,10 @@ pub struct Nonlinear {
     step_tolerance: f64,
     /// The anchors' best-fit plane, relative to the origin.
     plane: AnchorPlane,
+    /// Distance from the anchors' plane (m) within which pulleys can put a second
+    /// admissible minimum near a pose's mirror image: the anchors' deviation from their
+    /// plane plus 8 times the largest pulley radius; `None` without pulleys.
+    pulley_band: Option<f64>,
 }
 
 impl Nonlinear {
@@ -93,9 +100,16 @@ impl Nonlinear {
     /// The solver for `robot` with `options`.
     pub fn with_options(robot: &Robot, options: FkOptions) -> Result<Self> {
         let start = ClosedForm::new(robot, options, None, Method::Nonlinear)?;
+        let plane = AnchorPlane::fit(&start.geometry.anchors);
+        let largest_pulley = robot
+            .cables()
+            .iter()
+            .filter_map(|c| c.pulley.map(|p| p.radius()))
+            .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r))));
         Ok(Self {
             step_tolerance: STEP_TOLERANCE * robot.span(),
-            plane: AnchorPlane::fit(&start.geometry.anchors),
+            pulley_band: largest_pulley.map(|r| plane.deviation + 8.0 * r),
+            plane,
             start,
         })
     }
@@ -109,8 +123,19 @@ impl Nonlinear {
     /// the cables are nearly parallel and the iteration loses its way; the same construction
     /// on the anchors' best-fit plane (the in-plane part, then cable 1's root below it) is
     /// then the start, whichever of the two fits the lengths better.
+    ///
+    /// With pulleys the closed form is first iterated a few rounds towards the pulley model
+    /// ([`Warning::StraightCableModel`] explains how): it chooses its root among the
+    /// model's, where the straight cables' mirror image across the anchors' plane may be no
+    /// minimum of the pulley model at all.
     fn cold_start(&self, readings: &[f64]) -> Vector3<f64> {
         let geometry = &self.start.geometry;
+        if geometry.has_pulleys()
+            && let Ok((p, _)) = self.start.solve_model_rounds(readings, START_ROUNDS)
+            && p.iter().all(|c| c.is_finite())
+        {
+            return p;
+        }
         let mean = geometry.lengths(readings).sum::<f64>() / geometry.cable_count() as f64;
         let min_depth_sq = (0.05 * mean).powi(2);
         match self.start.system.estimate(geometry, readings) {
@@ -205,12 +230,29 @@ impl Nonlinear {
         };
         let mirror = self.plane.mirror(&p);
         let admissible = region.supports(&p);
-        if admissible && !region.supports(&mirror) {
+        // Pulleys break the mirror symmetry by about their radii: near the anchors' plane the
+        // other minimum may be admissible though the mirror image is not.
+        let near_plane = self
+            .pulley_band
+            .is_some_and(|band| self.plane.height(&p).abs() <= band);
+        if admissible && !region.supports(&mirror) && !near_plane {
             return first;
         }
-        let (q, more, q_converged) = self.iterate(readings, mirror);
-        let iterations = iterations + more;
-        if (q - p).norm() <= SAME_MINIMUM * self.step_tolerance {
+        let (mut q, mut more, mut q_converged) = self.iterate(readings, mirror);
+        let mut iterations = iterations + more;
+        let same = |q: &Vector3<f64>| (q - p).norm() <= SAME_MINIMUM * self.step_tolerance;
+        // Near the plane with pulleys, the other minimum need not be near the mirror image:
+        // a start a band's width below and above the pose looks for it too.
+        if let Some(band) = self.pulley_band.filter(|_| near_plane) {
+            for side in [-1.0, 1.0] {
+                if !same(&q) {
+                    break;
+                }
+                (q, more, q_converged) = self.iterate(readings, p + self.plane.normal * (side * band));
+                iterations += more;
+            }
+        }
+        if same(&q) {
             return Descent {
                 iterations,
                 ..first
@@ -263,10 +305,9 @@ impl Nonlinear {
                 p
             };
         let (cable, residual) = geometry
-            .anchors
-            .iter()
-            .zip(geometry.lengths(readings))
-            .map(|(a, l)| ((best - a).norm() - l).abs())
+            .lengths(readings)
+            .enumerate()
+            .map(|(i, l)| (geometry.model_length(i, &best) - l).abs())
             .enumerate()
             .fold((0, f64::NEG_INFINITY), |worst, (i, r)| {
                 if r > worst.1 { (i + 1, r) } else { worst }

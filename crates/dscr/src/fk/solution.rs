@@ -43,10 +43,19 @@ pub enum Warning {
     /// effector may hang above that anchor, outside the region, and the bounds then do not
     /// hold for it.
     TruncatedRegion,
+    /// Cables run over pulleys ([`crate::winch`]) and the method's own model is the straight
+    /// cable's. The closed forms iterate to the pulley model (their readings corrected by
+    /// what each pulley adds at the last estimate) and carry this only when that iteration
+    /// did not converge; then the position may be off by about the pulleys' radii, times the
+    /// pose's conditioning. `geometric` always carries it with pulleys: its region is that of
+    /// straight shells whose lengths are corrected at the estimate, and the pulley model's
+    /// region lies between the straight shells' regions with `R -+`
+    /// [`FeasibleRegion::model_error`].
+    StraightCableModel,
 }
 
 impl Warning {
-    const ALL: [Warning; 7] = [
+    const ALL: [Warning; 8] = [
         Warning::NearSingular,
         Warning::InconsistentLengths,
         Warning::OutsideWorkspace,
@@ -54,6 +63,7 @@ impl Warning {
         Warning::AmbiguousMirror,
         Warning::AboveAnchors,
         Warning::TruncatedRegion,
+        Warning::StraightCableModel,
     ];
 
     /// Short machine-readable code, as in the CLI's `warning` column.
@@ -66,6 +76,7 @@ impl Warning {
             Warning::AmbiguousMirror => "ambiguous-mirror",
             Warning::AboveAnchors => "above-anchors",
             Warning::TruncatedRegion => "truncated-region",
+            Warning::StraightCableModel => "straight-cable-model",
         }
     }
 
@@ -306,6 +317,15 @@ pub struct FeasibleRegion {
     /// The centroid tolerance asked for (m).
     #[serde(skip)]
     pub tolerance: f64,
+    /// With pulleys, a bound on how far the straight-shell model of the region is from the
+    /// pulley model (m): over the region's box, every cable's pulley correction (its pulley
+    /// length minus its straight distance) differs from its value at the estimate by at most
+    /// this, so the pulley model's region lies between the straight shells' regions with
+    /// `R - model_error` and `R + model_error`. It is the box's diagonal times the largest
+    /// `asin(2 r / d)` (r the pulley radius, d the distance from its anchor to the box),
+    /// which bounds the correction's gradient. Zero without pulleys.
+    #[serde(skip)]
+    pub model_error: f64,
 }
 
 #[cfg(test)]

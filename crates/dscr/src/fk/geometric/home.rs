@@ -36,8 +36,14 @@ impl Geometric {
     }
 
     /// The offset from the centroid of `home`'s readings to its position (m).
+    ///
+    /// With pulleys the home readings are first made straight-cable equivalents at the home
+    /// position, as the solve does at its estimate.
     pub(super) fn map_home(&self, home: &HomeMapping) -> Result<Vector3<f64>> {
-        let integral = self.integrate(&home.readings).map_err(|e| match e {
+        let g = &self.geometry;
+        let mut readings = home.readings.clone();
+        g.straight_equivalent(&(home.position - g.origin), &home.readings, &mut readings);
+        let integral = self.integrate(&readings).map_err(|e| match e {
             Error::EmptyIntersection { anchor_radius }
             | Error::ShellsDoNotMeet { anchor_radius, .. }
             | Error::RegionAboveAnchors { anchor_radius, .. } => Error::EmptyHomeIntersection {

@@ -261,15 +261,53 @@ impl ForwardKinematics for Geometric {
         Method::Geometric
     }
 
+    /// With pulleys, the shells are straight shells about the anchors whose lengths are
+    /// the readings' straight-cable equivalents (each reading less what its pulley adds to
+    /// the straight distance), taken first at the nonlinear fit of the readings with the
+    /// pulley model and then again at the centroid that gives; the solution carries
+    /// [`Warning::StraightCableModel`] and [`FeasibleRegion::model_error`] bounds what the
+    /// correction's variation over the region leaves out.
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
+        let g = &self.geometry;
+        if !g.has_pulleys() {
+            return self.solve_shells(readings, readings);
+        }
+        g.check(readings)?;
+        let Some((fit, _, _)) = self.fit.as_ref().and_then(|f| f.best_fit(readings)) else {
+            return Err(self.empty(readings));
+        };
+        let mut corrected = vec![0.0; readings.len()];
+        g.straight_equivalent(&(fit - g.origin), readings, &mut corrected);
+        let first = self.solve_shells(&corrected, readings)?;
+        let at = first.region.map_or(fit, |r| r.centroid);
+        g.straight_equivalent(&(at - g.origin), readings, &mut corrected);
+        let solution = self.solve_shells(&corrected, readings)?;
+        let region = solution.region.map(|r| FeasibleRegion {
+            model_error: g.pulley_variation(&(r.min - g.origin), &(r.max - g.origin)),
+            ..r
+        });
+        let mut warnings = solution.warnings;
+        warnings.insert(Warning::StraightCableModel);
+        Ok(FkSolution {
+            region,
+            warnings,
+            ..solution
+        })
+    }
+}
+
+impl Geometric {
+    /// The solution from the shells of `shell_readings` (m), its diagnostics against
+    /// `readings` (m) and the full cable model.
+    fn solve_shells(&self, shell_readings: &[f64], readings: &[f64]) -> Result<FkSolution> {
         let home_offset = self.home_offset()?;
-        let integral = self.integrate(readings)?;
-        let shells = self.shells(readings);
+        let integral = self.integrate(shell_readings)?;
+        let shells = self.shells(shell_readings);
         let position = integral.centroid + home_offset;
         let Some((min, max, max_distance)) =
             shells.bounds(&integral.grid, &integral.cells, &position)
         else {
-            return Err(self.empty(readings));
+            return Err(self.empty(shell_readings));
         };
         // The estimate and the exact centroid both lie in the guaranteed box (the estimate at
         // its centre when no midpoint found the region): a bound whatever the estimate says.
@@ -308,6 +346,7 @@ impl ForwardKinematics for Geometric {
                 home_offset,
                 centroid_error: integral.error.min(within_box),
                 tolerance: self.tolerance,
+                model_error: 0.0,
             }),
             ..solution
         })
