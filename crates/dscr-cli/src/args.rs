@@ -215,6 +215,12 @@ pub enum Command {
             value_name = "X,Y,Z"
         )]
         home: Option<Vec<f64>>,
+        /// The true robot's cables run over swivelling pulleys of this radius (m), axis up
+        /// (the winch at the mast's foot). Every estimator ignores them (the nominal cables
+        /// are straight), calibrated included, except calibrated+pulley: the calibration and
+        /// the nonlinear method with the pulley model, shown side by side.
+        #[arg(long, value_name = "M", allow_negative_numbers = true)]
+        pulley_radius: Option<f64>,
         /// Seed of the anchor errors and noise: the same seed gives the same numbers.
         #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         seed: u64,

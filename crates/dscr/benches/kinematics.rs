@@ -17,6 +17,47 @@ fn poses(robot: &Robot) -> Vec<Vector3<f64>> {
     dscr::testing::random_poses(robot, POSES, 0x0d5c_0001)
 }
 
+/// `ik`, `nonlinear` and `least-squares` on the built-in ARAS-CAM with 30 mm pulleys, axis
+/// up, on every cable (issue 13: under 1 us per nonlinear solve).
+fn pulleys(c: &mut Criterion) {
+    let pulley = dscr::winch::Pulley::new(0.03, [0.0, 0.0, 1.0]).expect("a valid pulley");
+    let robot = dscr::robots::aras_cam()
+        .with_pulleys(Some(pulley))
+        .expect("pulleys fit the built-in robot");
+    let n = robot.cable_count();
+    let poses = poses(&robot);
+    let readings: Vec<f64> = poses
+        .iter()
+        .flat_map(|p| robot.inverse_kinematics(p).expect("no pose is on a swivel axis"))
+        .collect();
+    let mut group = c.benchmark_group("aras-cam-pulleys");
+    group.throughput(Throughput::Elements(POSES as u64));
+    group.bench_function("ik", |b| {
+        let mut lengths = vec![0.0; n];
+        b.iter(|| {
+            for p in &poses {
+                robot
+                    .inverse_kinematics_into(black_box(p), &mut lengths)
+                    .expect("poses are finite");
+                black_box(&lengths);
+            }
+        });
+    });
+    for method in [Method::Nonlinear, Method::LeastSquares] {
+        let solver = method
+            .solver(&robot, FkOptions::for_robot(&robot))
+            .expect("the method works with pulleys");
+        group.bench_function(method.name(), |b| {
+            b.iter(|| {
+                for lengths in readings.chunks_exact(n) {
+                    let _ = black_box(solver.solve(black_box(lengths)));
+                }
+            });
+        });
+    }
+    group.finish();
+}
+
 fn kinematics(c: &mut Criterion) {
     let robot = dscr::robots::aras_cam();
     let n = robot.cable_count();
@@ -141,5 +182,5 @@ fn geometric(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kinematics, geometric);
+criterion_group!(benches, kinematics, pulleys, geometric);
 criterion_main!(benches);

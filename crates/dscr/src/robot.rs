@@ -522,6 +522,12 @@ impl Robot {
                 ..c.clone()
             })
             .collect();
+        self.with_cables(cables)
+    }
+
+    /// The same robot (name, uncertainty, workspace) with these cables and no home pose
+    /// (its readings belonged to the old cables); checked as [`Robot::new`] checks.
+    pub(crate) fn with_cables(&self, cables: Vec<Cable>) -> Result<Self> {
         validate_cables(&cables)?;
         let robot = Self {
             cables,
@@ -530,6 +536,33 @@ impl Robot {
         };
         robot.check_spools()?;
         Ok(robot)
+    }
+
+    /// The same robot with `pulley` at every cable's anchor, or with straight cables for
+    /// `None`, and no home pose (its readings belonged to the old cables).
+    ///
+    /// ```
+    /// use dscr::winch::Pulley;
+    /// use nalgebra::Vector3;
+    ///
+    /// let straight = dscr::robots::aras_cam();
+    /// let robot = straight.with_pulleys(Some(Pulley::new(0.03, [0.0, 0.0, 1.0])?))?;
+    /// let p = Vector3::new(1.0, 0.5, -2.0);
+    /// let (over, direct) = (robot.inverse_kinematics(&p)?, straight.inverse_kinematics(&p)?);
+    /// // Over a 30 mm pulley each cable is a few centimetres longer than the straight line.
+    /// assert!(over.iter().zip(&direct).all(|(a, b)| a > b && a - b < 0.1));
+    /// # Ok::<(), dscr::Error>(())
+    /// ```
+    pub fn with_pulleys(&self, pulley: Option<Pulley>) -> Result<Self> {
+        let cables = self
+            .cables
+            .iter()
+            .map(|c| Cable {
+                pulley,
+                ..c.clone()
+            })
+            .collect();
+        self.with_cables(cables)
     }
 
     /// The same robot without its home pose.

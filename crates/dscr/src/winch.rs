@@ -146,7 +146,7 @@ impl Pulley {
     pub fn path(&self, relative: &Vector3<f64>) -> std::result::Result<PulleyPath, PulleyTrouble> {
         let b = self.frame.tr_mul(relative);
         let r = self.radius;
-        let rho = b.x.hypot(b.y);
+        let rho = (b.x * b.x + b.y * b.y).sqrt();
         if !(rho > 1e-12 * b.z.abs()) {
             return Err(PulleyTrouble::OnSwivelAxis);
         }
@@ -157,27 +157,33 @@ impl Pulley {
             return Err(PulleyTrouble::InsidePulley);
         }
         let free = free_sq.sqrt();
-        let mut theta = across.atan2(b.z);
-        if theta < 0.0 {
-            theta += std::f64::consts::TAU;
-        }
-        let alpha = r.atan2(free);
-        let wrap = theta + alpha;
+        // Reciprocals once: divisions cost as much as the rest of the arithmetic here.
+        let inv_bm_sq = 1.0 / bm_sq;
+        let inv_free = 1.0 / free;
+        let inv_rho = 1.0 / rho;
         // cos and sin of wrap = theta + alpha from those of its parts (cos theta = bz / BM,
         // sin theta = (rho - r) / BM, cos alpha = l_free / BM, sin alpha = r / BM).
-        let cos_wrap = (b.z * free - across * r) / bm_sq;
-        let sin_wrap = (across * free + b.z * r) / bm_sq;
+        let cos_wrap = (b.z * free - across * r) * inv_bm_sq;
+        let sin_wrap = (across * free + b.z * r) * inv_bm_sq;
+        let wrap = if across < 0.0 && b.z > 0.0 {
+            // theta in (3 pi / 2, 2 pi): the sum may pass a full turn, which one atan2 of
+            // the sum cannot tell.
+            across.atan2(b.z) + std::f64::consts::TAU + r.atan2(free)
+        } else {
+            let w = sin_wrap.atan2(cos_wrap);
+            if w < 0.0 { w + std::f64::consts::TAU } else { w }
+        };
         // The exit point in the pulley's plane: along the swivelled x axis and along the axis.
         let out = r * (1.0 - cos_wrap);
         let up = r * sin_wrap;
-        let (cos_g, sin_g) = (b.x / rho, b.y / rho);
+        let (cos_g, sin_g) = (b.x * inv_rho, b.y * inv_rho);
         let exit_local = Vector3::new(out * cos_g, out * sin_g, up);
         let exit = self.frame * exit_local;
-        let direction = (relative - exit) / free;
+        let direction = (relative - exit) * inv_free;
         // d l / d r = beta + r (d theta/dr + d alpha/dr) + d l_free/dr, with l_free^2 =
         // rho^2 - 2 rho r + bz^2 (so d l_free/dr = -rho / l_free), d theta/dr = -bz / BM^2 and
         // d alpha/dr = (l_free + r rho / l_free) / BM^2.
-        let d_radius = wrap + r * ((free + r * rho / free) - b.z) / bm_sq - rho / free;
+        let d_radius = wrap + r * ((free + r * rho * inv_free) - b.z) * inv_bm_sq - rho * inv_free;
         Ok(PulleyPath {
             length: r * wrap + free,
             exit,

@@ -323,3 +323,59 @@ proptest! {
     }
 }
 
+
+/// `geometric` with pulleys: the truth lies in its guaranteed box, and its centroid agrees
+/// with a Monte Carlo centroid of the pulley model's own region (every cable's pulley length
+/// within R of its reading, below the anchors), within what `model_error` allows.
+#[test]
+fn geometric_with_pulleys_agrees_with_a_monte_carlo_of_the_pulley_region() {
+    use rand::{RngExt, SeedableRng};
+    let pulley = Pulley::new(0.05, [0.0, 0.0, 1.0]).unwrap();
+    let robot = dscr::robots::aras_cam().with_pulleys(Some(pulley)).unwrap();
+    let radius = robot.anchor_radius().unwrap();
+    let solver = Method::Geometric
+        .solver(&robot, FkOptions::for_robot(&robot))
+        .unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+    for truth in [
+        Vector3::new(0.0, 0.0, -2.0),
+        Vector3::new(2.5, -1.5, -1.0),
+        Vector3::new(-3.0, 2.0, -3.0),
+    ] {
+        let readings = robot.inverse_kinematics(&truth).unwrap();
+        let solution = solver.solve(&readings).unwrap();
+        assert!(solution.warnings.contains(Warning::StraightCableModel));
+        let region = solution.region.unwrap();
+        assert!((0..3).all(|k| region.min[k] <= truth[k] && truth[k] <= region.max[k]));
+        assert!(region.model_error > 0.0 && region.model_error.is_finite());
+        // Sample a box a little larger than the region's (the pulley region may reach
+        // beyond the straight one by about model_error times the conditioning).
+        let grow = Vector3::repeat(0.1);
+        let (lo, hi) = (region.min - grow, region.max + grow);
+        let (mut sum, mut count) = (Vector3::zeros(), 0usize);
+        let top = robot.anchors().map(|a| a.z).fold(f64::INFINITY, f64::min);
+        for _ in 0..400_000 {
+            let p = Vector3::from_fn(|k, _| rng.random_range(lo[k]..hi[k]));
+            let inside = p.z <= top
+                && (0..robot.cable_count()).all(|i| {
+                    let l = robot.cable_path(i, &p).unwrap().length;
+                    (l - readings[i]).abs() <= radius
+                });
+            if inside {
+                sum += p;
+                count += 1;
+            }
+        }
+        assert!(count > 10_000, "{count} samples in the region");
+        let centroid = sum / count as f64;
+        let off = (centroid - solution.position).norm();
+        // Measured 1 to 8 mm on these poses (Monte Carlo error about 2 mm): well within the
+        // bound the solution states; without the pulley correction it would be about 0.1 m.
+        assert!(
+            off < 0.02 && off < region.model_error,
+            "{truth}: centroid {centroid} vs geometric {} ({off} m, model_error {})",
+            solution.position,
+            region.model_error
+        );
+    }
+}

@@ -30,6 +30,7 @@ pub struct Settings {
     pub length_noise: f64,
     pub length_offset: Vec<f64>,
     pub home: Option<Vector3<f64>>,
+    pub pulley_radius: Option<f64>,
     pub seed: u64,
     pub trials: Option<usize>,
     pub out: Option<PathBuf>,
@@ -111,6 +112,12 @@ fn config(robot: &dscr::Robot, settings: &Settings) -> Result<SimConfig> {
         }
         e => e.into(),
     })?;
+    let config = match settings.pulley_radius {
+        Some(r) => config
+            .with_pulley_radius(r)
+            .map_err(in_flag_words("--pulley-radius", r, Rule::Positive("radius")))?,
+        None => config,
+    };
     Ok(match settings.home {
         Some(home) => config.with_home(home)?,
         None => config,

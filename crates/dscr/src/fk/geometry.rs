@@ -80,6 +80,9 @@ pub(crate) struct Evaluation {
     pub(crate) hessian: Matrix3<f64>,
     /// `J^T r` over the cables used (m).
     pub(crate) gradient: Vector3<f64>,
+    /// Whether some cable's pulley model had no path at the position (on its swivel axis,
+    /// within its circle): the straight distance stood in for it.
+    pub(crate) trouble: bool,
 }
 
 impl CableGeometry {
@@ -205,7 +208,7 @@ impl CableGeometry {
         if !self.has_pulleys {
             return None;
         }
-        let pulley = self.pulleys.get(i).copied().flatten()?;
+        let pulley = self.pulleys.get(i).and_then(Option::as_ref)?;
         pulley.path(&(p - anchor)).ok()
     }
 
@@ -309,6 +312,7 @@ impl CableGeometry {
             gram: Matrix3::zeros(),
             hessian: Matrix3::zeros(),
             gradient: Vector3::zeros(),
+            trouble: false,
         };
         // Symmetric matrices: accumulate the six distinct entries. The residuals' own
         // curvature is `(r / d) (I - u u^T)` per cable, `u` the unit direction.
@@ -319,7 +323,15 @@ impl CableGeometry {
             // The straight part of the cable: from the anchor, or from the pulley's exit point
             // (whose length gradient is the unit vector along it; the curvature term below is
             // then the straight part's, which leaves out the exit point's slow motion).
-            let (d, distance, model) = match self.pulley_path(i, anchor, p) {
+            let path = match self.pulleys.get(i).and_then(Option::as_ref) {
+                Some(pulley) if self.has_pulleys => {
+                    let path = pulley.path(&(p - anchor)).ok();
+                    e.trouble |= path.is_none();
+                    path
+                }
+                _ => None,
+            };
+            let (d, distance, model) = match path {
                 Some(path) => (p - anchor - path.exit, path.free_length, path.length),
                 None => {
                     let d = p - anchor;
@@ -381,8 +393,10 @@ impl CableGeometry {
         if !p.iter().all(|c| c.is_finite()) {
             return Err(Error::NonFiniteSolution { method });
         }
-        self.pulley_trouble(p)?;
         let e = self.evaluate(p, readings, used);
+        if e.trouble {
+            self.pulley_trouble(p)?;
+        }
         let condition = condition_from_gram(&e.gram);
         let position = p + self.origin;
         let limit = self.options.consistency_limit();

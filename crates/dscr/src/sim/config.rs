@@ -35,6 +35,7 @@ pub struct SimConfig {
     seed: u64,
     home: Option<Vector3<f64>>,
     centroid_tolerance: f64,
+    pulley_radius: Option<f64>,
 }
 
 impl SimConfig {
@@ -103,6 +104,26 @@ impl SimConfig {
             centroid_tolerance: tolerance,
             ..self
         })
+    }
+
+    /// With the true robot's cables running over swivelling pulleys of radius `radius` (m),
+    /// axis up (the winch at the mast's foot, [`crate::winch`]), on every cable: every
+    /// estimator of [`crate::sim::Estimator::ALL`] but [`Estimator::CalibratedPulley`]
+    /// ignores them (the nominal robot's cables are straight), and that one calibrates and
+    /// solves with pulleys of this radius. Fails unless `radius` is finite and > 0.
+    ///
+    /// [`Estimator::CalibratedPulley`]: crate::sim::Estimator::CalibratedPulley
+    pub fn with_pulley_radius(self, radius: f64) -> Result<Self> {
+        crate::winch::Pulley::new(radius, [0.0, 0.0, 1.0])?;
+        Ok(Self {
+            pulley_radius: Some(radius),
+            ..self
+        })
+    }
+
+    /// The true robot's pulley radius (m), if any ([`SimConfig::with_pulley_radius`]).
+    pub fn pulley_radius(&self) -> Option<f64> {
+        self.pulley_radius
     }
 
     /// The `geometric` estimators' centroid tolerance (m).
@@ -185,6 +206,7 @@ impl Default for SimConfig {
             seed: 1,
             home: None,
             centroid_tolerance: SIMULATION_CENTROID_TOLERANCE,
+            pulley_radius: None,
         }
     }
 }

@@ -37,10 +37,15 @@ pub enum Estimator {
     GeometricHome,
     /// Nonlinear least squares on the robot a simulated calibration run found.
     Calibrated,
+    /// With pulleys on the true robot ([`crate::sim::SimConfig::with_pulley_radius`]) only:
+    /// the calibration and nonlinear least squares with the pulley model, where
+    /// [`Estimator::Calibrated`] and the others ignore the pulleys.
+    CalibratedPulley,
 }
 
 impl Estimator {
-    /// Every estimator, in the order of [`crate::sim::SimRun::methods`].
+    /// Every estimator of a simulation of straight cables, in the order of
+    /// [`crate::sim::SimRun::methods`]; with pulleys [`Estimator::CalibratedPulley`] follows.
     pub const ALL: [Estimator; 6] = [
         Estimator::Conventional,
         Estimator::LeastSquares,
@@ -57,8 +62,7 @@ impl Estimator {
     pub const CORRECTED: [Estimator; 2] = [Estimator::GeometricHome, Estimator::Calibrated];
 
     /// The known names, comma separated, for error messages.
-    const NAMES: &'static str =
-        "conventional, least-squares, nonlinear, geometric, geometric+home, calibrated";
+    const NAMES: &'static str = "conventional, least-squares, nonlinear, geometric, geometric+home, calibrated, calibrated+pulley";
 
     /// The estimator's name, as the command line and its tables spell it.
     pub fn name(self) -> &'static str {
@@ -69,6 +73,7 @@ impl Estimator {
             Estimator::Geometric => "geometric",
             Estimator::GeometricHome => "geometric+home",
             Estimator::Calibrated => "calibrated",
+            Estimator::CalibratedPulley => "calibrated+pulley",
         }
     }
 }
@@ -85,6 +90,7 @@ impl FromStr for Estimator {
     fn from_str(s: &str) -> Result<Self> {
         Estimator::ALL
             .into_iter()
+            .chain([Estimator::CalibratedPulley])
             .find(|e| e.name() == s)
             .ok_or_else(|| Error::UnknownEstimator {
                 name: s.to_owned(),

@@ -217,7 +217,11 @@ pub fn simulate(
 
 /// The solvers of a simulation, built once and shared by all its trials.
 pub(crate) struct Estimators<'a> {
-    nominal: &'a Robot,
+    /// The robot the estimators know: the nominal one, its cables straight when the true
+    /// robot has pulleys of [`SimConfig::pulley_radius`].
+    nominal: Robot,
+    /// The robot the true one is drawn from: `nominal`, with the pulleys when there are.
+    installed: Robot,
     path: &'a [Vector3<f64>],
     config: &'a SimConfig,
     home: Vector3<f64>,
@@ -240,6 +244,14 @@ impl<'a> Estimators<'a> {
         config: &'a SimConfig,
     ) -> Result<Self> {
         check_path(path)?;
+        let (nominal, installed) = match config.pulley_radius() {
+            Some(radius) => (
+                with_pulleys(nominal, None)?,
+                with_pulleys(nominal, Some(radius))?,
+            ),
+            None => (nominal.clone(), nominal.clone()),
+        };
+        let nominal = &nominal;
         let home = config.home_for(nominal);
         let region = nominal.admissible_region();
         let above = path
@@ -297,7 +309,8 @@ impl<'a> Estimators<'a> {
         let calibration_plan = plan_calibration(nominal, poses, CALIBRATION_MARKS, with_offsets)
             .map_err(|e| Error::NoCalibrationRun { error: Box::new(e) });
         Ok(Self {
-            nominal,
+            nominal: nominal.clone(),
+            installed,
             path,
             config,
             home,
@@ -314,7 +327,7 @@ impl<'a> Estimators<'a> {
     pub(crate) fn run(&self, trial: u64) -> Result<SimRun> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed());
         rng.set_stream(trial);
-        let true_robot = self.config.anchor_error().draw(self.nominal, &mut rng)?;
+        let true_robot = self.config.anchor_error().draw(&self.installed, &mut rng)?;
         let readings = self
             .path
             .iter()
@@ -329,13 +342,25 @@ impl<'a> Estimators<'a> {
             }
             geometric.push(position(self.geometric.solve(l).map(|s| s.position)));
         }
-        let calibrated = match self.calibrated_solver(&true_robot, &mut rng) {
-            Ok(solver) => readings
-                .iter()
-                .map(|l| position(solver.solve(l).map(|s| s.position)))
-                .collect(),
-            Err(e) => vec![Err(e); readings.len()],
+        let calibration = self.calibration_measurements(&true_robot, &mut rng);
+        let calibrated_with = |nominal: &Robot| -> Vec<Result<Vector3<f64>>> {
+            match calibration
+                .as_ref()
+                .map_err(Clone::clone)
+                .and_then(|m| self.calibrated_solver(nominal, m))
+            {
+                Ok(solver) => readings
+                    .iter()
+                    .map(|l| position(solver.solve(l).map(|s| s.position)))
+                    .collect(),
+                Err(e) => vec![Err(e); readings.len()],
+            }
         };
+        let calibrated = calibrated_with(&self.nominal);
+        let calibrated_pulley = self
+            .config
+            .pulley_radius()
+            .map(|_| calibrated_with(&self.installed));
 
         // The home pose's readings last, so that every other method sees the same numbers
         // whatever the home.
@@ -367,6 +392,7 @@ impl<'a> Estimators<'a> {
         let methods = Estimator::ALL
             .into_iter()
             .zip(estimates)
+            .chain(calibrated_pulley.map(|r| (Estimator::CalibratedPulley, r)))
             .map(|(estimator, results)| method_run(estimator, results, self.path))
             .collect();
         Ok(SimRun {
@@ -397,14 +423,22 @@ impl<'a> Estimators<'a> {
 }
 
 impl Estimators<'_> {
-    /// `calibrated`: a simulated calibration run on the same true anchors (the planned poses,
-    /// three of them known, the same noise and offsets, drawn after the path's), and the
-    /// nonlinear solver of the calibrated robot.
-    fn calibrated_solver(
+    /// The estimators of this simulation, in the order of [`SimRun::methods`].
+    pub(crate) fn estimators(&self) -> Vec<Estimator> {
+        let pulley = self
+            .config
+            .pulley_radius()
+            .map(|_| Estimator::CalibratedPulley);
+        Estimator::ALL.into_iter().chain(pulley).collect()
+    }
+
+    /// The readings of a simulated calibration run on the true robot: the planned poses,
+    /// three of them known, the same noise and offsets, drawn after the path's.
+    fn calibration_measurements(
         &self,
         true_robot: &Robot,
         rng: &mut ChaCha8Rng,
-    ) -> Result<Box<dyn ForwardKinematics>> {
+    ) -> Result<Vec<CalibrationMeasurement>> {
         let plan = self.calibration_plan.as_ref().map_err(Clone::clone)?;
         let poses = &plan.poses;
         let mut measurements = Vec::with_capacity(poses.len());
@@ -415,15 +449,35 @@ impl Estimators<'_> {
                 known_position: plan.marks.contains(&k).then_some(*p),
             });
         }
+        Ok(measurements)
+    }
+
+    /// `calibrated` (`nominal` straight) and `calibrated+pulley` (`nominal` with the pulleys):
+    /// the calibration of `nominal` from `measurements`, and the nonlinear solver of the
+    /// calibrated robot.
+    fn calibrated_solver(
+        &self,
+        nominal: &Robot,
+        measurements: &[CalibrationMeasurement],
+    ) -> Result<Box<dyn ForwardKinematics>> {
         // The calibration needs a stated noise; exact lengths get a tiny one.
         let options = CalibrationOptions::default()
             .with_length_noise(self.config.length_noise().max(1e-6))
             .map_err(|e| Error::SimulatedCalibrationFailed { error: Box::new(e) })?
             .with_estimate_offsets(!self.config.length_offsets().is_empty());
-        let calibration = calibrate(self.nominal, &measurements, &options)
+        let calibration = calibrate(nominal, measurements, &options)
             .map_err(|e| Error::SimulatedCalibrationFailed { error: Box::new(e) })?;
         Method::Nonlinear.solver(&calibration.robot, self.options)
     }
+}
+
+/// `robot` with a swivelling pulley of `radius` (m), axis up, on every cable, or with
+/// straight cables for `None`.
+fn with_pulleys(robot: &Robot, radius: Option<f64>) -> Result<Robot> {
+    let pulley = radius
+        .map(|r| crate::winch::Pulley::new(r, [0.0, 0.0, 1.0]))
+        .transpose()?;
+    robot.with_pulleys(pulley)
 }
 
 /// A solver's position; a non-finite position counts as a failure.

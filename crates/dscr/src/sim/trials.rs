@@ -103,7 +103,8 @@ pub fn simulate_trials(
             Ok(run.methods.iter().map(|m| m.stats().mean).collect())
         })
         .collect::<Result<_>>()?;
-    let trial_means: Vec<Vec<f64>> = (0..Estimator::ALL.len())
+    let list = estimators.estimators();
+    let trial_means: Vec<Vec<f64>> = (0..list.len())
         .map(|m| {
             per_trial
                 .iter()
@@ -112,7 +113,7 @@ pub fn simulate_trials(
         })
         .collect();
     let conventional = trial_means.first().cloned().unwrap_or_default();
-    let methods = Estimator::ALL
+    let methods = list
         .into_iter()
         .zip(&trial_means)
         .map(|(estimator, means)| (estimator, trial_stats(means, &conventional)))
