@@ -488,3 +488,42 @@ fn the_centroid_tolerance_moves_no_geometric_figure_by_0_3_mm() {
     println!("largest move {:.3} mm", largest * 1e3);
     assert!(largest < 3e-4, "a figure moved by {largest} m");
 }
+
+/// `--pulley-radius`: on exact anchors and lengths, the estimators that ignore the pulleys
+/// are off by what the pulley model adds (checked against the nonlinear solve of the
+/// straight robot on the pulley robot's own readings, an independent path), and
+/// `calibrated+pulley`, which models them, is exact.
+#[test]
+fn pulleys_on_the_true_robot_only_calibrated_pulley_models_them() {
+    let robot = dscr::robots::aras_cam();
+    let path = short_path(&robot);
+    let config = exact_config()
+        .with_length_noise(1e-4)
+        .unwrap()
+        .with_pulley_radius(0.03)
+        .unwrap();
+    assert!(SimConfig::default().with_pulley_radius(0.0).is_err());
+    assert!(SimConfig::default().with_pulley_radius(f64::NAN).is_err());
+    let run = simulate(&robot, &path, &config, 0).unwrap();
+    let names: Vec<&str> = run.methods.iter().map(|m| m.name()).collect();
+    assert_eq!(names.last(), Some(&"calibrated+pulley"));
+    assert!(run.true_robot.has_pulleys());
+    // The straight nonlinear estimate of each reading, computed here.
+    let straight = dscr::fk::Nonlinear::with_options(
+        &robot,
+        FkOptions::for_robot(&robot).with_length_tolerance(0.1).unwrap(),
+    )
+    .unwrap();
+    let nonlinear = method(&run, "nonlinear");
+    for ((readings, estimate), truth) in run.readings.iter().zip(&nonlinear.estimates).zip(&path) {
+        let expected = straight.solve(readings).unwrap().position;
+        let estimate = estimate.expect("nonlinear solves every point");
+        assert!((estimate - expected).norm() < 1e-9);
+        // A 30 mm pulley moves the straight estimate by millimetres to centimetres.
+        assert!((estimate - truth).norm() > 1e-3, "{truth}: {estimate}");
+    }
+    let modelled = method(&run, "calibrated+pulley").stats();
+    assert_eq!(modelled.failures, 0);
+    // 0.1 mm noise: the calibrated pulley model is within a millimetre everywhere.
+    assert!(modelled.max < 1e-3, "calibrated+pulley max error {} m", modelled.max);
+}

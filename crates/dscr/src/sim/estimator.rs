@@ -58,8 +58,12 @@ impl Estimator {
     /// The proposals whose claim [`Claim`] checks against [`Estimator::Conventional`].
     pub const PROPOSED: [Estimator; 2] = [Estimator::LeastSquares, Estimator::Geometric];
 
-    /// The corrections a claim reports alongside the proposals.
-    pub const CORRECTED: [Estimator; 2] = [Estimator::GeometricHome, Estimator::Calibrated];
+    /// The corrections a claim reports alongside the proposals (those that were run).
+    pub const CORRECTED: [Estimator; 3] = [
+        Estimator::GeometricHome,
+        Estimator::Calibrated,
+        Estimator::CalibratedPulley,
+    ];
 
     /// The known names, comma separated, for error messages.
     const NAMES: &'static str = "conventional, least-squares, nonlinear, geometric, geometric+home, calibrated, calibrated+pulley";
