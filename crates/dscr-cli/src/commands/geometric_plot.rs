@@ -73,6 +73,8 @@ pub fn run(
     let (lo, hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
 
     let radius = options.anchor_radius();
+    // With pulleys, the straight shells the method integrated.
+    let lengths = &geometric.shell_readings(lengths, &centroid)?;
     let sections = SectionPlane::through(&centroid)
         .iter()
         .map(|plane| {

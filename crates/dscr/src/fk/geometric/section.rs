@@ -220,6 +220,7 @@ impl Geometric {
     /// `window[0]` to `window[1]` (plane coordinates, m) cut into `resolution` x
     /// `resolution` equal cells: whether each cell's centre lies in the region, and the
     /// circles where every cable's inner and outer spheres cut the plane (see [`Section`]).
+    /// The shells are straight: with pulleys, pass [`Geometric::shell_readings`].
     ///
     /// Fails on readings [`contains`](Self::contains) rejects, a window corner that is not
     /// finite or beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE), a window empty along either

@@ -213,7 +213,8 @@ impl Geometric {
     /// half-shell (within `R` of the offset-corrected length from the nominal anchor, and not
     /// above the anchor) and, for anchors in a tilted plane, at most `R` above the highest
     /// anchor along the plane's upward normal (no true anchor within `R` of the nominal ones
-    /// could hold it higher).
+    /// could hold it higher). The shells are straight: with pulleys, pass
+    /// [`Geometric::shell_readings`].
     pub fn contains(&self, readings: &[f64], point: &Vector3<f64>) -> Result<bool> {
         self.geometry.check(readings)?;
         crate::robot::check_position("point", point)?;
@@ -297,6 +298,21 @@ impl ForwardKinematics for Geometric {
 }
 
 impl Geometric {
+    /// The readings (m) whose straight shells the method integrates, with pulleys corrected
+    /// at `at` (m): each reading less what its pulley adds to the straight distance there
+    /// (see [`Warning::StraightCableModel`]); the readings themselves without pulleys. For
+    /// [`Geometric::section`] and [`Geometric::contains`] with pulleys, `at` the solution's
+    /// region centroid. Fails on readings [`Geometric::contains`] rejects or a position that
+    /// is not finite.
+    pub fn shell_readings(&self, readings: &[f64], at: &Vector3<f64>) -> Result<Vec<f64>> {
+        let g = &self.geometry;
+        g.check(readings)?;
+        crate::robot::check_position("position", at)?;
+        let mut corrected = readings.to_vec();
+        g.straight_equivalent(&(at - g.origin), readings, &mut corrected);
+        Ok(corrected)
+    }
+
     /// The solution from the shells of `shell_readings` (m), its diagnostics against
     /// `readings` (m) and the full cable model.
     fn solve_shells(&self, shell_readings: &[f64], readings: &[f64]) -> Result<FkSolution> {
