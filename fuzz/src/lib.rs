@@ -6,6 +6,7 @@
 //! input runs out, so every byte string decodes to something.
 
 use arbitrary::Unstructured;
+use dscr::winch::{Pulley, Spool};
 use dscr::{Cable, Robot, Workspace};
 use nalgebra::Vector3;
 
@@ -129,10 +130,35 @@ pub fn anchors(u: &mut Unstructured) -> Vec<[f64; 3]> {
 pub fn robot(u: &mut Unstructured) -> Option<Robot> {
     let anchors = anchors(u);
     let flags: u8 = u.arbitrary().unwrap_or(0);
-    let mut robot = if flags & 1 != 0 {
+    let mut robot = if flags & (1 | 32 | 64) != 0 {
         let cables = anchors
             .iter()
-            .map(|&a| Cable::new(a).with_length_offset(perturbation(u)))
+            .map(|&a| {
+                let mut cable = Cable::new(a);
+                if flags & 1 != 0 {
+                    cable = cable.with_length_offset(perturbation(u));
+                }
+                // Pulleys of any radius and axis the model accepts, on some cables.
+                if flags & 32 != 0 && u.arbitrary::<bool>().unwrap_or(false) {
+                    let r = match u.arbitrary::<u8>().unwrap_or(0) % 4 {
+                        0 => num(u),
+                        _ => fraction(u, 0.001, 0.5),
+                    };
+                    let axis = vector(u);
+                    if let Ok(p) = Pulley::new(r, axis.into()) {
+                        cable = cable.with_pulley(p);
+                    }
+                }
+                if flags & 64 != 0 {
+                    let spool = Spool::new(fraction(u, 0.001, 0.2), fraction(u, 0.0, 50.0))
+                        .and_then(|s| s.with_buildup(fraction(u, 0.0, 1e-4)))
+                        .and_then(|s| s.with_gear_ratio(num(u)));
+                    if let Ok(s) = spool {
+                        cable = cable.with_spool(s);
+                    }
+                }
+                cable
+            })
             .collect();
         Robot::new("fuzz", cables).ok()?
     } else {
