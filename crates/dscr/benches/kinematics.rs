@@ -28,7 +28,11 @@ fn pulleys(c: &mut Criterion) {
     let poses = poses(&robot);
     let readings: Vec<f64> = poses
         .iter()
-        .flat_map(|p| robot.inverse_kinematics(p).expect("no pose is on a swivel axis"))
+        .flat_map(|p| {
+            robot
+                .inverse_kinematics(p)
+                .expect("no pose is on a swivel axis")
+        })
         .collect();
     let mut group = c.benchmark_group("aras-cam-pulleys");
     group.throughput(Throughput::Elements(POSES as u64));

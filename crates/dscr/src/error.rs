@@ -204,16 +204,16 @@ pub enum Error {
         requirement: &'static str,
     },
     /// What is wrong with one cable, named.
-    #[error("cable {cable}: {source}")]
+    #[error("cable {cable}: {problem}")]
     Cable {
         /// Cable number, from 1.
         cable: usize,
-        /// The problem.
-        source: Box<Error>,
+        /// The problem (not the error's `source`: the message holds it already).
+        problem: Box<Error>,
     },
     /// The spool's buildup takes its radius to zero within the lengths the workspace needs.
     #[error(
-        "spool.buildup = {buildup} m: winding in to the shortest length the workspace needs ({shortest:.4} m) would take the spool radius to zero or below; lower the buildup or raise spool.reference_length"
+        "spool.buildup = {buildup} m: winding in to the shortest length the workspace needs ({shortest:.4} m) would take the spool radius to zero or below; lower spool.buildup or spool.reference_length"
     )]
     SpoolRadiusInRange {
         /// Shortest cable length the workspace box needs (m).
@@ -244,7 +244,9 @@ pub enum Error {
         trouble: crate::winch::PulleyTrouble,
     },
     /// Motor angles given for a cable that has no spool.
-    #[error("cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length")]
+    #[error(
+        "cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length"
+    )]
     NoSpool {
         /// Cable number, from 1.
         cable: usize,

@@ -511,7 +511,9 @@ fn pulleys_on_the_true_robot_only_calibrated_pulley_models_them() {
     // The straight nonlinear estimate of each reading, computed here.
     let straight = dscr::fk::Nonlinear::with_options(
         &robot,
-        FkOptions::for_robot(&robot).with_length_tolerance(0.1).unwrap(),
+        FkOptions::for_robot(&robot)
+            .with_length_tolerance(0.1)
+            .unwrap(),
     )
     .unwrap();
     let nonlinear = method(&run, "nonlinear");
@@ -525,5 +527,9 @@ fn pulleys_on_the_true_robot_only_calibrated_pulley_models_them() {
     let modelled = method(&run, "calibrated+pulley").stats();
     assert_eq!(modelled.failures, 0);
     // 0.1 mm noise: the calibrated pulley model is within a millimetre everywhere.
-    assert!(modelled.max < 1e-3, "calibrated+pulley max error {} m", modelled.max);
+    assert!(
+        modelled.max < 1e-3,
+        "calibrated+pulley max error {} m",
+        modelled.max
+    );
 }

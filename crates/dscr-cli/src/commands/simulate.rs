@@ -113,9 +113,11 @@ fn config(robot: &dscr::Robot, settings: &Settings) -> Result<SimConfig> {
         e => e.into(),
     })?;
     let config = match settings.pulley_radius {
-        Some(r) => config
-            .with_pulley_radius(r)
-            .map_err(in_flag_words("--pulley-radius", r, Rule::Positive("radius")))?,
+        Some(r) => config.with_pulley_radius(r).map_err(in_flag_words(
+            "--pulley-radius",
+            r,
+            Rule::Positive("radius"),
+        ))?,
         None => config,
     };
     Ok(match settings.home {

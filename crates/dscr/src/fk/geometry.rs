@@ -281,7 +281,8 @@ impl CableGeometry {
         readings.iter().zip(&self.offsets).map(|(r, o)| r - o)
     }
 
-    /// Residuals `|P - A_i| - l_i` at `p` (relative to `origin`); the Gram matrix and gradient
+    /// Residuals `l_i(P) - l_i` at `p` (relative to `origin`; `l_i(P)` the cable's model
+    /// length, `|P - A_i|` for a straight cable); the Gram matrix and gradient
     /// over the first `used` cables.
     pub(crate) fn evaluate(&self, p: &Vector3<f64>, readings: &[f64], used: usize) -> Evaluation {
         self.evaluate_with(p, readings, used, false)

@@ -34,7 +34,8 @@ struct Descent {
     warnings: Warnings,
 }
 
-/// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables by Levenberg-Marquardt with the
+/// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables (with pulleys, each cable's model
+/// length in place of `|P - A_i|`: [`crate::winch`]) by Levenberg-Marquardt with the
 /// analytic Jacobian (rows `u_i^T = (P - A_i)^T / d_i`, `d_i = |P - A_i|`) and the exact
 /// Hessian `J^T J + sum_i (r_i / d_i) (I - u_i u_i^T)`, which keeps the convergence quadratic
 /// when the residuals `r_i` are large (noisy lengths near a singularity, where Gauss-Newton
@@ -248,7 +249,8 @@ impl Nonlinear {
                 if !same(&q) {
                     break;
                 }
-                (q, more, q_converged) = self.iterate(readings, p + self.plane.normal * (side * band));
+                (q, more, q_converged) =
+                    self.iterate(readings, p + self.plane.normal * (side * band));
                 iterations += more;
             }
         }

@@ -183,7 +183,8 @@ pub struct FkSolution {
     pub method: Method,
     /// Estimated end-effector position `P` (m), in the robot's frame.
     pub position: Vector3<f64>,
-    /// RMS over all cables of the length residual `|P - A_i| - l_i` (m), with the nominal
+    /// RMS over all cables of the length residual `l_i(P) - l_i` (m; `l_i(P)` the cable's
+    /// model length, `|P - A_i|` for a straight cable, over the pulley with one), with the nominal
     /// anchors and the offset-corrected lengths.
     pub residual_rms: f64,
     /// Largest absolute length residual over all cables (m).
