@@ -395,6 +395,23 @@ impl CableGeometry {
             return Err(Error::NonFiniteSolution { method });
         }
         let e = self.evaluate(p, readings, used);
+        self.finish_evaluated(method, p, &e, iterations, converged, warnings)
+    }
+
+    /// [`Self::finish`] with the residuals at `p` already evaluated (`e`, its Gram matrix
+    /// over the cables the method used).
+    pub(crate) fn finish_evaluated(
+        &self,
+        method: Method,
+        p: &Vector3<f64>,
+        e: &Evaluation,
+        iterations: u32,
+        converged: bool,
+        warnings: Warnings,
+    ) -> Result<FkSolution> {
+        if !p.iter().all(|c| c.is_finite()) {
+            return Err(Error::NonFiniteSolution { method });
+        }
         if e.trouble {
             self.pulley_trouble(p)?;
         }

@@ -5,6 +5,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::admissible::AnchorPlane;
 use crate::error::{Error, Result};
 use crate::fk::difference::{ClosedForm, Estimate};
+use crate::fk::geometry::Evaluation;
 use crate::fk::method::{ForwardKinematics, Method};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
@@ -32,6 +33,8 @@ struct Descent {
     iterations: u32,
     converged: bool,
     warnings: Warnings,
+    /// The residuals at `p`, which the solution's diagnostics reuse.
+    evaluation: Evaluation,
 }
 
 /// Minimises `sum_i (|P - A_i| - l_i)^2` over all cables (with pulleys, each cable's model
@@ -168,9 +171,25 @@ impl Nonlinear {
         }
     }
 
-    /// Levenberg-Marquardt from `p` (relative to the origin): the final point, iterations,
-    /// and whether it converged.
-    fn iterate(&self, readings: &[f64], mut p: Vector3<f64>) -> (Vector3<f64>, u32, bool) {
+    /// Levenberg-Marquardt from `p` (relative to the origin): where it ended.
+    fn iterate(&self, readings: &[f64], p: Vector3<f64>) -> Descent {
+        let (p, iterations, converged, evaluation) = self.iterate_from(readings, p);
+        Descent {
+            p,
+            iterations,
+            converged,
+            warnings: Warnings::NONE,
+            evaluation,
+        }
+    }
+
+    /// [`Self::iterate`]: the final point, iterations, whether it converged, and the
+    /// residuals there.
+    fn iterate_from(
+        &self,
+        readings: &[f64],
+        mut p: Vector3<f64>,
+    ) -> (Vector3<f64>, u32, bool, Evaluation) {
         let geometry = &self.start.geometry;
         let n = geometry.cable_count();
         let mut e = geometry.evaluate_newton(&p, readings, n);
@@ -180,7 +199,7 @@ impl Nonlinear {
         let max_iterations = geometry.options.max_iterations();
         for iteration in 1..=max_iterations {
             if e.cost <= floor {
-                return (p, iteration - 1, true);
+                return (p, iteration - 1, true, e);
             }
             // Newton steps on the exact Hessian, damped towards gradient descent scaled by
             // the Gram matrix's diagonal; a Hessian that is not positive definite (far from
@@ -210,10 +229,10 @@ impl Nonlinear {
             // A step below tolerance, taken or not, means the minimum is found to round-off;
             // so does a damping that no longer lets any step through.
             if small || lambda > 1e12 {
-                return (p, iteration, true);
+                return (p, iteration, true, e);
             }
         }
-        (p, max_iterations, false)
+        (p, max_iterations, false, e)
     }
 
     /// [`Self::iterate`] from `start`, and again from the mirror image of its end across the
@@ -222,13 +241,8 @@ impl Nonlinear {
     fn descend(&self, readings: &[f64], start: Vector3<f64>) -> Descent {
         let geometry = &self.start.geometry;
         let region = &geometry.region;
-        let (p, iterations, converged) = self.iterate(readings, start);
-        let first = Descent {
-            p,
-            iterations,
-            converged,
-            warnings: Warnings::NONE,
-        };
+        let first = self.iterate(readings, start);
+        let p = first.p;
         let mirror = self.plane.mirror(&p);
         let admissible = region.supports(&p);
         // Pulleys break the mirror symmetry by about their radii: near the anchors' plane the
@@ -239,32 +253,30 @@ impl Nonlinear {
         if admissible && !region.supports(&mirror) && !near_plane {
             return first;
         }
-        let (mut q, mut more, mut q_converged) = self.iterate(readings, mirror);
-        let mut iterations = iterations + more;
+        let mut second = self.iterate(readings, mirror);
+        let mut iterations = first.iterations + second.iterations;
         let same = |q: &Vector3<f64>| (q - p).norm() <= SAME_MINIMUM * self.step_tolerance;
         // Near the plane with pulleys, the other minimum need not be near the mirror image:
         // a start a band's width below and above the pose looks for it too.
         if let Some(band) = self.pulley_band.filter(|_| near_plane) {
             for side in [-1.0, 1.0] {
-                if !same(&q) {
+                if !same(&second.p) {
                     break;
                 }
-                (q, more, q_converged) =
-                    self.iterate(readings, p + self.plane.normal * (side * band));
-                iterations += more;
+                second = self.iterate(readings, p + self.plane.normal * (side * band));
+                iterations += second.iterations;
             }
         }
-        if same(&q) {
+        if same(&second.p) {
             return Descent {
                 iterations,
                 ..first
             };
         }
+        let q = second.p;
         let second = Descent {
-            p: q,
             iterations,
-            converged: q_converged,
-            warnings: Warnings::NONE,
+            ..second
         };
         let first = Descent {
             iterations,
@@ -275,8 +287,7 @@ impl Nonlinear {
             (false, true) => second,
             _ => {
                 let n = geometry.cable_count();
-                let e_first = geometry.evaluate(&p, readings, n);
-                let e_second = geometry.evaluate(&q, readings, n);
+                let (e_first, e_second) = (first.evaluation, second.evaluation);
                 let round_off = n as f64 * self.step_tolerance.powi(2);
                 let (chosen, other) = if e_second.cost + round_off < e_first.cost {
                     (second, e_first)
@@ -297,15 +308,13 @@ impl Nonlinear {
     /// residual (m); `None` when the fit is not finite.
     pub(crate) fn best_fit(&self, readings: &[f64]) -> Option<(Vector3<f64>, usize, f64)> {
         let geometry = &self.start.geometry;
-        let n = geometry.cable_count();
-        let (p, _, _) = self.iterate(readings, self.cold_start(readings));
-        let (q, _, _) = self.iterate(readings, self.plane.mirror(&p));
-        let best =
-            if geometry.evaluate(&q, readings, n).cost < geometry.evaluate(&p, readings, n).cost {
-                q
-            } else {
-                p
-            };
+        let first = self.iterate(readings, self.cold_start(readings));
+        let second = self.iterate(readings, self.plane.mirror(&first.p));
+        let best = if second.evaluation.cost < first.evaluation.cost {
+            second.p
+        } else {
+            first.p
+        };
         let (cable, residual) = geometry
             .lengths(readings)
             .enumerate()
@@ -319,13 +328,11 @@ impl Nonlinear {
             .then_some((position, cable, residual))
     }
 
-    fn finish(&self, readings: &[f64], descent: Descent) -> Result<FkSolution> {
-        let n = self.start.geometry.cable_count();
-        let solution = self.start.geometry.finish(
+    fn finish(&self, descent: Descent) -> Result<FkSolution> {
+        let solution = self.start.geometry.finish_evaluated(
             Method::Nonlinear,
             &descent.p,
-            readings,
-            n,
+            &descent.evaluation,
             descent.iterations,
             descent.converged,
             descent.warnings,
@@ -350,7 +357,7 @@ impl ForwardKinematics for Nonlinear {
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
         self.start.geometry.check(readings)?;
         let descent = self.descend(readings, self.cold_start(readings));
-        self.finish(readings, descent)
+        self.finish(descent)
     }
 
     /// Starts from `previous` (m) and falls back to a cold start when that does not converge
@@ -362,14 +369,13 @@ impl ForwardKinematics for Nonlinear {
         let start = previous - geometry.origin;
         if start.iter().all(|c| c.is_finite()) {
             let descent = self.descend(readings, start);
-            let p = descent.p;
             // From a poor start the iteration can stop in another local minimum, or in the
             // plane of coplanar anchors (a stationary set); either is worse than the cold
             // start's own starting point.
             // A fit within the length tolerance (RMS) is no such trap: it explains the readings,
             // and the check, which costs as much as the warm solve itself, is skipped.
             let n = geometry.cable_count();
-            let warm = geometry.evaluate(&p, readings, n).cost;
+            let warm = descent.evaluation.cost;
             let fits = warm <= n as f64 * geometry.options.length_tolerance().powi(2);
             let round_off = n as f64 * self.step_tolerance.powi(2);
             if descent.converged
@@ -379,7 +385,7 @@ impl ForwardKinematics for Nonlinear {
                             .evaluate(&self.cold_start(readings), readings, n)
                             .cost
                             + round_off)
-                && let Ok(solution) = self.finish(readings, descent)
+                && let Ok(solution) = self.finish(descent)
             {
                 return Ok(solution);
             }
