@@ -41,7 +41,10 @@ impl Robot {
             });
         }
         for (i, (out, cable)) in readings.iter_mut().zip(self.cables()).enumerate() {
-            *out = self.cable_path(i, position)?.length + cable.length_offset;
+            let length = cable
+                .length_to(position)
+                .map_err(crate::robot::no_path(i, position))?;
+            *out = length + cable.length_offset;
         }
         Ok(())
     }

@@ -72,6 +72,21 @@ impl Cable {
         self
     }
 
+    /// The cable's model length (m, without the offset) to the end effector at `position`
+    /// (m): the straight distance, or over the pulley; what [`Cable::path_from`] gives as its
+    /// length, without the straight cable's direction.
+    #[inline]
+    pub(crate) fn length_to(
+        &self,
+        position: &Vector3<f64>,
+    ) -> std::result::Result<f64, PulleyTrouble> {
+        let relative = position - self.anchor;
+        match &self.pulley {
+            None => Ok(relative.norm()),
+            Some(pulley) => pulley.path(&relative).map(|p| p.length),
+        }
+    }
+
     /// The cable's path to the end effector at `position` (m) with the anchor at `anchor`
     /// (m): the straight segment, or over the pulley. Fails where the pulley model has none
     /// (on its swivel axis, within its circle).
@@ -278,11 +293,7 @@ impl Robot {
             found: cable + 1,
         })?;
         c.path_from(&c.anchor, position)
-            .map_err(|trouble| Error::PulleyPosition {
-                cable: cable + 1,
-                position: (*position).into(),
-                trouble,
-            })
+            .map_err(no_path(cable, position))
     }
 
     /// Whether any cable runs over a pulley.
@@ -621,6 +632,19 @@ impl Robot {
     /// Mean of the anchors (m).
     pub fn anchor_centroid(&self) -> Vector3<f64> {
         self.anchors().sum::<Vector3<f64>>() / self.cables.len() as f64
+    }
+}
+
+/// The error of cable `cable` (from 0) whose pulley model has no path to `position` (m).
+pub(crate) fn no_path(
+    cable: usize,
+    position: &Vector3<f64>,
+) -> impl FnOnce(PulleyTrouble) -> Error {
+    let position = (*position).into();
+    move |trouble| Error::PulleyPosition {
+        cable: cable + 1,
+        position,
+        trouble,
     }
 }
 
