@@ -27,6 +27,7 @@ fuzz_target!(|data: &[u8]| {
         data,
         std::io::sink(),
         &needed,
+        |_| Ok(needed.clone()),
         &added,
         |readings| {
             assert_eq!(readings.len(), 4, "the row closure got {readings:?}");

@@ -100,17 +100,21 @@ pub enum Command {
     Robot,
 
     /// Inverse kinematics: CSV with columns x,y,z (m) -> adds l1..ln, the cable-length
-    /// readings (m, each cable's length_offset included).
+    /// readings (m, each cable's length_offset included), through each cable's pulley when it
+    /// has one; and m1..mn, the motor angles (degrees) through the spools, when every cable
+    /// has a spool.
     ///
-    /// Other columns are carried through unchanged; a row that cannot be computed gets empty
+    /// Other columns are carried through unchanged; a row that cannot be computed (a position
+    /// on a pulley's swivel axis or within a pulley, a length a spool cannot wind) gets empty
     /// lengths and an `error` column saying why, and the exit status is 1.
     Ik {
         #[command(flatten)]
         io: Io,
     },
 
-    /// Forward kinematics: CSV with columns l1..ln (m, as the encoders read) -> adds x,y,z (m)
-    /// and diagnostics.
+    /// Forward kinematics: CSV with columns l1..ln (m, as the encoders read), or m1..mn
+    /// (motor angles, degrees, for a robot whose cables all have spools) -> adds x,y,z (m) and
+    /// diagnostics.
     ///
     /// Added columns: x, y, z; residual_rms and residual_max, the cable-length residuals at the
     /// estimate (m); condition, the condition number of the cable directions (large near the
@@ -118,7 +122,11 @@ pub enum Command {
     /// `;`: near-singular, inconsistent-lengths, outside-workspace, not-converged,
     /// ambiguous-mirror (a mirror pose fits too), above-anchors (where no cable could hold
     /// the end effector), truncated-region (geometric: the region reaches an anchor's height,
-    /// above which it does not look)); error. With --method geometric also volume (m^3) of the intersection
+    /// above which it does not look), straight-cable-model (cables run over pulleys and the
+    /// method's model is the straight cable's: a closed form whose iteration to the pulley
+    /// model did not converge, or geometric, whose region is of straight shells corrected at
+    /// the estimate; the position may be off by up to about the pulley radius)); error. The
+    /// residuals are always against the full model, pulleys included. With --method geometric also volume (m^3) of the intersection
     /// of the shells, its guaranteed bounding box xmin, xmax, ymin, ymax, zmin, zmax (m), and
     /// max_error, the largest distance from the estimate to the region: the worst-case error
     /// when every anchor is within R (m). Other columns are carried through unchanged. A row that cannot
@@ -134,10 +142,11 @@ pub enum Command {
     /// position per output line, written and flushed at once.
     ///
     /// `encoder-reader | dscr track | consumer`. CSV (default): a header row first, then one
-    /// row per sample with columns l1..ln (m); the output adds the columns of `dscr fk`
-    /// (x, y, z, residual_rms, residual_max, condition, iterations, converged, warning, error),
-    /// other columns (a timestamp) carried through. JSON lines (--format jsonl): one object per
-    /// line with numbers l1..ln, or an array `lengths`; the output is the object with x, y, z,
+    /// row per sample with columns l1..ln (m), or m1..mn (motor angles, degrees, through the
+    /// spools); the output adds the columns of `dscr fk` (x, y, z, residual_rms,
+    /// residual_max, condition, iterations, converged, warning, error), other columns (a
+    /// timestamp) carried through. JSON lines (--format jsonl): one object per line with
+    /// numbers l1..ln, or an array `lengths`, or numbers m1..mn; the output is the object with x, y, z,
     /// residual_rms, residual_max, condition (null when infinite), iterations, converged and
     /// warnings (a list of codes) added, or an `error` string. Each sample is warm-started
     /// from the previous solution, with a cold start when that fails or there is none. A bad
@@ -318,7 +327,10 @@ pub enum Command {
     /// `sigma_<set>` column per set), in metres of position error per metre (or per unit) of
     /// parameter error. With --anchor-bound and --length-bound, also `error_bound` (or
     /// `error_bound_<set>`): the worst-case position error (m) when every anchor coordinate is
-    /// within +-anchor-bound and every length within +-length-bound. An infinite index (`inf`)
+    /// within +-anchor-bound and every length within +-length-bound (and, for pulley-radius,
+    /// every pulley radius within +-pulley-radius-bound). With pulleys the Jacobian is the
+    /// pulley model's: its rows are the unit vectors from the pulleys' exit points, and a
+    /// position on a swivel axis or within a pulley is a row error. An infinite index (`inf`)
     /// marks a singular position. Every other column is kept; a row that has no index (not
     /// below the anchors, at an anchor, not a number) keeps its place with empty index
     /// columns and its message in an `error` column, and the exit status is then 1.
@@ -330,8 +342,9 @@ pub enum Command {
     /// vertical through the workspace centre).
     Sensitivity {
         /// Parameter sets, comma separated: lengths, anchor-x, anchor-y, anchor-z, anchors
-        /// (all anchor coordinates), all (default: all; with --map: lengths, anchor-x,
-        /// anchor-y, anchor-z, all).
+        /// (all anchor coordinates), all (anchors and lengths), pulley-radius (the pulley
+        /// radii; only for a robot with pulleys) (default: all; with --map: lengths,
+        /// anchor-x, anchor-y, anchor-z, all).
         #[arg(long, short, value_delimiter = ',', value_name = "SETS")]
         params: Vec<String>,
         /// Norm on the parameter errors: `inf` (the paper's: every parameter off by up to its
@@ -356,6 +369,11 @@ pub enum Command {
             allow_negative_numbers = true
         )]
         length_bound: Option<f64>,
+        /// Bound on each pulley radius's error (m), for the error_bound column of
+        /// pulley-radius: the uncertainty of the radius the cable runs at (groove radius plus
+        /// half the cable's diameter) [default: 0.0005, half a millimetre].
+        #[arg(long, value_name = "M", allow_negative_numbers = true)]
+        pulley_radius_bound: Option<f64>,
         /// Write workspace maps instead of reading positions.
         #[arg(long, requires = "out")]
         map: bool,

@@ -243,17 +243,20 @@ pub enum Slot {
 }
 
 impl Layout {
-    /// The layout from the header of `lines` (which must hold the `needed` columns), with the
-    /// `added` columns and `error`; and the output's header line: the header as it came, with
-    /// the names of the added columns it lacks after it.
+    /// The layout from the header of `lines` (which must hold the columns `choose` picks
+    /// from it; `expected` names them for an input without a header), with the `added`
+    /// columns and `error`; and the output's header line: the header as it came, with the
+    /// names of the added columns it lacks after it.
     pub fn read(
         source: &str,
         lines: &mut Lines<impl BufRead>,
-        needed: &[String],
+        expected: &[String],
+        choose: impl FnOnce(&Header) -> Result<Vec<String>>,
         added: &[&str],
     ) -> Result<(Self, String)> {
-        let header = Header::read(lines, needed)?;
-        let inputs = header.columns(source, needed)?;
+        let header = Header::read(lines, expected)?;
+        let needed = choose(&header).with_context(|| source.to_owned())?;
+        let inputs = header.columns(source, &needed)?;
         let mut names = header.names.clone();
         let width = names.len();
         let mut text = header

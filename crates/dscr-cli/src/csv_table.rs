@@ -33,9 +33,21 @@ pub fn process(
     added: &[&str],
     row: impl FnMut(&[f64]) -> RowResult,
 ) -> Result<Outcome> {
+    process_chosen(io, needed, |_| Ok(needed.to_vec()), added, row)
+}
+
+/// [`process`] with the needed columns chosen from the header by `choose`; `expected` names
+/// them in the message for an input without a header.
+pub fn process_chosen(
+    io: &Io,
+    expected: &[String],
+    choose: impl FnOnce(&Header) -> Result<Vec<String>>,
+    added: &[&str],
+    row: impl FnMut(&[f64]) -> RowResult,
+) -> Result<Outcome> {
     let mut output = open_io(io, Output::create)?;
     let (source, input) = open_input(io.input.as_deref())?;
-    let outcome = process_streams(&source, input, &mut output, needed, added, row)?;
+    let outcome = process_streams(&source, input, &mut output, expected, choose, added, row)?;
     output.finish()?;
     Ok(outcome)
 }
@@ -49,19 +61,21 @@ pub fn open_io(io: &Io, open: fn(Option<&Path>) -> Result<Output>) -> Result<Out
     open(io.output.as_deref())
 }
 
-/// [`process`] on open streams; `source` names the input in messages.
+/// [`process_chosen`] on open streams; `source` names the input in messages.
 pub fn process_streams(
     source: &str,
     input: impl Read,
     output: impl Write,
-    needed: &[String],
+    expected: &[String],
+    choose: impl FnOnce(&Header) -> Result<Vec<String>>,
     added: &[&str],
     mut row: impl FnMut(&[f64]) -> RowResult,
 ) -> Result<Outcome> {
     let read_error = || format!("cannot read {source}");
     let mut lines = Lines::new(source, BufReader::with_capacity(INPUT_BUFFER, input));
-    let header = Header::read(&mut lines, needed)?;
-    let inputs = header.columns(source, needed)?;
+    let header = Header::read(&mut lines, expected)?;
+    let needed = choose(&header).with_context(|| source.to_owned())?;
+    let inputs = header.columns(source, &needed)?;
     let mut out_header = header.fields.clone();
     let width = out_header.len();
     let mut place = |name: &str| match header.find(name) {
@@ -102,7 +116,7 @@ pub fn process_streams(
                     values.clear();
                     inputs
                         .iter()
-                        .zip(needed)
+                        .zip(&needed)
                         .try_for_each(|(&k, name)| {
                             let text = std::str::from_utf8(&fields[k])
                                 .map_err(|_| format!("{name} is not valid UTF-8"))?;

@@ -1,4 +1,4 @@
-//! `track`'s JSON lines: one JSON object per sample, its readings in, the solution's
+//! `track`'s JSON lines: one JSON object per sample, its readings (lengths or motor angles) in, the solution's
 //! serialisation (or the error) added to it out, every other member carried as it came.
 
 use std::collections::BTreeMap;
@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 use dscr::fk::FkSolution;
 use serde_json::Value;
 use serde_json::value::RawValue;
+
+use crate::readings::Kind;
 
 /// A JSON sample's members, each value as its text, so that a carried value is written back
 /// as it came (an integer of 30 digits stays that integer, not the nearest f64).
@@ -42,34 +44,31 @@ pub fn answer(
     serde_json::to_string(&object).map_err(|e| e.to_string())
 }
 
-/// The readings of a JSON sample: numbers `l1`..`ln`, or an array `lengths` of n numbers
-/// (not both).
-pub fn readings(text: &str, object: &JsonObject, cables: usize) -> Result<Vec<f64>, String> {
+/// The readings of a JSON sample for `robot`, with their kind: numbers `l1`..`ln` or an
+/// array `lengths` of n numbers (not both), or motor angles `m1`..`mn` ([`Kind::of`]).
+pub fn readings(
+    text: &str,
+    object: &JsonObject,
+    robot: &dscr::Robot,
+) -> Result<(Kind, Vec<f64>), String> {
+    let cables = robot.cable_count();
     if object.is_empty() {
         return match serde_json::from_str::<Value>(text) {
             Ok(Value::Object(_)) => Err(format!(
-                "the object has no readings: expected numbers l1..l{cables} or an array lengths"
+                "the object has no readings: expected numbers l1..l{cables} or an array lengths \
+                 (or motor angles m1..m{cables})"
             )),
             Ok(_) => Err("the line is not a JSON object".to_owned()),
             Err(e) => Err(format!("the line is not valid JSON: {e}")),
         };
     }
-    // A JSON number is also a Rust float literal, read to the nearest f64 (beyond f64's
-    // range: infinite, which the solver reports as it reports it from CSV).
-    let number = |name: &str, raw: &str| {
-        let text = raw.trim();
-        match text.as_bytes().first() {
-            Some(b'-' | b'0'..=b'9') => text.parse::<f64>().ok(),
-            _ => None,
-        }
-        .ok_or_else(|| format!("{name} = {text} is not a number"))
-    };
-    let names: Vec<String> = (1..=cables).map(|i| format!("l{i}")).collect();
+    let kind = Kind::of(robot, |name| object.contains_key(name))?;
+    let names = kind.names(cables);
     if let Some(lengths) = object.get("lengths") {
         if let Some(name) = names.iter().find(|n| object.contains_key(n.as_str())) {
             return Err(format!(
                 "the object has both lengths and {name}: give the readings once, as l1..l{cables} \
-                 or as lengths"
+                 or as lengths (or as motor angles m1..m{cables})"
             ));
         }
         let Ok(array) = serde_json::from_str::<Vec<Box<RawValue>>>(lengths.get()) else {
@@ -81,19 +80,40 @@ pub fn readings(text: &str, object: &JsonObject, cables: usize) -> Result<Vec<f6
                 array.len()
             ));
         }
-        return array
+        let values = array
             .iter()
             .enumerate()
             .map(|(i, v)| number(&format!("lengths[{i}]"), v.get()))
-            .collect();
+            .collect::<Result<_, _>>()?;
+        return Ok((Kind::Lengths, values));
     }
-    names
+    let values = names
         .iter()
         .map(|name| {
             object
                 .get(name)
-                .ok_or_else(|| format!("{name} is missing (expected l1..l{cables} or lengths)"))
+                .ok_or_else(|| {
+                    format!(
+                        "{name} is missing (expected {}1..{}{cables}{})",
+                        kind.prefix(),
+                        kind.prefix(),
+                        if kind == Kind::Lengths { " or lengths" } else { "" }
+                    )
+                })
                 .and_then(|v| number(name, v.get()))
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok((kind, values))
+}
+
+/// The number of member `name` whose JSON text is `raw`. A JSON number is also a Rust float
+/// literal, read to the nearest f64 (beyond f64's range: infinite, which the solver reports
+/// as it reports it from CSV).
+fn number(name: &str, raw: &str) -> Result<f64, String> {
+    let text = raw.trim();
+    match text.as_bytes().first() {
+        Some(b'-' | b'0'..=b'9') => text.parse::<f64>().ok(),
+        _ => None,
+    }
+    .ok_or_else(|| format!("{name} = {text} is not a number"))
 }

@@ -13,6 +13,7 @@ pub mod json_line;
 pub mod number;
 pub mod output;
 pub mod plot;
+pub mod readings;
 pub mod robot_io;
 
 use std::io::ErrorKind;
@@ -25,6 +26,23 @@ pub enum Outcome {
     RowsFailed(usize),
 }
 
+/// The message of `error` with its causes, as `{:#}` prints it (joined by `: `), but without
+/// a cause whose message the one before it already ends with: a library error that names a
+/// cable (`cable 2: spool.gear_ratio = 0 ...`) says its cause in its own message too.
+pub fn report(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let message = cause.to_string();
+        if text.is_empty() {
+            text = message;
+        } else if !text.ends_with(&message) {
+            text.push_str(": ");
+            text.push_str(&message);
+        }
+    }
+    text
+}
+
 /// A closed output pipe (`dscr ... | head`) ends the command quietly, as in ripgrep.
 pub fn is_broken_pipe(error: &anyhow::Error) -> bool {
     error.chain().any(|cause| {
@@ -35,4 +53,27 @@ pub fn is_broken_pipe(error: &anyhow::Error) -> bool {
                 .downcast_ref::<csv::Error>()
                 .is_some_and(|e| matches!(e.kind(), csv::ErrorKind::Io(io) if io.kind() == ErrorKind::BrokenPipe))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_cause_said_already_is_not_said_again() {
+        let winch = dscr::Error::InvalidWinch {
+            key: "spool.gear_ratio",
+            value: 0.0,
+            requirement: "a finite, non-zero ratio",
+        };
+        let cable = dscr::Error::Cable {
+            cable: 1,
+            source: Box::new(winch),
+        };
+        let error = anyhow::Error::new(cable).context("robot file r.toml");
+        assert_eq!(
+            super::report(&error),
+            "robot file r.toml: cable 1: spool.gear_ratio = 0 is not a finite, non-zero ratio"
+        );
+        let plain = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(super::report(&plain), "outer: inner");
+    }
 }

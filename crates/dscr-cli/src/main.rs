@@ -22,7 +22,7 @@ fn main() -> ExitCode {
         }
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("dscr: error: {error:#}");
+            eprintln!("dscr: error: {}", dscr_cli::report(&error));
             ExitCode::from(2)
         }
     }

@@ -203,6 +203,15 @@ pub enum Error {
         /// What the value must be, in words.
         requirement: &'static str,
     },
+    /// A pulley axis that is no direction: zero, or not finite.
+    #[error(
+        "pulley.axis = [{}, {}, {}] is not a direction: it must be three finite numbers, not all zero (the direction the cable travels along the swivel axis)",
+        crate::Shortest(axis[0]), crate::Shortest(axis[1]), crate::Shortest(axis[2])
+    )]
+    InvalidPulleyAxis {
+        /// The axis given.
+        axis: [f64; 3],
+    },
     /// What is wrong with one cable, named.
     #[error("cable {cable}: {source}")]
     Cable {
@@ -334,20 +343,35 @@ pub enum Error {
         /// The known names, comma separated.
         expected: &'static str,
     },
-    /// The number of parameter bounds differs from the robot's 4 parameters per cable.
-    #[error("expected {expected} parameter bounds (x, y, z, l of each cable in turn), got {found}")]
+    /// A parameter set the robot does not have: the pulley radii of a robot without pulleys.
+    #[error(
+        "parameter set {set}: the robot has no pulleys (no cable has a [cables.pulley] table)"
+    )]
+    NoPulleys {
+        /// The set's name.
+        set: &'static str,
+    },
+    /// The number of parameter bounds differs from the robot's 4 parameters per cable (5 with
+    /// the pulley radii).
+    #[error(
+        "expected {expected} parameter bounds (x, y, z, l of each cable in turn{}), got {found}",
+        if *.radii { "; then r, the pulley radius, of each cable" } else { "" }
+    )]
     BoundCount {
-        /// Four per cable.
+        /// Four per cable, or five with the pulley radii.
         expected: usize,
         /// Number of bounds given.
         found: usize,
+        /// Whether the pulley radii's bounds are expected too.
+        radii: bool,
     },
     /// A parameter bound is negative or not finite.
     #[error("bound on {component}{cable} = {value} must be a finite number >= 0 (metres)")]
     InvalidBound {
         /// Cable number, from 1.
         cable: usize,
-        /// Which parameter of the cable: "x", "y", "z" (its anchor) or "l" (its length).
+        /// Which parameter of the cable: "x", "y", "z" (its anchor), "l" (its length) or "r"
+        /// (its pulley radius).
         component: &'static str,
         /// The value given (m).
         value: f64,

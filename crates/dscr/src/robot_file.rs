@@ -367,7 +367,7 @@ impl Robot {
                     length_offset: c.length_offset,
                     pulley: c.pulley.map(|p| PulleyIn {
                         radius: p.radius(),
-                        axis: p.axis().iter().copied().collect(),
+                        axis: p.given_axis().to_vec(),
                     }),
                     spool: c.spool.map(|s| SpoolIn {
                         radius: s.radius(),

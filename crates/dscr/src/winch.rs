@@ -74,6 +74,10 @@ pub struct Pulley {
     /// A rotation whose third column is `axis`.
     #[serde(skip)]
     frame: Matrix3<f64>,
+    /// The axis as given, of any length: what the robot file writes, so that the pulley reads
+    /// back bit for bit (normalising a unit vector again can move its last bits).
+    #[serde(skip)]
+    given_axis: [f64; 3],
 }
 
 /// The cable's path over a pulley to one position.
@@ -108,20 +112,18 @@ impl Pulley {
                 requirement: "a radius > 0 m",
             });
         }
+        let given_axis = axis;
         let axis = Vector3::from(axis);
         let norm = axis.norm();
         if !(norm.is_finite() && norm > 0.0) {
-            return Err(Error::InvalidWinch {
-                key: "pulley.axis",
-                value: norm,
-                requirement: "a finite direction of non-zero length",
-            });
+            return Err(Error::InvalidPulleyAxis { axis: given_axis });
         }
         let axis = axis / norm;
         Ok(Self {
             radius,
             axis,
             frame: frame_with_third_column(&axis),
+            given_axis,
         })
     }
 
@@ -135,9 +137,14 @@ impl Pulley {
         self.axis
     }
 
+    /// The swivel axis as given to [`Pulley::new`], of any non-zero length.
+    pub fn given_axis(&self) -> [f64; 3] {
+        self.given_axis
+    }
+
     /// The same pulley with radius `radius` (m); fails as [`Pulley::new`] does.
     pub fn with_radius(&self, radius: f64) -> Result<Self> {
-        Self::new(radius, self.axis.into())
+        Self::new(radius, self.given_axis)
     }
 
     /// The path to the end effector at `relative` = `P - A` (m). Fails on a position on the

@@ -650,3 +650,19 @@ fn a_robot_file_error_keeps_what_is_wrong_as_its_source() {
         Some("cables[2].anchor (cable 3) has 2 coordinates; expected three, [x, y, z] in metres")
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Pulleys (on some cables, any axis) and spools (on every cable or none) are written and
+    /// read back to an equal robot, bit for bit, with the same text.
+    #[test]
+    fn a_robot_with_pulleys_and_spools_round_trips((robot, _) in common::winch_robot()) {
+        let text = robot.to_toml_string();
+        let back = Robot::from_toml_str(&text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        prop_assert_eq!(&back, &robot, "{}", text);
+        prop_assert!(text.contains("[cables.pulley]"), "{}", text);
+        prop_assert_eq!(text.contains("[cables.spool]"), robot.has_spools(), "{}", text);
+        prop_assert_eq!(back.to_toml_string(), text);
+    }
+}

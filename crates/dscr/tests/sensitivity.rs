@@ -13,7 +13,7 @@ use dscr::sensitivity::{
     zonotope_max_norm,
 };
 use dscr::testing::{BRUTE_FORCE_MAX_GENERATORS, brute_force_max_norm};
-use dscr::{Error, Robot, robots};
+use dscr::{Cable, Error, Robot, robots};
 use nalgebra::{DMatrix, DVector, Vector3};
 use proptest::prelude::*;
 
@@ -1044,7 +1044,7 @@ fn names_bounds_and_their_errors() {
     assert_eq!(Norm::Two.name(), "2");
     assert_eq!(
         "anchor_x".parse::<ParameterSet>().map_err(|e| e.to_string()),
-        Err("unknown parameter set `anchor_x`; expected one of: lengths, anchor-x, anchor-y, anchor-z, anchors, all".to_owned())
+        Err("unknown parameter set `anchor_x`; expected one of: lengths, anchor-x, anchor-y, anchor-z, anchors, all, pulley-radius".to_owned())
     );
     assert_eq!(
         "1".parse::<Norm>().map_err(|e| e.to_string()),
@@ -1304,4 +1304,151 @@ fn map_errors() {
     );
     // An empty grid is an empty map.
     assert_eq!(map(&[], &[-1.0, 0.0]).map(|m| m.values.len()), Ok(0));
+}
+
+/// `robot` without its spools, every anchor moved by `s` times its part of `direction` (entries
+/// `4 i .. 4 i + 3`) and every pulley's radius by `s` times entry `4 n + i` (m).
+fn moved_winch_robot(robot: &Robot, direction: &[f64], s: f64) -> Robot {
+    let n = robot.cable_count();
+    let cables = robot
+        .cables()
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let da = Vector3::new(direction[4 * i], direction[4 * i + 1], direction[4 * i + 2]);
+            let cable = Cable::new((c.anchor + da * s).into());
+            match &c.pulley {
+                Some(pulley) => cable.with_pulley(
+                    pulley
+                        .with_radius(pulley.radius() + s * direction[4 * n + i])
+                        .expect("a small change keeps the radius positive"),
+                ),
+                None => cable,
+            }
+        })
+        .collect();
+    Robot::new("moved", cables).expect("a small perturbation keeps it valid")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// With pulleys `J` (3 x 5n: the pulley radii after the 4n) is still the first-order
+    /// move for consistent errors: moving every anchor, every pulley radius and the pose, the
+    /// lengths change by what central differences of the perturbed robot's inverse kinematics
+    /// say, and `J` of those parameter changes is the pose's move. `Jx`'s rows are the unit
+    /// vectors from the exit points (not the anchors) times the straight part's length.
+    #[test]
+    fn with_pulleys_j_is_the_differentiated_pulley_model(
+        (robot, p) in common::winch_robot(),
+        direction in proptest::collection::vec(-1.0f64..1.0, 5 * 8),
+        dpos in proptest::array::uniform3(-1.0f64..1.0),
+    ) {
+        let Ok(jac) = jacobians(&robot, &p) else {
+            // On a swivel axis, within a pulley, or above a tilted triangle of anchors.
+            return Ok(());
+        };
+        prop_assume!(!jac.singular);
+        let n = robot.cable_count();
+        prop_assert_eq!(jac.j.shape(), (3, 5 * n));
+        for i in 0..n {
+            let path = robot.cable_path(i, &p)?;
+            let row = Vector3::new(jac.jx[(i, 0)], jac.jx[(i, 1)], jac.jx[(i, 2)]);
+            prop_assert!((row - (p - path.exit)).norm() <= 1e-12 * robot.span());
+            prop_assert!((row.normalize() - path.direction).norm() <= 1e-9);
+        }
+        let s = 1e-6 * robot.span();
+        let dpos = Vector3::from(dpos);
+        let (Ok(plus), Ok(minus)) = (
+            moved_winch_robot(&robot, &direction, s).inverse_kinematics(&(p + dpos * s)),
+            moved_winch_robot(&robot, &direction, -s).inverse_kinematics(&(p - dpos * s)),
+        ) else {
+            return Ok(());
+        };
+        let mut dp: Vec<f64> = direction.iter().take(5 * n).map(|d| d * s).collect();
+        for i in 0..n {
+            dp[4 * i + 3] = (plus[i] - minus[i]) / 2.0;
+        }
+        let predicted = &jac.j * DMatrix::from_column_slice(5 * n, 1, &dp);
+        let predicted = Vector3::new(predicted[0], predicted[1], predicted[2]);
+        let bound: f64 = (0..5 * n).map(|c| jac.j.column(c).norm() * dp[c].abs()).sum();
+        prop_assert!(
+            (predicted - dpos * s).norm() <= 1e-5 * bound,
+            "J dp = {:?}, the move {:?}", predicted, dpos * s
+        );
+    }
+
+    /// The pulley-radius index is that of `J`'s last n columns: the brute-force zonotope
+    /// (inf-norm) and nalgebra's SVD (2-norm); its bounds scale it.
+    #[test]
+    fn the_pulley_radius_index_is_that_of_its_columns((robot, p) in common::winch_robot()) {
+        let Ok(jac) = jacobians(&robot, &p) else {
+            return Ok(());
+        };
+        prop_assume!(!jac.singular);
+        let n = robot.cable_count();
+        let set = ParameterSet::PulleyRadius;
+        let columns = set.columns(n);
+        prop_assert_eq!(&columns, &(4 * n..5 * n).collect::<Vec<_>>());
+        let reference = brute_force_max_norm(&columns_of(&jac.j, &columns)).unwrap_or(f64::NAN);
+        let ours = sensitivity(&robot, &p, set, Norm::Infinity)?;
+        prop_assert!(relative_error(ours, reference) <= 1e-12, "{} vs {}", ours, reference);
+        let j_s = DMatrix::from_fn(3, n, |r, c| jac.j[(r, columns[c])]);
+        let two = sensitivity(&robot, &p, set, Norm::Two)?;
+        prop_assert!(relative_error(two, j_s.singular_values().max()) <= 1e-12);
+        let bounds = vec![0.001; 5 * n];
+        let error = worst_case_error(&robot, &p, set, &bounds, Norm::Infinity)?;
+        prop_assert!(relative_error(error, 0.001 * ours) <= 1e-12);
+        // The other sets take 4n bounds or 5n alike.
+        prop_assert_eq!(
+            worst_case_error(&robot, &p, ParameterSet::All, &bounds, Norm::Two)?,
+            worst_case_error(&robot, &p, ParameterSet::All, &bounds[..4 * n], Norm::Two)?
+        );
+    }
+}
+
+#[test]
+fn pulley_radius_needs_pulleys_and_their_bounds() {
+    let robot = robots::aras_cam();
+    let p = Vector3::new(0.0, 0.0, -2.0);
+    let no_pulleys = "parameter set pulley-radius: the robot has no pulleys (no cable has a [cables.pulley] table)";
+    let set = ParameterSet::PulleyRadius;
+    assert_eq!("pulley-radius".parse::<ParameterSet>(), Ok(set));
+    let message = |r: dscr::Result<f64>| r.expect_err("an error").to_string();
+    assert_eq!(message(sensitivity(&robot, &p, set, Norm::Infinity)), no_pulleys);
+    assert_eq!(
+        message(worst_case_error(&robot, &p, set, &[0.001; 20], Norm::Infinity)),
+        no_pulleys
+    );
+    let map = sensitivity_map(&robot, set, Norm::Infinity, &[0.0], &[0.0], &[-2.0], &|_| {});
+    assert_eq!(map.expect_err("an error").to_string(), no_pulleys);
+
+    let pulley = dscr::winch::Pulley::new(0.03, [0.0, 0.0, 1.0]).expect("a pulley");
+    let cables = robot
+        .cables()
+        .iter()
+        .map(|c| c.clone().with_pulley(pulley))
+        .collect();
+    let robot = Robot::new("pulleys", cables).expect("a robot");
+    assert_eq!(
+        message(worst_case_error(&robot, &p, set, &[0.001; 16], Norm::Infinity)),
+        "expected 20 parameter bounds (x, y, z, l of each cable in turn; then r, the pulley radius, of each cable), got 16"
+    );
+    let mut bounds = [0.001; 20];
+    bounds[18] = -1.0;
+    assert_eq!(
+        message(worst_case_error(&robot, &p, set, &bounds, Norm::Infinity)),
+        "bound on r3 = -1 must be a finite number >= 0 (metres)"
+    );
+    // A 30 mm pulley over each anchor: at the centre, a larger radius lengthens every cable
+    // alike, so the end effector rises; the index is near 1 m per m (the arc adds about the
+    // wrap angle per metre of radius, the straight part pulls from a little further out).
+    let sigma = sensitivity(&robot, &p, set, Norm::Infinity).expect("an index");
+    assert!(sigma > 0.5 && sigma < 5.0, "{sigma}");
+    // On a swivel axis (below cable 1's anchor) there is no index.
+    let below_anchor = Vector3::new(-4.0, -3.0, -2.0);
+    assert!(matches!(
+        sensitivity(&robot, &below_anchor, ParameterSet::Lengths, Norm::Infinity),
+        Err(Error::PulleyPosition { cable: 1, .. })
+    ));
 }

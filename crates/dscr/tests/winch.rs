@@ -14,15 +14,6 @@ use dscr::{Cable, Robot};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
-/// A unit axis from two angles: any direction.
-fn axis(polar: f64, azimuth: f64) -> [f64; 3] {
-    [
-        polar.sin() * azimuth.cos(),
-        polar.sin() * azimuth.sin(),
-        polar.cos(),
-    ]
-}
-
 /// A position relative to the anchor at least `2 r` from the swivel axis and from the pulley.
 fn relative_position() -> impl Strategy<Value = (f64, [f64; 3], Vector3<f64>)> {
     (
@@ -35,7 +26,7 @@ fn relative_position() -> impl Strategy<Value = (f64, [f64; 3], Vector3<f64>)> {
         0.5..20.0f64,
     )
         .prop_filter_map("far enough from the axis", |(r, pol, az, x, y, z, scale)| {
-            let a = axis(pol, az);
+            let a = common::axis(pol, az);
             let p = Vector3::new(x, y, z) * scale;
             let along = Vector3::from(a).dot(&p);
             let rho = (p - Vector3::from(a) * along).norm();
@@ -242,42 +233,6 @@ proptest! {
     }
 }
 
-/// A random robot of the shared layouts, with a pulley (random radius and axis, the axis
-/// pointing up within 60 degrees) on some cables and a spool on every cable or none.
-fn winch_robot() -> impl Strategy<Value = (Robot, Vector3<f64>)> {
-    (
-        common::layout_and_position(),
-        proptest::collection::vec((any::<bool>(), 0.005..0.3f64, 0.0..1.0f64, 0.0..TAU), 8),
-        any::<bool>(),
-        0.0..2e-5f64,
-    )
-        .prop_map(|((layout, p), pulleys, spools, buildup)| {
-            let robot = layout.robot();
-            let cables: Vec<Cable> = robot
-                .cables()
-                .iter()
-                .zip(&pulleys)
-                .enumerate()
-                .map(|(i, (c, &(on, r, tilt, az)))| {
-                    let mut cable = c.clone();
-                    // Cable 1 always has one, so every case tests a pulley.
-                    if on || i == 0 {
-                        cable = cable.with_pulley(Pulley::new(r, axis(tilt, az)).unwrap());
-                    }
-                    if spools {
-                        // Motor angle 0 at the anchor: every length pays out, and the spool
-                        // radius grows with it.
-                        cable = cable.with_spool(
-                            Spool::new(0.03, 0.0).unwrap().with_buildup(buildup).unwrap(),
-                        );
-                    }
-                    cable
-                })
-                .collect();
-            (Robot::new("winches", cables).unwrap(), p)
-        })
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
@@ -285,7 +240,7 @@ proptest! {
     /// through the spools); the closed forms iterate to the model and are exact on the
     /// cables they use.
     #[test]
-    fn forward_kinematics_is_exact_on_exact_readings_with_pulleys((robot, truth) in winch_robot()) {
+    fn forward_kinematics_is_exact_on_exact_readings_with_pulleys((robot, truth) in common::winch_robot()) {
         let readings = match robot.inverse_kinematics(&truth) {
             Ok(r) => r,
             // A random pose on a pulley's swivel axis or in its circle has no path.

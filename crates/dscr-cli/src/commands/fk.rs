@@ -1,5 +1,7 @@
-//! `dscr fk`: cable-length readings to positions, with the diagnostics that say how far to
+//! `dscr fk`: cable-length readings (or motor angles) to positions, with the diagnostics that say how far to
 //! trust them.
+
+use std::cell::Cell;
 
 use anyhow::{Result, anyhow, bail};
 use dscr::Error;
@@ -7,8 +9,10 @@ use dscr::fk::{FkOptions, FkSolution, ForwardKinematics, Method};
 
 use crate::Outcome;
 use crate::args::{self, Io};
+use crate::csv_line::Header;
 use crate::csv_table;
 use crate::number;
+use crate::readings::{Converter, Kind};
 
 /// The validated settings of one `fk` run.
 pub struct Settings {
@@ -112,10 +116,18 @@ pub fn geometric_radius(radius: f64, given: Option<f64>) -> Result<f64> {
     }
 }
 
+/// Solves each row of readings: lengths `l1..ln` or motor angles `m1..mn` ([`Kind::of`]).
 pub fn run(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome> {
     let solver = solver(robot, settings)?;
-    let needed = super::length_columns(robot.cable_count());
-    csv_table::process(io, &needed, &columns(settings.method), |readings| {
+    let kind = Cell::new(Kind::Lengths);
+    let choose = |header: &Header| {
+        kind.set(Kind::of(robot, |name| header.find(name).is_some()).map_err(|e| anyhow!(e))?);
+        Ok(kind.get().names(robot.cable_count()))
+    };
+    let expected = Kind::Lengths.names(robot.cable_count());
+    let mut converter = Converter::new(robot);
+    csv_table::process_chosen(io, &expected, choose, &columns(settings.method), |values| {
+        let readings = converter.lengths(kind.get(), values)?;
         cells(&solver.solve(readings).map_err(|e| e.to_string())?)
     })
 }

@@ -96,14 +96,18 @@ pub fn run(args: Args) -> Result<Outcome> {
             norm,
             anchor_bound,
             length_bound,
+            pulley_radius_bound,
             map,
             heights,
             step,
             out,
             io,
         } => {
-            let settings =
-                sensitivity::Settings::new(&params, &norm, anchor_bound.zip(length_bound), map)?;
+            let bounds = sensitivity::Bounds::new(
+                anchor_bound.zip(length_bound),
+                pulley_radius_bound,
+            )?;
+            let settings = sensitivity::Settings::new(&params, &norm, bounds, map)?;
             match out {
                 Some(dir) if map => sensitivity::run_map(&robot, &settings, &heights, step, &dir),
                 _ => sensitivity::run_points(&robot, &settings, &io),
@@ -133,5 +137,5 @@ fn progress_bar(total: u64, unit: &str) -> indicatif::ProgressBar {
 
 /// The names `l1..ln` of the cable-length columns.
 fn length_columns(cable_count: usize) -> Vec<String> {
-    (1..=cable_count).map(|i| format!("l{i}")).collect()
+    crate::readings::Kind::Lengths.names(cable_count)
 }

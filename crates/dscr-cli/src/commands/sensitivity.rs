@@ -26,21 +26,57 @@ const MAP_SETS: [ParameterSet; 5] = [
     ParameterSet::All,
 ];
 
+/// The bounds of the `error_bound` columns (m), checked.
+#[derive(Debug, Clone, Copy)]
+pub struct Bounds {
+    anchor: f64,
+    length: f64,
+    pulley_radius: f64,
+}
+
+impl Bounds {
+    /// The bounds on each anchor coordinate and each length (none without them: no
+    /// `error_bound`), and on each pulley radius (default
+    /// [`DEFAULT_PULLEY_RADIUS_BOUND`](sensitivity::DEFAULT_PULLEY_RADIUS_BOUND)), in metres.
+    pub fn new(
+        anchor_length: Option<(f64, f64)>,
+        pulley_radius: Option<f64>,
+    ) -> Result<Option<Self>> {
+        let pulley_radius = pulley_radius.unwrap_or(sensitivity::DEFAULT_PULLEY_RADIUS_BOUND);
+        args::check("--pulley-radius-bound", pulley_radius, Rule::NonNegative("length"))?;
+        let Some((anchor, length)) = anchor_length else {
+            return Ok(None);
+        };
+        args::check("--anchor-bound", anchor, Rule::NonNegative("length"))?;
+        args::check("--length-bound", length, Rule::NonNegative("length"))?;
+        Ok(Some(Self {
+            anchor,
+            length,
+            pulley_radius,
+        }))
+    }
+
+    /// One bound per parameter of `robot` (m), in the library's order: x, y, z, l of each
+    /// cable, then with pulleys r of each cable.
+    fn per_parameter(&self, robot: &dscr::Robot) -> Vec<f64> {
+        let n = robot.cable_count();
+        let radii = if robot.has_pulleys() { n } else { 0 };
+        (0..n)
+            .flat_map(|_| [self.anchor, self.anchor, self.anchor, self.length])
+            .chain(std::iter::repeat_n(self.pulley_radius, radii))
+            .collect()
+    }
+}
+
 /// The validated settings of one `sensitivity` run.
 pub struct Settings {
     sets: Vec<ParameterSet>,
     norm: Norm,
-    /// Bounds on each anchor coordinate and each length (m).
-    bounds: Option<(f64, f64)>,
+    bounds: Option<Bounds>,
 }
 
 impl Settings {
-    pub fn new(
-        params: &[String],
-        norm: &str,
-        bounds: Option<(f64, f64)>,
-        map: bool,
-    ) -> Result<Self> {
+    pub fn new(params: &[String], norm: &str, bounds: Option<Bounds>, map: bool) -> Result<Self> {
         let mut sets = Vec::new();
         for name in params {
             let set: ParameterSet = name.trim().parse().context("--params")?;
@@ -55,15 +91,19 @@ impl Settings {
                 vec![ParameterSet::All]
             };
         }
-        if let Some((anchor, length)) = bounds {
-            args::check("--anchor-bound", anchor, Rule::NonNegative("length"))?;
-            args::check("--length-bound", length, Rule::NonNegative("length"))?;
-        }
         Ok(Self {
             sets,
             norm: norm.parse().context("--norm")?,
             bounds,
         })
+    }
+
+    /// Checks that `robot` has every set's parameters (the pulley radii need pulleys).
+    fn check_for(&self, robot: &dscr::Robot) -> Result<()> {
+        for set in &self.sets {
+            set.check_for(robot).context("--params")?;
+        }
+        Ok(())
     }
 
     /// The name of `prefix`'s column for `set`: plain with one set, suffixed with several.
@@ -84,11 +124,8 @@ pub fn run_points(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<O
         .iter()
         .map(|&s| settings.column("sigma", s))
         .collect();
-    let bounds = settings.bounds.map(|(anchor, length)| {
-        (0..robot.cable_count())
-            .flat_map(|_| [anchor, anchor, anchor, length])
-            .collect::<Vec<f64>>()
-    });
+    settings.check_for(robot)?;
+    let bounds = settings.bounds.map(|b| b.per_parameter(robot));
     if bounds.is_some() {
         columns.extend(
             settings
@@ -127,6 +164,7 @@ pub fn run_map(
     step: Option<f64>,
     dir: &Path,
 ) -> Result<Outcome> {
+    settings.check_for(robot)?;
     let workspace = robot.workspace_or_default();
     let grid = map_grid(robot, heights, step)?;
     output::writable_dir("--out", dir)?;

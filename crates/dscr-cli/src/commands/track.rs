@@ -1,19 +1,21 @@
-//! `dscr track`: forward kinematics on a live stream of encoder readings, one line in, one line
+//! `dscr track`: forward kinematics on a live stream of encoder readings (lengths or motor
+//! angles), one line in, one line
 //! out, each flushed as soon as no further input is waiting.
 
 use std::io::{BufReader, Read, Write};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use dscr::fk::{FkSolution, ForwardKinematics};
 
 use super::fk::{self, Settings};
 use crate::Outcome;
 use crate::args::{Io, StreamFormat};
-use crate::csv_line::{self, Layout, Lines, Slot, quote, row_at, unquote_text};
+use crate::csv_line::{self, Header, Layout, Lines, Slot, quote, row_at, unquote_text};
 use crate::csv_table::{open_input, open_io};
 use crate::json_line;
 use crate::number;
 use crate::output::Output;
+use crate::readings::{Converter, Kind};
 
 /// Bytes read from the input at a time. Lines that have arrived together are solved together
 /// and flushed once; a line that arrives alone is flushed alone.
@@ -34,7 +36,7 @@ pub fn run(
     // is answered, and a stream stopped by Ctrl-C keeps what it answered.
     let mut output = open_io(io, Output::live)?;
     let (source, input) = open_input(io.input.as_deref())?;
-    let mut tracker = Tracker::new(solver.as_ref(), robot.cable_count());
+    let mut tracker = Tracker::new(solver.as_ref(), robot);
     let outcome = tracker.run(
         &source,
         format,
@@ -49,22 +51,24 @@ pub fn run(
 /// state of the lines.
 pub struct Tracker<'a> {
     tracker: dscr::fk::Tracker<&'a dyn ForwardKinematics>,
-    cables: usize,
+    robot: &'a dscr::Robot,
     failed: usize,
-    /// Reused per line: the fields' byte ranges and the readings.
+    /// Reused per line: the fields' byte ranges, the values read and their length readings.
     spans: Vec<(usize, usize)>,
     readings: Vec<f64>,
+    converter: Converter<'a>,
 }
 
 impl<'a> Tracker<'a> {
-    /// A tracker for a robot of `cables` cables solved by `solver`.
-    pub fn new(solver: &'a dyn ForwardKinematics, cables: usize) -> Self {
+    /// A tracker for `robot` solved by `solver`.
+    pub fn new(solver: &'a dyn ForwardKinematics, robot: &'a dscr::Robot) -> Self {
         Self {
             tracker: dscr::fk::Tracker::new(solver),
-            cables,
+            robot,
             failed: 0,
             spans: Vec::new(),
             readings: Vec::new(),
+            converter: Converter::new(robot),
         }
     }
 
@@ -82,11 +86,18 @@ impl<'a> Tracker<'a> {
         let mut layout = None;
         let mut out = String::new();
         let mut number = 0usize;
+        let cables = self.robot.cable_count();
         if format == StreamFormat::Csv {
-            let needed = super::length_columns(self.cables);
+            let expected = Kind::Lengths.names(cables);
             let added = fk::columns(self.tracker.solver().method());
-            let (l, header) = Layout::read(source, &mut lines, &needed, &added)?;
-            layout = Some(l);
+            let robot = self.robot;
+            let mut kind = Kind::Lengths;
+            let choose = |header: &Header| {
+                kind = Kind::of(robot, |name| header.find(name).is_some()).map_err(|e| anyhow!(e))?;
+                Ok(kind.names(cables))
+            };
+            let (l, header) = Layout::read(source, &mut lines, &expected, choose, &added)?;
+            layout = Some((l, kind));
             output.write_all(header.as_bytes())?;
             if !lines.pending() {
                 output.flush()?;
@@ -100,7 +111,7 @@ impl<'a> Tracker<'a> {
             let text = String::from_utf8_lossy(bytes);
             out.clear();
             let result = match &layout {
-                Some(l) => self.csv_line(l, &text, line, &mut out),
+                Some((l, kind)) => self.csv_line(l, *kind, &text, line, &mut out),
                 None => self.json_line(&text, &mut out),
             };
             if let Err(message) = result {
@@ -122,9 +133,8 @@ impl<'a> Tracker<'a> {
         output.flush()?;
         if format == StreamFormat::Jsonl && number == 0 {
             bail!(
-                "{source} is empty: expected one JSON object per line, with numbers l1..l{} or \
-                 an array lengths",
-                self.cables
+                "{source} is empty: expected one JSON object per line, with numbers l1..l{cables} \
+                 or an array lengths (or motor angles m1..m{cables})"
             );
         }
         Ok(if self.failed == 0 {
@@ -134,9 +144,11 @@ impl<'a> Tracker<'a> {
         })
     }
 
-    /// The solution for `readings` ([`dscr::fk::Tracker::update`]), or its error's message.
-    fn solve(&mut self, readings: &[f64]) -> Result<FkSolution, String> {
-        self.tracker.update(readings).map_err(|e| e.to_string())
+    /// The solution for the values of `self.readings` of `kind` ([`dscr::fk::Tracker::update`]
+    /// on their length readings), or its error's message.
+    fn solve(&mut self, kind: Kind) -> Result<FkSolution, String> {
+        let lengths = self.converter.lengths(kind, &self.readings)?;
+        self.tracker.update(lengths).map_err(|e| e.to_string())
     }
 
     /// One CSV sample of line `line`: its fields with the outputs (or the error) in place,
@@ -144,6 +156,7 @@ impl<'a> Tracker<'a> {
     fn csv_line(
         &mut self,
         layout: &Layout,
+        kind: Kind,
         text: &str,
         line: usize,
         out: &mut String,
@@ -160,12 +173,9 @@ impl<'a> Tracker<'a> {
                 self.spans.len(),
                 layout.width
             )),
-            Ok(()) => self.csv_readings(layout, text).and_then(|()| {
-                let readings = std::mem::take(&mut self.readings);
-                let solution = self.solve(&readings);
-                self.readings = readings;
-                solution
-            }),
+            Ok(()) => self
+                .csv_readings(layout, kind, text)
+                .and_then(|()| self.solve(kind)),
         };
         for (k, slot) in layout.slots.iter().enumerate() {
             if k > 0 {
@@ -194,9 +204,10 @@ impl<'a> Tracker<'a> {
         result.map(|_| ())
     }
 
-    /// The readings l1..ln of a CSV sample into `self.readings`.
-    fn csv_readings(&mut self, layout: &Layout, text: &str) -> Result<(), String> {
+    /// The readings of `kind` (l1..ln or m1..mn) of a CSV sample into `self.readings`.
+    fn csv_readings(&mut self, layout: &Layout, kind: Kind, text: &str) -> Result<(), String> {
         self.readings.clear();
+        let prefix = kind.prefix();
         for (i, &k) in layout.inputs.iter().enumerate() {
             let field = self
                 .spans
@@ -205,7 +216,7 @@ impl<'a> Tracker<'a> {
                 .unwrap_or_default();
             let value = match number::parse_fast(field) {
                 Some(v) => v,
-                None => number::parse(&format!("l{}", i + 1), &unquote_text(field))?,
+                None => number::parse(&format!("{prefix}{}", i + 1), &unquote_text(field))?,
             };
             self.readings.push(value);
         }
@@ -215,8 +226,10 @@ impl<'a> Tracker<'a> {
     /// One JSON sample: the object with the outputs (or the error) added, into `out`.
     fn json_line(&mut self, text: &str, out: &mut String) -> Result<(), String> {
         let object = json_line::parse(text);
-        let result = json_line::readings(text, &object, self.cables)
-            .and_then(|readings| self.solve(&readings));
+        let result = json_line::readings(text, &object, self.robot).and_then(|(kind, values)| {
+            self.readings = values;
+            self.solve(kind)
+        });
         out.push_str(&json_line::answer(object, &result)?);
         result.map(|_| ())
     }

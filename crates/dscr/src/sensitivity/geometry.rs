@@ -15,9 +15,11 @@ const AT_ANCHOR: f64 = 1e-9;
 /// counts as in it.
 const IN_VERTICAL_PLANE: f64 = 1e-12;
 
-/// The nominal anchors and their best-fit plane, prepared once per robot.
+/// The robot, its nominal anchors and their best-fit plane, prepared once per robot.
 #[derive(Debug, Clone)]
-pub(crate) struct SensitivityGeometry {
+pub(crate) struct SensitivityGeometry<'a> {
+    /// The robot, whose cable models give the paths.
+    pub(crate) robot: &'a Robot,
     /// Nominal anchors `A_i` (m), cable 1 first.
     pub(crate) anchors: Vec<Vector3<f64>>,
     /// A point of the best-fit plane (m).
@@ -29,11 +31,12 @@ pub(crate) struct SensitivityGeometry {
     span: f64,
 }
 
-impl SensitivityGeometry {
-    pub(crate) fn new(robot: &Robot) -> Self {
+impl<'a> SensitivityGeometry<'a> {
+    pub(crate) fn new(robot: &'a Robot) -> Self {
         let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
         let plane = AnchorPlane::fit(&anchors);
         Self {
+            robot,
             anchors,
             origin: plane.centroid,
             normal: plane.normal,

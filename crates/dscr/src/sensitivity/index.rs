@@ -21,7 +21,8 @@ use crate::sensitivity::zonotope::zonotope_max_norm;
 /// - [`Norm::Two`]: the largest singular value of `J_S`.
 ///
 /// `f64::INFINITY` where the Jacobian is singular. Fails as
-/// [`crate::sensitivity::jacobians`] does.
+/// [`crate::sensitivity::jacobians`] does, and with [`Error::NoPulleys`] for
+/// [`ParameterSet::PulleyRadius`] on a robot without pulleys.
 ///
 /// # Example
 ///
@@ -43,6 +44,7 @@ pub fn sensitivity(
     set: ParameterSet,
     norm: Norm,
 ) -> Result<f64> {
+    set.check_for(robot)?;
     let geometry = SensitivityGeometry::new(robot);
     Ok(index(
         &FirstOrder::at(&geometry, position)?,
@@ -56,12 +58,15 @@ pub fn sensitivity(
 /// at most its bound: the index of `J_S D`, `D = diag(bounds)` restricted to `set`.
 ///
 /// `bounds` (m) holds one bound per parameter, all 4n in the order of eq. 9
-/// (`x1, y1, z1, l1, ..., xn, yn, zn, ln`); those outside `set` are checked but not used. With
-/// [`Norm::Infinity`] this is the guaranteed first-order error bound for independent errors
-/// within `+-bounds`. `f64::INFINITY` where the Jacobian is singular.
+/// (`x1, y1, z1, l1, ..., xn, yn, zn, ln`), then for a robot with pulleys optionally (for
+/// [`ParameterSet::PulleyRadius`] necessarily) the n pulley radii's `r1, ..., rn`; those
+/// outside `set` are checked but not used. With [`Norm::Infinity`] this is the guaranteed
+/// first-order error bound for independent errors within `+-bounds`. `f64::INFINITY` where
+/// the Jacobian is singular.
 ///
 /// Fails on a wrong number of bounds, a negative or non-finite bound (naming the parameter),
-/// or a position [`crate::sensitivity::jacobians`] rejects.
+/// a set the robot does not have (as [`sensitivity`]), or a position
+/// [`crate::sensitivity::jacobians`] rejects.
 ///
 /// # Example
 ///
@@ -83,7 +88,8 @@ pub fn worst_case_error(
     bounds: &[f64],
     norm: Norm,
 ) -> Result<f64> {
-    check_bounds(bounds, robot.cable_count())?;
+    set.check_for(robot)?;
+    check_bounds(bounds, robot, set)?;
     let geometry = SensitivityGeometry::new(robot);
     Ok(index(
         &FirstOrder::at(&geometry, position)?,
@@ -103,18 +109,19 @@ pub(crate) fn index(
     if first_order.singular {
         return f64::INFINITY;
     }
+    let n = first_order.cable_count();
     let generators: Vec<Vector3<f64>> = match bounds {
         None => first_order
             .columns()
             .enumerate()
-            .filter(|(parameter, _)| set.covers(*parameter))
+            .filter(|(parameter, _)| set.covers(*parameter, n))
             .map(|(_, column)| column)
             .collect(),
         Some(bounds) => first_order
             .columns()
             .zip(bounds)
             .enumerate()
-            .filter(|(parameter, _)| set.covers(*parameter))
+            .filter(|(parameter, _)| set.covers(*parameter, n))
             .map(|(_, (column, bound))| column * *bound)
             .collect(),
     };
@@ -144,24 +151,41 @@ fn largest_singular_value(columns: &[Vector3<f64>]) -> f64 {
     largest_eigenvalue.max(0.0).sqrt() * scale
 }
 
-fn check_bounds(bounds: &[f64], cable_count: usize) -> Result<()> {
-    if bounds.len() != PER_CABLE * cable_count {
+/// Checks `bounds` (m) for `set` on `robot`: 4n of them, or 5n with the pulley radii (which
+/// [`ParameterSet::PulleyRadius`] needs), each finite and >= 0.
+fn check_bounds(bounds: &[f64], robot: &Robot, set: ParameterSet) -> Result<()> {
+    let geometric = PER_CABLE * robot.cable_count();
+    let with_radii = geometric + robot.cable_count();
+    let count_ok = if set == ParameterSet::PulleyRadius {
+        bounds.len() == with_radii
+    } else {
+        bounds.len() == geometric || (robot.has_pulleys() && bounds.len() == with_radii)
+    };
+    if !count_ok {
+        let radii = set == ParameterSet::PulleyRadius;
         return Err(Error::BoundCount {
-            expected: PER_CABLE * cable_count,
+            expected: if radii { with_radii } else { geometric },
             found: bounds.len(),
+            radii,
         });
     }
-    let invalid = bounds
+    let component = |k: usize| match COMPONENTS.get(k % PER_CABLE) {
+        Some(&c) if k < geometric => (k / PER_CABLE + 1, c),
+        _ => (k - geometric + 1, "r"),
+    };
+    match bounds
         .iter()
-        .zip(COMPONENTS.iter().cycle())
         .enumerate()
-        .find(|(_, (b, _))| !(b.is_finite() && **b >= 0.0));
-    match invalid {
-        Some((k, (&value, &component))) => Err(Error::InvalidBound {
-            cable: k / PER_CABLE + 1,
-            component,
-            value,
-        }),
+        .find(|(_, b)| !(b.is_finite() && **b >= 0.0))
+    {
+        Some((k, &value)) => {
+            let (cable, component) = component(k);
+            Err(Error::InvalidBound {
+                cable,
+                component,
+                value,
+            })
+        }
         None => Ok(()),
     }
 }

@@ -1,11 +1,18 @@
-//! The Jacobians of the differentiated inverse kinematics (THEORY.md eqs. 5-9).
+//! The Jacobians of the differentiated inverse kinematics (THEORY.md eqs. 5-9), with each
+//! cable's model ([`crate::winch`]).
 //!
 //! Differentiating `|P - A_i|^2 = l_i^2` gives `(P - A_i) . dP = (P - A_i) . dA_i + l_i dl_i`,
 //! stacked over the cables `Jx dP = Jp dp` (eq. 7), and for n >= 3 cables the least-squares
 //! first-order position error `dP = J dp` with `J = Jx^+ Jp`, `Jx^+` the pseudo-inverse.
 //!
+//! Over a pulley the length's gradient is the unit vector `u_i` from the exit point `C_i` to
+//! `P` (with respect to the anchor its negative, with respect to the pulley radius `r_i` the
+//! path's `d_radius`), so the row of cable i is `w_i = P - C_i` (the straight part, of length
+//! `f_i`): `w_i . dP = w_i . dA_i + f_i dl_i - f_i d_radius_i dr_i`. For a straight cable
+//! `C_i = A_i` and `f_i = l_i`: the paper's equation, unchanged.
+//!
 //! `Jp` is block-diagonal, so column `4 i + k` of `J` is column i of `Jx^+` times the single
-//! entry `v_i[k]` of `Jp`: the four columns of a cable are parallel. The pseudo-inverse comes
+//! entry `v_i[k]` of `Jp`: the columns of a cable are parallel. The pseudo-inverse comes
 //! from the singular value decomposition of `Jx` itself (the eigenvectors of `Jx^T Jx`, and
 //! the singular values as the lengths `|Jx v|`, which stay accurate when the smallest one is
 //! far below round-off of the Gram matrix), not from the normal equations, whose condition
@@ -26,17 +33,21 @@ const SINGULAR_TOLERANCE: f64 = 1e-12;
 /// The Jacobians of `Jx dP = Jp dp` at one position (eq. 8) and `J = Jx^+ Jp` (eq. 7).
 ///
 /// Parameters are ordered `x1, y1, z1, l1, ..., xn, yn, zn, ln` (eq. 9): nominal anchor
-/// coordinates and cable lengths, all in metres, so `J` is dimensionless (metres of position
-/// per metre of parameter error).
+/// coordinates and cable lengths, then for a robot with pulleys the pulley radii
+/// `r1, ..., rn` (zero columns for cables without one), all in metres, so `J` is
+/// dimensionless (metres of position per metre of parameter error).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Jacobians {
-    /// `Jx` (n x 3, m): row i is `(P - A_i)^T`.
+    /// `Jx` (n x 3, m): row i is `(P - C_i)^T`, `C_i` the exit point (the anchor `A_i` for a
+    /// straight cable).
     pub jx: DMatrix<f64>,
-    /// `Jp` (n x 4n, m): block-diagonal, block i is `v_i = [x - x_i, y - y_i, z - z_i, l_i]`
-    /// with `l_i = |P - A_i|`, the nominal anchors' lengths.
+    /// `Jp` (n x 4n, or n x 5n with pulleys; m): block i (columns `4i .. 4i + 4`) is
+    /// `v_i = [x - cx_i, y - cy_i, z - cz_i, f_i]` with `f_i = |P - C_i|` the straight part's
+    /// length (for a straight cable `l_i = |P - A_i|`), and with pulleys column `4n + i` holds
+    /// `-f_i d_radius_i`.
     pub jp: DMatrix<f64>,
-    /// `J = Jx^+ Jp` (3 x 4n, dimensionless): `dP = J dp` to first order, the least-squares
-    /// solution when n > 3. All zeros when [`Jacobians::singular`].
+    /// `J = Jx^+ Jp` (3 x 4n, or 3 x 5n with pulleys; dimensionless): `dP = J dp` to first
+    /// order, the least-squares solution when n > 3. All zeros when [`Jacobians::singular`].
     ///
     /// For n > 3 this is the paper's unweighted least squares on the squared-length equations.
     /// It is the exact first-order move for consistent errors (lengths some pose of the
@@ -51,10 +62,11 @@ pub struct Jacobians {
     pub singular: bool,
 }
 
-/// The Jacobians at `position` (m) with the robot's nominal anchors.
+/// The Jacobians at `position` (m) with the robot's nominal anchors and cable models.
 ///
-/// Fails when `position` is not finite, is at an anchor (within 1e-9 of the span), or is not
-/// below the anchors: on or above their best-fit plane (for a vertical plane, in it).
+/// Fails when `position` is not finite, is at an anchor (within 1e-9 of the span), is not
+/// below the anchors (on or above their best-fit plane; for a vertical plane, in it), or has
+/// no path over some cable's pulley (on its swivel axis, within its circle).
 ///
 /// # Example
 ///
@@ -78,10 +90,13 @@ pub fn jacobians(robot: &Robot, position: &Vector3<f64>) -> Result<Jacobians> {
 /// `Jx`, the blocks of `Jp` and the columns of `Jx^+` at one position.
 #[derive(Debug, Clone)]
 pub(crate) struct FirstOrder {
-    /// `P - A_i` (m): row i of `Jx` and the first three entries of `v_i`.
+    /// `P - C_i` (m): row i of `Jx` and the first three entries of `v_i`.
     rows: Vec<Vector3<f64>>,
-    /// `l_i = |P - A_i|` (m): the last entry of `v_i`.
+    /// `f_i = |P - C_i|` (m): the last entry of `v_i`.
     lengths: Vec<f64>,
+    /// `d l_i / d r_i` (m/m) of each cable's pulley, when the robot has pulleys (0 for a
+    /// cable without one); empty without pulleys.
+    d_radius: Vec<f64>,
     /// Column i of `Jx^+` (1/m); zeros when singular.
     directions: Vec<Vector3<f64>>,
     pub(crate) singular: bool,
@@ -91,7 +106,16 @@ impl FirstOrder {
     /// The first-order quantities at `position` (m), checked by `geometry`.
     pub(crate) fn at(geometry: &SensitivityGeometry, position: &Vector3<f64>) -> Result<Self> {
         geometry.check(position)?;
-        let rows: Vec<Vector3<f64>> = geometry.anchors.iter().map(|a| position - a).collect();
+        let robot = geometry.robot;
+        let paths = (0..robot.cable_count())
+            .map(|i| robot.cable_path(i, position))
+            .collect::<Result<Vec<_>>>()?;
+        let rows: Vec<Vector3<f64>> = paths.iter().map(|path| position - path.exit).collect();
+        let d_radius = if robot.has_pulleys() {
+            paths.iter().map(|path| path.d_radius).collect()
+        } else {
+            Vec::new()
+        };
         // Scaled exactly to unit size, so that no product overflows whatever the coordinates.
         let scale = binary_scale(rows.iter().map(|r| r.amax()).fold(0.0, f64::max));
         let unit_rows: Vec<Vector3<f64>> = rows.iter().map(|r| r / scale).collect();
@@ -109,6 +133,7 @@ impl FirstOrder {
         Ok(Self {
             rows,
             lengths,
+            d_radius,
             directions,
             singular,
         })
@@ -126,19 +151,38 @@ impl FirstOrder {
             .map(|(r, &l)| [r.x, r.y, r.z, l])
     }
 
-    /// The 4n columns of `J` (dimensionless) in the order of eq. 9: column `4 i + k` is
-    /// column i of `Jx^+` times `v_i[k]`.
+    /// Number of parameters: 4n, or 5n with the pulley radii.
+    pub(crate) fn parameter_count(&self) -> usize {
+        PER_CABLE * self.cable_count() + self.d_radius.len()
+    }
+
+    /// The columns of `J` (dimensionless) in the order of eq. 9: column `4 i + k` is column i
+    /// of `Jx^+` times `v_i[k]`; then, with pulleys, column `4n + i` is column i of `Jx^+`
+    /// times `-f_i d_radius_i`.
     pub(crate) fn columns(&self) -> impl Iterator<Item = Vector3<f64>> + '_ {
-        self.directions
+        let cables = self
+            .directions
             .iter()
             .zip(self.blocks())
-            .flat_map(|(direction, v)| v.map(|entry| direction * entry))
+            .flat_map(|(direction, v)| v.map(|entry| direction * entry));
+        let radii = self
+            .directions
+            .iter()
+            .zip(self.radius_entries())
+            .map(|(direction, entry)| direction * entry);
+        cables.chain(radii)
+    }
+
+    /// The entries `-f_i d_radius_i` (m) of `Jp`'s pulley-radius columns, cable 1 first;
+    /// none without pulleys.
+    fn radius_entries(&self) -> impl Iterator<Item = f64> + '_ {
+        self.d_radius.iter().zip(&self.lengths).map(|(d, f)| -f * d)
     }
 
     fn jacobians(&self) -> Jacobians {
         let n = self.cable_count();
         let mut jx = DMatrix::zeros(n, 3);
-        let mut jp = DMatrix::zeros(n, PER_CABLE * n);
+        let mut jp = DMatrix::zeros(n, self.parameter_count());
         let rows = jx.row_iter_mut().zip(jp.row_iter_mut());
         for (i, ((mut jx_row, mut jp_row), v)) in rows.zip(self.blocks()).enumerate() {
             // Row i of `Jx` is the first three entries of `v_i`; row i of `Jp` holds `v_i`
@@ -150,7 +194,10 @@ impl FirstOrder {
                 *out = entry;
             }
         }
-        let mut j = DMatrix::zeros(3, PER_CABLE * n);
+        for (i, entry) in self.radius_entries().enumerate() {
+            jp[(i, PER_CABLE * n + i)] = entry;
+        }
+        let mut j = DMatrix::zeros(3, self.parameter_count());
         for (mut out, column) in j.column_iter_mut().zip(self.columns()) {
             for (out, entry) in out.iter_mut().zip(column.iter()) {
                 *out = *entry;

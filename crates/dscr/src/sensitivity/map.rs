@@ -73,9 +73,10 @@ impl SensitivityMap {
 /// Calls `progress(k)` each time `k` more points are done (one call per row of `xs.len()`
 /// points, from whichever thread finished it), so the calls sum to the grid size.
 ///
-/// Fails when a coordinate is not finite, or no point of the grid at some height is below the
-/// anchors (for the built-in robot: a height `>= 0`). Points where the index is undefined
-/// (exactly at an anchor) or unbounded get `f64::INFINITY`.
+/// Fails when a coordinate is not finite, no point of the grid at some height is below the
+/// anchors (for the built-in robot: a height `>= 0`), or the robot lacks the set (the pulley
+/// radii of a robot without pulleys). Points where the index is undefined (exactly at an
+/// anchor, on a pulley's swivel axis or within its circle) or unbounded get `f64::INFINITY`.
 ///
 /// # Example
 ///
@@ -105,6 +106,7 @@ pub fn sensitivity_map(
             return Err(Error::NonFiniteGrid { axis, index, value });
         }
     }
+    set.check_for(robot)?;
     let geometry = SensitivityGeometry::new(robot);
     if !xs.is_empty() && !ys.is_empty() {
         let any_below = |z: f64| {

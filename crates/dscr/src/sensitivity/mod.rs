@@ -35,5 +35,5 @@ pub use index::{sensitivity, worst_case_error};
 pub use jacobian::{Jacobians, jacobians};
 pub use map::{SensitivityMap, sensitivity_map};
 pub use map_grid::MapGrid;
-pub use parameters::{Norm, ParameterSet};
+pub use parameters::{DEFAULT_PULLEY_RADIUS_BOUND, Norm, ParameterSet};
 pub use zonotope::zonotope_max_norm;

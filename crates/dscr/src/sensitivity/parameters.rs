@@ -4,6 +4,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, Result};
+use crate::robot::Robot;
 
 /// Parameters per cable, in the order of THEORY.md eq. 9: anchor `x_i`, `y_i`, `z_i`, then the
 /// length `l_i`.
@@ -13,7 +14,8 @@ pub(crate) const PER_CABLE: usize = 4;
 pub(crate) const COMPONENTS: [&str; PER_CABLE] = ["x", "y", "z", "l"];
 
 /// A subset of the 4n geometric parameters `x1, y1, z1, l1, ..., xn, yn, zn, ln` (eq. 9), all
-/// in metres: the nominal anchor coordinates and the cable lengths.
+/// in metres: the nominal anchor coordinates and the cable lengths; for a robot with pulleys
+/// also of the n pulley radii `r1, ..., rn` (m), parameters `4n .. 5n` after them.
 ///
 /// # Example
 ///
@@ -37,12 +39,24 @@ pub enum ParameterSet {
     AnchorZ,
     /// Every anchor coordinate `x_i, y_i, z_i` (m): the installation error.
     Anchors,
-    /// All 4n parameters.
+    /// All 4n anchor and length parameters (not the pulley radii, a set of their own).
     All,
+    /// The pulley radii `r_i` (m), parameters `4n + i`: how far the end effector moves per
+    /// metre of error in the radius the model takes for each pulley (the groove's radius plus
+    /// half the cable's diameter). Only for a robot with pulleys; a cable without one has a
+    /// zero column. The CLI's default bound on each is
+    /// [`DEFAULT_PULLEY_RADIUS_BOUND`].
+    PulleyRadius,
 }
 
+/// A default bound on a pulley radius's error (m): 0.5 mm, about half the diameter of a cable
+/// of 1 mm, for the uncertainty of where the cable rides in the groove, which a drawing's
+/// groove radius does not say.
+pub const DEFAULT_PULLEY_RADIUS_BOUND: f64 = 0.0005;
+
 impl ParameterSet {
-    /// Every set, in the order of the CLI's help.
+    /// Every set every robot has, in the order of the CLI's help
+    /// ([`ParameterSet::PulleyRadius`], only for robots with pulleys, is not among them).
     pub const ALL: [ParameterSet; 6] = [
         ParameterSet::Lengths,
         ParameterSet::AnchorX,
@@ -52,7 +66,19 @@ impl ParameterSet {
         ParameterSet::All,
     ];
 
-    const NAMES: &'static str = "lengths, anchor-x, anchor-y, anchor-z, anchors, all";
+    /// [`ParameterSet::ALL`] and [`ParameterSet::PulleyRadius`].
+    pub const EVERY: [ParameterSet; 7] = [
+        ParameterSet::Lengths,
+        ParameterSet::AnchorX,
+        ParameterSet::AnchorY,
+        ParameterSet::AnchorZ,
+        ParameterSet::Anchors,
+        ParameterSet::All,
+        ParameterSet::PulleyRadius,
+    ];
+
+    const NAMES: &'static str =
+        "lengths, anchor-x, anchor-y, anchor-z, anchors, all, pulley-radius";
 
     /// The set's name in the CLI and in reports.
     pub fn name(self) -> &'static str {
@@ -63,6 +89,7 @@ impl ParameterSet {
             ParameterSet::AnchorZ => "anchor-z",
             ParameterSet::Anchors => "anchors",
             ParameterSet::All => "all",
+            ParameterSet::PulleyRadius => "pulley-radius",
         }
     }
 
@@ -75,12 +102,14 @@ impl ParameterSet {
             ParameterSet::AnchorZ => "anchor z coordinates",
             ParameterSet::Anchors => "all anchor coordinates",
             ParameterSet::All => "all parameters (anchors and lengths)",
+            ParameterSet::PulleyRadius => "pulley radii",
         }
     }
 
     /// Which of each cable's parameters (0 = x, 1 = y, 2 = z, 3 = l) the set covers.
     fn components(self) -> &'static [usize] {
         match self {
+            ParameterSet::PulleyRadius => &[],
             ParameterSet::Lengths => &[3],
             ParameterSet::AnchorX => &[0],
             ParameterSet::AnchorY => &[1],
@@ -90,20 +119,37 @@ impl ParameterSet {
         }
     }
 
-    /// Whether the set covers parameter `parameter` of the 4n (eq. 9: parameter `4 i + k` is
-    /// component k of cable i + 1).
-    pub(crate) fn covers(self, parameter: usize) -> bool {
-        self.components().contains(&(parameter % PER_CABLE))
+    /// Whether the set covers parameter `parameter` of a robot of `cable_count` cables (eq. 9:
+    /// parameter `4 i + k` is component k of cable i + 1; parameter `4n + i` is the pulley
+    /// radius of cable i + 1).
+    pub(crate) fn covers(self, parameter: usize, cable_count: usize) -> bool {
+        if parameter >= PER_CABLE * cable_count {
+            self == ParameterSet::PulleyRadius
+        } else {
+            self.components().contains(&(parameter % PER_CABLE))
+        }
     }
 
-    /// Indices into the 4n parameters (eq. 9: parameter `4 i + k` is component k of cable
-    /// i + 1) of the parameters in the set, in increasing order, for a robot of `cable_count`
-    /// cables.
+    /// Indices into the parameters (eq. 9: parameter `4 i + k` is component k of cable i + 1;
+    /// parameter `4n + i` is the pulley radius of cable i + 1) of the parameters in the set,
+    /// in increasing order, for a robot of `cable_count` cables.
     pub fn columns(self, cable_count: usize) -> Vec<usize> {
+        if self == ParameterSet::PulleyRadius {
+            return (PER_CABLE * cable_count..(PER_CABLE + 1) * cable_count).collect();
+        }
         let components = self.components();
         (0..cable_count)
             .flat_map(|cable| components.iter().map(move |k| PER_CABLE * cable + k))
             .collect()
+    }
+
+    /// Checks that `robot` has the parameters of the set: [`ParameterSet::PulleyRadius`] needs
+    /// a robot with a pulley on at least one cable ([`Error::NoPulleys`] otherwise).
+    pub fn check_for(self, robot: &Robot) -> Result<()> {
+        if self == ParameterSet::PulleyRadius && !robot.has_pulleys() {
+            return Err(Error::NoPulleys { set: self.name() });
+        }
+        Ok(())
     }
 }
 
@@ -117,7 +163,7 @@ impl FromStr for ParameterSet {
     type Err = Error;
 
     fn from_str(s: &str) -> Result<Self> {
-        ParameterSet::ALL
+        ParameterSet::EVERY
             .into_iter()
             .find(|set| set.name() == s)
             .ok_or_else(|| Error::UnknownParameterSet {

@@ -10,6 +10,7 @@
 
 use std::f64::consts::TAU;
 
+use dscr::winch::{Pulley, Spool};
 use dscr::{Cable, Robot};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -211,4 +212,49 @@ pub fn distances(robot: &Robot, p: &Vector3<f64>) -> Vec<f64> {
             (d.x * d.x + d.y * d.y + d.z * d.z).sqrt()
         })
         .collect()
+}
+
+/// A unit axis from two angles: any direction.
+pub fn axis(polar: f64, azimuth: f64) -> [f64; 3] {
+    [
+        polar.sin() * azimuth.cos(),
+        polar.sin() * azimuth.sin(),
+        polar.cos(),
+    ]
+}
+
+/// A random robot of the shared layouts, with a pulley (random radius and axis, the axis
+/// pointing up within 60 degrees) on some cables and a spool on every cable or none.
+pub fn winch_robot() -> impl Strategy<Value = (Robot, Vector3<f64>)> {
+    (
+        layout_and_position(),
+        proptest::collection::vec((any::<bool>(), 0.005..0.3f64, 0.0..1.0f64, 0.0..TAU), 8),
+        any::<bool>(),
+        0.0..2e-5f64,
+    )
+        .prop_map(|((layout, p), pulleys, spools, buildup)| {
+            let robot = layout.robot();
+            let cables: Vec<Cable> = robot
+                .cables()
+                .iter()
+                .zip(&pulleys)
+                .enumerate()
+                .map(|(i, (c, &(on, r, tilt, az)))| {
+                    let mut cable = c.clone();
+                    // Cable 1 always has one, so every case tests a pulley.
+                    if on || i == 0 {
+                        cable = cable.with_pulley(Pulley::new(r, axis(tilt, az)).unwrap());
+                    }
+                    if spools {
+                        // Motor angle 0 at the anchor: every length pays out, and the spool
+                        // radius grows with it.
+                        cable = cable.with_spool(
+                            Spool::new(0.03, 0.0).unwrap().with_buildup(buildup).unwrap(),
+                        );
+                    }
+                    cable
+                })
+                .collect();
+            (Robot::new("winches", cables).unwrap(), p)
+        })
 }

@@ -51,7 +51,7 @@ pub(super) fn track_task<'a>(
     }
     let solver = Method::Nonlinear.solver(robot, FkOptions::for_robot(robot))?;
     let stream = |output: &mut Vec<u8>| {
-        Tracker::new(solver.as_ref(), n).run(
+        Tracker::new(solver.as_ref(), robot).run(
             "the bench stream",
             StreamFormat::Csv,
             BufReader::new(text.as_bytes()),
