@@ -68,7 +68,7 @@ pub fn readings(
         if let Some(name) = names.iter().find(|n| object.contains_key(n.as_str())) {
             return Err(format!(
                 "the object has both lengths and {name}: give the readings once, as l1..l{cables} \
-                 or as lengths (or as motor angles m1..m{cables})"
+                 or as lengths"
             ));
         }
         let Ok(array) = serde_json::from_str::<Vec<Box<RawValue>>>(lengths.get()) else {
@@ -97,7 +97,11 @@ pub fn readings(
                         "{name} is missing (expected {}1..{}{cables}{})",
                         kind.prefix(),
                         kind.prefix(),
-                        if kind == Kind::Lengths { " or lengths" } else { "" }
+                        if kind == Kind::Lengths {
+                            " or lengths"
+                        } else {
+                            ""
+                        }
                     )
                 })
                 .and_then(|v| number(name, v.get()))

@@ -34,7 +34,10 @@ const POSITIONS: &str = "x,y,z\n0,0,-2\n1,-0.5,-2.5\n-2.1,1.3,-1.2\n2.4,2.2,-3.1
 
 /// `dscr --robot robot args` with `stdin`.
 fn on(robot: &Path, args: &[&str], stdin: &str) -> std::process::Output {
-    run_command(dscr().arg("--robot").arg(robot).args(args), stdin.as_bytes())
+    run_command(
+        dscr().arg("--robot").arg(robot).args(args),
+        stdin.as_bytes(),
+    )
 }
 
 /// The `(x, y, z)` of every row of the CSV `text`.
@@ -130,14 +133,24 @@ fn ik_adds_motor_angles_that_fk_and_track_read_back_to_the_positions() {
     let (header, _) = table(&ik_text);
     assert_eq!(
         header,
-        ["x", "y", "z", "l1", "l2", "l3", "l4", "m1", "m2", "m3", "m4", "error"]
+        [
+            "x", "y", "z", "l1", "l2", "l3", "l4", "m1", "m2", "m3", "m4", "error"
+        ]
     );
     let truth = positions(POSITIONS);
     let angles = select(&ik_text, &["m1", "m2", "m3", "m4"]);
     let lengths = select(&ik_text, &["l1", "l2", "l3", "l4"]);
     for (what, args, input) in [
-        ("fk on angles", &["fk", "--method", "nonlinear"][..], &angles),
-        ("fk on lengths", &["fk", "--method", "nonlinear"][..], &lengths),
+        (
+            "fk on angles",
+            &["fk", "--method", "nonlinear"][..],
+            &angles,
+        ),
+        (
+            "fk on lengths",
+            &["fk", "--method", "nonlinear"][..],
+            &lengths,
+        ),
         ("track on angles", &["track"][..], &angles),
     ] {
         let out = on(&robot, args, input);
@@ -218,7 +231,11 @@ fn a_position_without_a_pulley_path_is_its_rows_error() {
     let dir = tempfile::tempdir().expect("temp dir");
     let robot = write(dir.path(), "winches.toml", &example_robot_file());
     // Straight below cable 1's anchor: on its pulley's swivel axis.
-    let out = on(&robot, &["ik"], "id,x,y,z\na,0,0,-2\nb,-4,-3,-2\nc,1,1,-2\n");
+    let out = on(
+        &robot,
+        &["ik"],
+        "id,x,y,z\na,0,0,-2\nb,-4,-3,-2\nc,1,1,-2\n",
+    );
     assert_eq!(out.status.code(), Some(1));
     let (header, rows) = table(&stdout(&out));
     assert_eq!(rows.len(), 3);
@@ -237,7 +254,10 @@ fn a_position_without_a_pulley_path_is_its_rows_error() {
 fn geometric_with_pulleys_warns_straight_cable_model() {
     let dir = tempfile::tempdir().expect("temp dir");
     let robot = write(dir.path(), "winches.toml", &example_robot_file());
-    let lengths = select(&stdout(&on(&robot, &["ik"], POSITIONS)), &["l1", "l2", "l3", "l4"]);
+    let lengths = select(
+        &stdout(&on(&robot, &["ik"], POSITIONS)),
+        &["l1", "l2", "l3", "l4"],
+    );
     let out = on(&robot, &["fk", "--method", "geometric"], &lengths);
     let (header, rows) = table(&stdout(&out));
     let warning = column(&header, "warning");
@@ -270,12 +290,19 @@ fn sensitivity_of_the_pulley_radii() {
     assert!(sigma > 0.0, "{text}");
     // The default bound on each radius is half a millimetre.
     assert!((bound - 0.0005 * sigma).abs() <= 1e-12 * sigma, "{text}");
-    let out = on(&robot, &[&args[..], &["--pulley-radius-bound", "0.002"]].concat(), "x,y,z\n0,0,-2\n");
+    let out = on(
+        &robot,
+        &[&args[..], &["--pulley-radius-bound", "0.002"]].concat(),
+        "x,y,z\n0,0,-2\n",
+    );
     let (header, rows) = table(&stdout(&out));
     let bound = value(&header, &rows[0], "error_bound_pulley-radius");
     assert!((bound - 0.002 * sigma).abs() <= 1e-12 * sigma);
     // The built-in robot has no pulleys.
-    let out = run(&["sensitivity", "--params", "pulley-radius"], "x,y,z\n0,0,-2\n");
+    let out = run(
+        &["sensitivity", "--params", "pulley-radius"],
+        "x,y,z\n0,0,-2\n",
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(
         stderr(&out).contains(

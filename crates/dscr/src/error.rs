@@ -253,7 +253,9 @@ pub enum Error {
         trouble: crate::winch::PulleyTrouble,
     },
     /// Motor angles given for a cable that has no spool.
-    #[error("cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length")]
+    #[error(
+        "cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length"
+    )]
     NoSpool {
         /// Cable number, from 1.
         cable: usize,
@@ -344,9 +346,7 @@ pub enum Error {
         expected: &'static str,
     },
     /// A parameter set the robot does not have: the pulley radii of a robot without pulleys.
-    #[error(
-        "parameter set {set}: the robot has no pulleys (no cable has a [cables.pulley] table)"
-    )]
+    #[error("parameter set {set}: the robot has no pulleys (no cable has a [cables.pulley] table)")]
     NoPulleys {
         /// The set's name.
         set: &'static str,

@@ -1415,12 +1415,29 @@ fn pulley_radius_needs_pulleys_and_their_bounds() {
     let set = ParameterSet::PulleyRadius;
     assert_eq!("pulley-radius".parse::<ParameterSet>(), Ok(set));
     let message = |r: dscr::Result<f64>| r.expect_err("an error").to_string();
-    assert_eq!(message(sensitivity(&robot, &p, set, Norm::Infinity)), no_pulleys);
     assert_eq!(
-        message(worst_case_error(&robot, &p, set, &[0.001; 20], Norm::Infinity)),
+        message(sensitivity(&robot, &p, set, Norm::Infinity)),
         no_pulleys
     );
-    let map = sensitivity_map(&robot, set, Norm::Infinity, &[0.0], &[0.0], &[-2.0], &|_| {});
+    assert_eq!(
+        message(worst_case_error(
+            &robot,
+            &p,
+            set,
+            &[0.001; 20],
+            Norm::Infinity
+        )),
+        no_pulleys
+    );
+    let map = sensitivity_map(
+        &robot,
+        set,
+        Norm::Infinity,
+        &[0.0],
+        &[0.0],
+        &[-2.0],
+        &|_| {},
+    );
     assert_eq!(map.expect_err("an error").to_string(), no_pulleys);
 
     let pulley = dscr::winch::Pulley::new(0.03, [0.0, 0.0, 1.0]).expect("a pulley");
@@ -1431,7 +1448,13 @@ fn pulley_radius_needs_pulleys_and_their_bounds() {
         .collect();
     let robot = Robot::new("pulleys", cables).expect("a robot");
     assert_eq!(
-        message(worst_case_error(&robot, &p, set, &[0.001; 16], Norm::Infinity)),
+        message(worst_case_error(
+            &robot,
+            &p,
+            set,
+            &[0.001; 16],
+            Norm::Infinity
+        )),
         "expected 20 parameter bounds (x, y, z, l of each cable in turn; then r, the pulley radius, of each cable), got 16"
     );
     let mut bounds = [0.001; 20];

@@ -103,10 +103,8 @@ pub fn run(args: Args) -> Result<Outcome> {
             out,
             io,
         } => {
-            let bounds = sensitivity::Bounds::new(
-                anchor_bound.zip(length_bound),
-                pulley_radius_bound,
-            )?;
+            let bounds =
+                sensitivity::Bounds::new(anchor_bound.zip(length_bound), pulley_radius_bound)?;
             let settings = sensitivity::Settings::new(&params, &norm, bounds, map)?;
             match out {
                 Some(dir) if map => sensitivity::run_map(&robot, &settings, &heights, step, &dir),

@@ -43,7 +43,11 @@ impl Bounds {
         pulley_radius: Option<f64>,
     ) -> Result<Option<Self>> {
         let pulley_radius = pulley_radius.unwrap_or(sensitivity::DEFAULT_PULLEY_RADIUS_BOUND);
-        args::check("--pulley-radius-bound", pulley_radius, Rule::NonNegative("length"))?;
+        args::check(
+            "--pulley-radius-bound",
+            pulley_radius,
+            Rule::NonNegative("length"),
+        )?;
         let Some((anchor, length)) = anchor_length else {
             return Ok(None);
         };

@@ -93,7 +93,8 @@ impl<'a> Tracker<'a> {
             let robot = self.robot;
             let mut kind = Kind::Lengths;
             let choose = |header: &Header| {
-                kind = Kind::of(robot, |name| header.find(name).is_some()).map_err(|e| anyhow!(e))?;
+                kind =
+                    Kind::of(robot, |name| header.find(name).is_some()).map_err(|e| anyhow!(e))?;
                 Ok(kind.names(cables))
             };
             let (l, header) = Layout::read(source, &mut lines, &expected, choose, &added)?;

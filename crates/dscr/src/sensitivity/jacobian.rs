@@ -195,7 +195,9 @@ impl FirstOrder {
             }
         }
         for (i, entry) in self.radius_entries().enumerate() {
-            jp[(i, PER_CABLE * n + i)] = entry;
+            if let Some(out) = jp.get_mut((i, PER_CABLE * n + i)) {
+                *out = entry;
+            }
         }
         let mut j = DMatrix::zeros(3, self.parameter_count());
         for (mut out, column) in j.column_iter_mut().zip(self.columns()) {

@@ -249,7 +249,10 @@ pub fn winch_robot() -> impl Strategy<Value = (Robot, Vector3<f64>)> {
                         // Motor angle 0 at the anchor: every length pays out, and the spool
                         // radius grows with it.
                         cable = cable.with_spool(
-                            Spool::new(0.03, 0.0).unwrap().with_buildup(buildup).unwrap(),
+                            Spool::new(0.03, 0.0)
+                                .unwrap()
+                                .with_buildup(buildup)
+                                .unwrap(),
                         );
                     }
                     cable
