@@ -230,15 +230,18 @@ fn motor_angle_mistakes_are_said() {
 fn a_position_without_a_pulley_path_is_its_rows_error() {
     let dir = tempfile::tempdir().expect("temp dir");
     let robot = write(dir.path(), "winches.toml", &example_robot_file());
-    // Straight below cable 1's anchor: on its pulley's swivel axis.
-    let out = on(
-        &robot,
-        &["ik"],
-        "id,x,y,z\na,0,0,-2\nb,-4,-3,-2\nc,1,1,-2\n",
-    );
+    // Straight below cable 1's anchor: on its pulley's swivel axis; 1 cm below the centre of
+    // its 30 mm pulley: within its circle.
+    let input = "id,x,y,z\na,0,0,-2\nb,-4,-3,-2\nc,1,1,-2\nd,-3.97,-3,-0.01\n";
+    let out = on(&robot, &["ik"], input);
     assert_eq!(out.status.code(), Some(1));
     let (header, rows) = table(&stdout(&out));
-    assert_eq!(rows.len(), 3);
+    assert_eq!(rows.len(), 4);
+    assert_eq!(
+        rows[3][column(&header, "error")],
+        "cable 1: position [-3.97, -3.0, -0.01] lies within the pulley's circle, where no cable \
+         reaches"
+    );
     let error = column(&header, "error");
     assert!(rows[0][error].is_empty() && rows[2][error].is_empty());
     assert_eq!(

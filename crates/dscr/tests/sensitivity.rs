@@ -1463,11 +1463,28 @@ fn pulley_radius_needs_pulleys_and_their_bounds() {
         message(worst_case_error(&robot, &p, set, &bounds, Norm::Infinity)),
         "bound on r3 = -1 must be a finite number >= 0 (metres)"
     );
-    // A 30 mm pulley over each anchor: at the centre, a larger radius lengthens every cable
-    // alike, so the end effector rises; the index is near 1 m per m (the arc adds about the
-    // wrap angle per metre of radius, the straight part pulls from a little further out).
+    // Every radius 1 um larger: forward kinematics of the same readings moves the end effector
+    // by `J` times that move, which the inf-norm index (the largest over all sign patterns,
+    // all +1 among them) bounds.
+    let h = 1e-6;
+    let readings = robot.inverse_kinematics(&p).expect("readings");
+    let larger = pulley.with_radius(0.03 + h).expect("a pulley");
+    let cables = robot
+        .cables()
+        .iter()
+        .map(|c| c.clone().with_pulley(larger))
+        .collect();
+    let larger = Robot::new("larger pulleys", cables).expect("a robot");
+    let moved = Nonlinear::new(&larger)
+        .and_then(|s| s.solve(&readings))
+        .expect("a solution")
+        .position;
+    let all_plus = (moved - p).norm() / h;
     let sigma = sensitivity(&robot, &p, set, Norm::Infinity).expect("an index");
-    assert!(sigma > 0.5 && sigma < 5.0, "{sigma}");
+    assert!(
+        all_plus > 0.1 && sigma >= all_plus * (1.0 - 1e-4),
+        "{sigma} vs {all_plus}"
+    );
     // On a swivel axis (below cable 1's anchor) there is no index.
     let below_anchor = Vector3::new(-4.0, -3.0, -2.0);
     assert!(matches!(
