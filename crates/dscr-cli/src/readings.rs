@@ -2,6 +2,8 @@
 //! angles `m1..mn` (degrees) turned into length readings through the robot's spools
 //! ([`dscr::Robot::readings_from_motor_angles_into`]).
 
+use crate::csv_line::Header;
+
 /// The kind of readings an input holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -44,6 +46,11 @@ impl Kind {
             ));
         }
         Ok(Kind::MotorAngles)
+    }
+
+    /// The kind of a CSV input with `header` ([`Kind::of`] on its column names).
+    pub fn of_header(robot: &dscr::Robot, header: &Header) -> anyhow::Result<Self> {
+        Self::of(robot, |name| header.find(name).is_some()).map_err(anyhow::Error::msg)
     }
 
     /// The letter its column names start with: `l` or `m`.

@@ -1,5 +1,5 @@
-//! `dscr fk`: cable-length readings (or motor angles) to positions, with the diagnostics that say how far to
-//! trust them.
+//! `dscr fk`: cable-length readings (or motor angles) to positions, with the diagnostics that
+//! say how far to trust them.
 
 use std::cell::Cell;
 
@@ -121,7 +121,7 @@ pub fn run(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome>
     let solver = solver(robot, settings)?;
     let kind = Cell::new(Kind::Lengths);
     let choose = |header: &Header| {
-        kind.set(Kind::of(robot, |name| header.find(name).is_some()).map_err(|e| anyhow!(e))?);
+        kind.set(Kind::of_header(robot, header)?);
         Ok(kind.get().names(robot.cable_count()))
     };
     let expected = Kind::Lengths.names(robot.cable_count());

@@ -1,10 +1,9 @@
 //! `dscr track`: forward kinematics on a live stream of encoder readings (lengths or motor
-//! angles), one line in, one line
-//! out, each flushed as soon as no further input is waiting.
+//! angles), one line in, one line out, each flushed as soon as no further input is waiting.
 
 use std::io::{BufReader, Read, Write};
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, bail};
 use dscr::fk::{FkSolution, ForwardKinematics};
 
 use super::fk::{self, Settings};
@@ -93,8 +92,7 @@ impl<'a> Tracker<'a> {
             let robot = self.robot;
             let mut kind = Kind::Lengths;
             let choose = |header: &Header| {
-                kind =
-                    Kind::of(robot, |name| header.find(name).is_some()).map_err(|e| anyhow!(e))?;
+                kind = Kind::of_header(robot, header)?;
                 Ok(kind.names(cables))
             };
             let (l, header) = Layout::read(source, &mut lines, &expected, choose, &added)?;

@@ -59,7 +59,7 @@ pub fn sensitivity(
 ///
 /// `bounds` (m) holds one bound per parameter, all 4n in the order of eq. 9
 /// (`x1, y1, z1, l1, ..., xn, yn, zn, ln`), then for a robot with pulleys optionally (for
-/// [`ParameterSet::PulleyRadius`] necessarily) the n pulley radii's `r1, ..., rn`; those
+/// [`ParameterSet::PulleyRadius`] necessarily) those of the n pulley radii `r1, ..., rn`; those
 /// outside `set` are checked but not used. With [`Norm::Infinity`] this is the guaranteed
 /// first-order error bound for independent errors within `+-bounds`. `f64::INFINITY` where
 /// the Jacobian is singular.
@@ -171,7 +171,7 @@ fn check_bounds(bounds: &[f64], robot: &Robot, set: ParameterSet) -> Result<()> 
     }
     let component = |k: usize| match COMPONENTS.get(k % PER_CABLE) {
         Some(&c) if k < geometric => (k / PER_CABLE + 1, c),
-        _ => (k - geometric + 1, "r"),
+        _ => (k.saturating_sub(geometric) + 1, "r"),
     };
     match bounds
         .iter()
