@@ -63,6 +63,12 @@ pub fn readings(
         };
     }
     let kind = Kind::of(robot, |name| object.contains_key(name))?;
+    if kind == Kind::MotorAngles && object.contains_key("lengths") {
+        return Err(format!(
+            "the object has both lengths and motor angles: give the readings once, as \
+             l1..l{cables} or lengths (m), or as m1..m{cables} (degrees)"
+        ));
+    }
     let names = kind.names(cables);
     if let Some(lengths) = object.get("lengths") {
         if let Some(name) = names.iter().find(|n| object.contains_key(n.as_str())) {

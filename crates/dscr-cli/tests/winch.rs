@@ -213,6 +213,17 @@ fn motor_angle_mistakes_are_said() {
     );
     assert_eq!(out.status.code(), Some(1));
     assert!(stdout(&out).contains("both length columns (l1, l3)"));
+    let out = on(
+        &robot,
+        &["track", "--format", "jsonl"],
+        "{\"lengths\":[5,5,5,5],\"m1\":0}\n",
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stdout(&out).contains("the object has both lengths and motor angles"),
+        "{}",
+        stdout(&out)
+    );
     // An angle that winds a spool below its core is that row's error.
     let out = on(&robot, &["fk"], "m1,m2,m3,m4\n0,0,0,0\n-1e9,0,0,0\n");
     assert_eq!(out.status.code(), Some(1));
