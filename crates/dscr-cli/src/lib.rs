@@ -13,6 +13,7 @@ pub mod json_line;
 pub mod number;
 pub mod output;
 pub mod plot;
+pub mod readings;
 pub mod robot_io;
 
 use std::io::ErrorKind;
