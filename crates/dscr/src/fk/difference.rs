@@ -350,11 +350,18 @@ impl ClosedForm {
     /// so each round shrinks the error by about that times the pose's conditioning. An
     /// iteration that stops contracting or runs out of rounds keeps its last estimate with
     /// [`Warning::StraightCableModel`].
+    #[inline(always)]
     fn solve_model(&self, readings: &[f64]) -> Result<(Vector3<f64>, Warnings)> {
-        self.solve_model_rounds(readings, MODEL_ROUNDS)
+        if self.geometry.has_pulleys() {
+            self.solve_model_rounds(readings, MODEL_ROUNDS)
+        } else {
+            self.system.solve(&self.geometry, readings)
+        }
     }
 
-    /// [`Self::solve_model`] with at most `rounds` rounds of correction.
+    /// [`Self::solve_model`] with at most `rounds` rounds of correction; out of line, so that
+    /// the straight cables' solve stays small.
+    #[inline(never)]
     pub(crate) fn solve_model_rounds(
         &self,
         readings: &[f64],
