@@ -244,7 +244,9 @@ pub enum Error {
         trouble: crate::winch::PulleyTrouble,
     },
     /// Motor angles given for a cable that has no spool.
-    #[error("cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length")]
+    #[error(
+        "cable {cable} has no [cables.spool] table: its motor angle cannot be turned into a length"
+    )]
     NoSpool {
         /// Cable number, from 1.
         cable: usize,
@@ -749,6 +751,26 @@ pub enum Error {
         /// What the value must be.
         requirement: Requirement,
     },
+    /// A calibration asked to estimate a winch parameter that the nominal robot lacks, or
+    /// from readings that cannot show it.
+    #[error("cannot estimate the {parameter}: {missing}")]
+    NotEstimable {
+        /// The parameter: `pulley radii`, `spool radii`.
+        parameter: &'static str,
+        /// What is missing, in words.
+        missing: &'static str,
+    },
+    /// A motor angle of a calibration's measurements that its cable's spool cannot turn into
+    /// a length.
+    #[error("measurement {}: cable {cable}: {source}", pose + 1)]
+    MotorAngleReading {
+        /// Measurement index, from 0.
+        pose: usize,
+        /// Cable number, from 1.
+        cable: usize,
+        /// Why the spool has no length for it.
+        source: Box<Error>,
+    },
 }
 
 /// What is wrong at a place of a robot file ([`Error::RobotFile`]).
@@ -865,7 +887,8 @@ impl Error {
             Error::ReadingCount { pose, .. }
             | Error::NonFiniteReading { pose, .. }
             | Error::NonFiniteKnownPosition { pose, .. }
-            | Error::MeasurementOutOfRange { pose, .. } => Some(*pose),
+            | Error::MeasurementOutOfRange { pose, .. }
+            | Error::MotorAngleReading { pose, .. } => Some(*pose),
             _ => None,
         }
     }

@@ -60,7 +60,10 @@ impl Robot {
             });
         }
         for (i, (out, cable)) in angles.iter_mut().zip(self.cables()).enumerate() {
-            let spool = cable.spool.as_ref().ok_or(Error::NoSpool { cable: i + 1 })?;
+            let spool = cable
+                .spool
+                .as_ref()
+                .ok_or(Error::NoSpool { cable: i + 1 })?;
             let length = self.cable_path(i, position)?.length;
             *out = spool.motor_angle(length).map_err(|e| Error::Cable {
                 cable: i + 1,

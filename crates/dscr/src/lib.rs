@@ -92,7 +92,9 @@ mod workspace_grid;
 
 pub use admissible::{AdmissibleRegion, Placement};
 pub use error::{Error, Requirement, Result, RobotFileError, Shortest};
-pub use robot::{Cable, CablePath, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace};
+pub use robot::{
+    Cable, CablePath, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace,
+};
 pub use workspace_grid::WorkspaceGrid;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;

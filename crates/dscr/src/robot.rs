@@ -299,15 +299,27 @@ impl Robot {
     /// offset) from motor angles (degrees, one per cable) through each cable's spool.
     /// Fails naming the cable that has no spool or whose angle the spool cannot turn into a
     /// length, or on a wrong count.
-    pub fn readings_from_motor_angles_into(&self, angles: &[f64], readings: &mut [f64]) -> Result<()> {
+    pub fn readings_from_motor_angles_into(
+        &self,
+        angles: &[f64],
+        readings: &mut [f64],
+    ) -> Result<()> {
         if angles.len() != self.cables.len() || readings.len() != self.cables.len() {
             return Err(Error::CableCount {
                 expected: self.cables.len(),
                 found: angles.len(),
             });
         }
-        for (i, ((out, angle), cable)) in readings.iter_mut().zip(angles).zip(&self.cables).enumerate() {
-            let spool = cable.spool.as_ref().ok_or(Error::NoSpool { cable: i + 1 })?;
+        for (i, ((out, angle), cable)) in readings
+            .iter_mut()
+            .zip(angles)
+            .zip(&self.cables)
+            .enumerate()
+        {
+            let spool = cable
+                .spool
+                .as_ref()
+                .ok_or(Error::NoSpool { cable: i + 1 })?;
             let length = spool.length(*angle).map_err(|e| Error::Cable {
                 cable: i + 1,
                 source: Box::new(e),

@@ -286,7 +286,8 @@ impl Robot {
                 .get(cable.saturating_sub(1))
                 .map_or(whole.clone(), |c| c.span())
         };
-        let mut robot = Robot::without_spool_check(file.name.clone().unwrap_or_default(), cables).map_err(|e| {
+        let mut robot = Robot::without_spool_check(file.name.clone().unwrap_or_default(), cables)
+            .map_err(|e| {
             let span = match &e {
                 Error::NonFiniteAnchor { cable, .. }
                 | Error::AnchorTooLarge { cable, .. }
@@ -349,7 +350,9 @@ impl Robot {
                 .with_workspace(workspace)
                 .map_err(|e| spool_located(e, w.max.span()))?;
         }
-        robot.check_spools().map_err(|e| spool_located(e, whole.clone()))?;
+        robot
+            .check_spools()
+            .map_err(|e| spool_located(e, whole.clone()))?;
         Ok(robot)
     }
 

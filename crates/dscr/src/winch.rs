@@ -279,9 +279,15 @@ impl Spool {
         if !(self.buildup.is_finite() && self.buildup >= 0.0 && self.buildup <= limit) {
             return bad("spool.buildup", self.buildup, "a buildup >= 0 m");
         }
-        if !(self.gear_ratio.is_finite() && self.gear_ratio != 0.0 && self.gear_ratio.abs() <= limit)
+        if !(self.gear_ratio.is_finite()
+            && self.gear_ratio != 0.0
+            && self.gear_ratio.abs() <= limit)
         {
-            return bad("spool.gear_ratio", self.gear_ratio, "a finite, non-zero ratio");
+            return bad(
+                "spool.gear_ratio",
+                self.gear_ratio,
+                "a finite, non-zero ratio",
+            );
         }
         let m = self.mechanical_advantage;
         if !(m.is_finite() && m > 0.0 && m <= limit) {
@@ -391,7 +397,12 @@ mod tests {
 
     #[test]
     fn the_frame_is_a_rotation_with_the_axis_third() {
-        for axis in [[0.0, 0.0, 1.0], [1.0, 2.0, -3.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]] {
+        for axis in [
+            [0.0, 0.0, 1.0],
+            [1.0, 2.0, -3.0],
+            [0.0, -1.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ] {
             let p = Pulley::new(0.1, axis).unwrap();
             let f = p.frame;
             assert!((f.transpose() * f - Matrix3::identity()).norm() < 1e-14);

@@ -5,11 +5,11 @@
 //! A joint solve from the nominal anchors can end in a wrong local minimum; alternation moves
 //! the anchors most of the way first.
 
-use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use rayon::prelude::*;
 
 use crate::admissible::AnchorPlane;
-use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
+use crate::calibration::problem::{Problem, State};
 use crate::fk::{FkOptions, ForwardKinematics, Nonlinear};
 use crate::linalg::cholesky_solve;
 use crate::robot::{Cable, Robot, Workspace};
@@ -29,17 +29,21 @@ const PARALLEL_POSES: usize = 512;
 /// several times the prior radius, since the anchors are off), or the workspace's centre
 /// where that fails.
 pub(crate) fn initial_state(problem: &Problem, nominal: &Robot) -> State {
-    State {
+    let mut state = State {
         anchors: problem.nominal_anchors.clone(),
         offsets: problem.nominal_offsets.clone(),
-        poses: poses_by_fk(problem, nominal),
-    }
+        pulley_radii: problem.nominal_pulley_radii.clone(),
+        spool_radii: problem.nominal_spool_radii.clone(),
+        poses: Vec::new(),
+    };
+    state.poses = poses_by_fk(problem, nominal, &state);
+    state
 }
 
 /// Every pose by `nonlinear` forward kinematics with `robot` (its consistency limit loosened
-/// to several times the prior radius), the known ones as given, the workspace's centre where
-/// the solve fails.
-fn poses_by_fk(problem: &Problem, robot: &Robot) -> Vec<Vector3<f64>> {
+/// to several times the prior radius) on the readings with the spool radii of `state`, the
+/// known ones as given, the workspace's centre where the solve fails.
+fn poses_by_fk(problem: &Problem, robot: &Robot, state: &State) -> Vec<Vector3<f64>> {
     let centre = robot.workspace_or_default().centre();
     let solver = FkOptions::for_robot(robot)
         .with_anchor_radius(4.0 * problem.prior_radius)
@@ -53,7 +57,7 @@ fn poses_by_fk(problem: &Problem, robot: &Robot) -> Vec<Vector3<f64>> {
             known.unwrap_or_else(|| {
                 solver
                     .as_ref()
-                    .and_then(|s| s.solve(problem.pose_readings(k)).ok())
+                    .and_then(|s| s.solve(&problem.readings_at(state, k)).ok())
                     .map_or(centre, |solution| solution.position)
             })
         })
@@ -68,11 +72,18 @@ pub(crate) fn poses_from_anchors(problem: &Problem, nominal: &Robot, state: &mut
         .anchors
         .iter()
         .zip(&state.offsets)
-        .map(|(a, &o)| Cable::new([a.x, a.y, a.z]).with_length_offset(o))
+        .zip(problem.pulleys.iter().zip(&state.pulley_radii))
+        .map(|((a, &o), (pulley, &radius))| {
+            let cable = Cable::new([a.x, a.y, a.z]).with_length_offset(o);
+            match pulley.map(|p| p.with_radius(radius)) {
+                Some(Ok(p)) => cable.with_pulley(p),
+                _ => cable,
+            }
+        })
         .collect();
     if let Ok(robot) = Robot::new("calibrating", cables) {
         let robot = robot.with_workspace_unchecked(nominal.workspace_or_default());
-        state.poses = poses_by_fk(problem, &robot);
+        state.poses = poses_by_fk(problem, &robot, state);
     }
 }
 
@@ -201,8 +212,8 @@ fn refine_pose(
     (pose, cost)
 }
 
-/// Every anchor (and its offset, when estimated) by Levenberg-Marquardt on its cable's
-/// readings at all poses and its prior, the poses fixed.
+/// Every anchor (and its offset, pulley radius and spool radius, when estimated) by
+/// Levenberg-Marquardt on its cable's readings at all poses and its prior, the poses fixed.
 pub(crate) fn refine_anchors(problem: &Problem, state: &mut State) {
     refine_anchors_from(problem, state, false);
 }
@@ -219,12 +230,24 @@ pub(crate) fn anchors_from_marks(problem: &Problem, state: &mut State) -> bool {
     true
 }
 
-/// [`refine_anchors`] over every pose, or over the poses of known position only.
+/// [`refine_anchors`] over every pose, or over the poses of known position only: the small
+/// solve has the anchor's three coordinates and the offset, and the pulley and spool radii
+/// too when the calibration estimates any.
 fn refine_anchors_from(problem: &Problem, state: &mut State, marks_only: bool) {
+    if problem.layout.estimates_radii() {
+        refine_cables::<6>(problem, state, marks_only);
+    } else {
+        refine_cables::<4>(problem, state, marks_only);
+    }
+}
+
+/// [`refine_anchors_from`] with `D` unknowns per cable: x, y, z, then the offset, the pulley
+/// radius and the spool radius in that order, as many as `D` holds; those the calibration
+/// does not estimate stay fixed.
+fn refine_cables<const D: usize>(problem: &Problem, state: &mut State, marks_only: bool) {
     let used = |k: usize| !marks_only || problem.known.get(k).is_some_and(Option::is_some);
     let s = 1.0 / problem.sigma;
     let w_anchor = 1.0 / problem.prior_radius.powi(2);
-    let w_offset = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
     for i in 0..problem.n {
         let cable_cost = |state: &State| -> f64 {
             let data: f64 = state
@@ -239,46 +262,66 @@ fn refine_anchors_from(problem: &Problem, state: &mut State, marks_only: bool) {
         let mut cost = cable_cost(state);
         let mut lambda = 1e-6;
         for _ in 0..SMALL_ITERATIONS {
-            let mut h = Matrix4::zeros();
-            let mut g = Vector4::zeros();
+            let mut h = SMatrix::<f64, D, D>::zeros();
+            let mut g = SVector::<f64, D>::zeros();
             for (k, p) in state.poses.iter().enumerate().filter(|&(k, _)| used(k)) {
                 let r = problem.residual(state, k, i, p);
                 let u = r.direction;
-                let j = Vector4::new(-u.x * s, -u.y * s, -u.z * s, s);
+                let full = [
+                    -u.x * s,
+                    -u.y * s,
+                    -u.z * s,
+                    s,
+                    r.d_pulley_radius * s,
+                    r.d_spool_radius * s,
+                ];
+                let j = SVector::<f64, D>::from_fn(|d, _| full.get(d).copied().unwrap_or(0.0));
                 h += j * j.transpose() * r.weight;
                 g += j * (r.weight * r.value);
             }
             let a = state.anchors.get(i).copied().unwrap_or_default();
             let a0 = problem.nominal_anchors.get(i).copied().unwrap_or_default();
             let pull = (a - a0) * w_anchor;
-            h.m11 += w_anchor;
-            h.m22 += w_anchor;
-            h.m33 += w_anchor;
-            g.x += pull.x;
-            g.y += pull.y;
-            g.z += pull.z;
-            if problem.estimate_offsets {
-                let o = state.offsets.get(i).copied().unwrap_or(0.0);
-                let o0 = problem.nominal_offsets.get(i).copied().unwrap_or(0.0);
-                h.m44 += w_offset;
-                g.w += (o - o0) * w_offset;
-            } else {
-                // The offset is fixed: its row and column become the identity's.
-                (h.m14, h.m24, h.m34) = (0.0, 0.0, 0.0);
-                (h.m41, h.m42, h.m43) = (0.0, 0.0, 0.0);
-                h.m44 = 1.0;
-                g.w = 0.0;
+            for c in 0..3 {
+                h[(c, c)] += w_anchor;
+                g[c] += pull[c];
             }
-            let damped = h + Matrix4::from_diagonal(&h.diagonal()) * lambda;
+            let priors = problem.cable_priors(state, i);
+            for slot in 3..D {
+                match priors.iter().find(|(s, ..)| *s + 3 == slot) {
+                    Some((_, _, delta, std)) => {
+                        let w = 1.0 / (std * std);
+                        h[(slot, slot)] += w;
+                        g[slot] += delta * w;
+                    }
+                    None => {
+                        // Fixed: its row and column become the identity's.
+                        h.row_mut(slot).fill(0.0);
+                        h.column_mut(slot).fill(0.0);
+                        h[(slot, slot)] = 1.0;
+                        g[slot] = 0.0;
+                    }
+                }
+            }
+            let damped = h + SMatrix::<f64, D, D>::from_diagonal(&h.diagonal()) * lambda;
             let Some(step) = damped.cholesky().map(|c| c.solve(&-g)) else {
                 break;
             };
             let mut next = state.clone();
             if let Some(anchor) = next.anchors.get_mut(i) {
-                *anchor += step.xyz();
+                *anchor += Vector3::new(step[0], step[1], step[2]);
             }
-            if let Some(offset) = next.offsets.get_mut(i) {
-                *offset += step.w;
+            for (slot, values) in [
+                &mut next.offsets,
+                &mut next.pulley_radii,
+                &mut next.spool_radii,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if let (Some(v), Some(d)) = (values.get_mut(i), step.get(slot + 3)) {
+                    *v += d;
+                }
             }
             let next_cost = cable_cost(&next);
             let (accepted, stop) = judge_step(&mut lambda, cost, next_cost);

@@ -12,7 +12,7 @@ use crate::calibration::frame::shape_then_frame;
 use crate::calibration::model_fit::{explained, model_fit};
 use crate::calibration::observability::{Spectrum, spectrum, weak_direction, weak_directions};
 use crate::calibration::options::{CalibrationOptions, Loss, Measurement};
-use crate::calibration::parameters::{Parameter, describe};
+use crate::calibration::parameters::{Layout, Parameter, describe};
 use crate::calibration::problem::{Problem, State};
 use crate::calibration::report::Calibration;
 use crate::calibration::schur::{Normal, Solved, levenberg_marquardt};
@@ -190,6 +190,7 @@ pub(super) fn problem(
     options: &CalibrationOptions,
 ) -> Result<Problem> {
     options.check()?;
+    let layout = layout(nominal, options)?;
     let huber = match options.loss {
         Loss::Squared => f64::INFINITY,
         Loss::Huber(c) => c,
@@ -240,15 +241,32 @@ pub(super) fn problem(
         }
         readings.extend_from_slice(&m.readings);
     }
+    let spool_slopes = if options.motor_angles {
+        lengths_from_motor_angles(nominal, &mut readings)?
+    } else {
+        Vec::new()
+    };
+    let cables = nominal.cables();
     Ok(Problem {
         n,
         sigma: options.length_noise,
         huber,
-        estimate_offsets: options.estimate_offsets,
+        layout,
         readings,
+        spool_slopes,
+        pulleys: cables.iter().map(|c| c.pulley).collect(),
+        spools: cables.iter().map(|c| c.spool).collect(),
         known: measurements.iter().map(|m| m.known_position).collect(),
         nominal_anchors: nominal.anchors().collect(),
-        nominal_offsets: nominal.cables().iter().map(|c| c.length_offset).collect(),
+        nominal_offsets: cables.iter().map(|c| c.length_offset).collect(),
+        nominal_pulley_radii: cables
+            .iter()
+            .map(|c| c.pulley.map_or(0.0, |p| p.radius()))
+            .collect(),
+        nominal_spool_radii: cables
+            .iter()
+            .map(|c| c.spool.map_or(0.0, |s| s.radius()))
+            .collect(),
         prior_radius: nominal
             .anchor_radius()
             .filter(|r| *r > 0.0)
@@ -261,9 +279,79 @@ pub(super) fn problem(
     })
 }
 
+/// The parameters `options` estimates on `nominal`; [`Error::NotEstimable`] for a pulley
+/// radius without a pulley, a spool radius without spools or from lengths, and
+/// [`Error::NoSpool`] for motor angles on a cable without a spool.
+pub(super) fn layout(nominal: &Robot, options: &CalibrationOptions) -> Result<Layout> {
+    let cables = nominal.cables();
+    if options.estimate_pulley_radius && !nominal.has_pulleys() {
+        return Err(Error::NotEstimable {
+            parameter: "pulley radii",
+            missing: "no cable has a pulley ([cables.pulley])",
+        });
+    }
+    if options.motor_angles
+        && let Some(i) = cables.iter().position(|c| c.spool.is_none())
+    {
+        return Err(Error::NoSpool { cable: i + 1 });
+    }
+    if options.estimate_spool_radius && !nominal.has_spools() {
+        return Err(Error::NotEstimable {
+            parameter: "spool radii",
+            missing: "not every cable has a spool ([cables.spool])",
+        });
+    }
+    if options.estimate_spool_radius && !options.motor_angles {
+        return Err(Error::NotEstimable {
+            parameter: "spool radii",
+            missing: "the readings are lengths; only motor angles show the spool radius",
+        });
+    }
+    let pulleys: Vec<bool> = cables
+        .iter()
+        .map(|c| options.estimate_pulley_radius && c.pulley.is_some())
+        .collect();
+    let spools = vec![options.estimate_spool_radius; cables.len()];
+    Ok(Layout::new(
+        cables.len(),
+        options.estimate_offsets,
+        &pulleys,
+        &spools,
+    ))
+}
+
+/// Turns the motor angles `readings` (degrees, n per pose) into the readings the nominal
+/// robot gives for them (m: each spool's length plus the cable's length offset), and returns
+/// each reading's derivative with respect to its spool's radius (m/m). Fails naming the
+/// measurement and cable of an angle the spool cannot turn into a length.
+fn lengths_from_motor_angles(nominal: &Robot, readings: &mut [f64]) -> Result<Vec<f64>> {
+    let n = nominal.cable_count();
+    let mut slopes = Vec::with_capacity(readings.len());
+    for (index, reading) in readings.iter_mut().enumerate() {
+        let (pose, i) = (index / n.max(1), index % n.max(1));
+        let cable = nominal
+            .cables()
+            .get(i)
+            .ok_or(Error::NoSpool { cable: i + 1 })?;
+        let spool = cable.spool.ok_or(Error::NoSpool { cable: i + 1 })?;
+        let angle = *reading;
+        let length = spool
+            .length(angle)
+            .map_err(|source| Error::MotorAngleReading {
+                pose,
+                cable: i + 1,
+                source: Box::new(source),
+            })?;
+        *reading = length + cable.length_offset;
+        slopes.push(spool.d_length_d_radius(angle));
+    }
+    Ok(slopes)
+}
+
 /// Fails unless the readings carry at least as many equations as there are parameters: each
 /// pose of unknown position gives n - 3 (three fix the pose), each known pose n; the
-/// parameters are 3n (4n with offsets) less the rigid motions no reading sees.
+/// parameters are 3n (plus the offsets and radii estimated) less the rigid motions no reading
+/// sees.
 fn check_count(problem: &Problem) -> Result<()> {
     let n = problem.n;
     let known = problem.known.iter().filter(|k| k.is_some()).count();
@@ -305,7 +393,7 @@ fn degenerate(problem: &Problem, state: &State, spectrum: &Spectrum) -> Error {
             let mut named: Vec<Parameter> = several
                 .iter()
                 .flat_map(|d| {
-                    crate::calibration::parameters::named_parameters(d.as_slice(), problem.n)
+                    crate::calibration::parameters::named_parameters(d.as_slice(), &problem.layout)
                 })
                 .collect();
             named.sort();
@@ -370,11 +458,39 @@ fn advice(
         format!(
             "the anchors lie (nearly) in one plane, and with {known} the readings leave their layout in it free: give at least 3 poses of known position, spread through the workspace"
         )
-    } else if offsets_named && problem.estimate_offsets {
+    } else if offsets_named && problem.layout.estimates_offsets() {
         "at these poses they trade against each other: add poses where they change the readings differently, or give the length offsets rather than estimate them".to_owned()
     } else {
         "at these poses they trade against each other: add poses where they change the readings differently, or poses of known position".to_owned()
     }
+}
+
+/// Cable `i` of the calibrated robot: `nominal` with the anchor, offset, pulley radius and
+/// spool radius of `state`. With motor angles the offset's change moves the spool's
+/// reference length instead (a reading from an angle does not depend on the offset).
+fn calibrated_cable(problem: &Problem, state: &State, i: usize, nominal: &Cable) -> Result<Cable> {
+    let at = |v: &[f64]| v.get(i).copied().unwrap_or(0.0);
+    let mut cable = Cable {
+        anchor: state.anchors.get(i).copied().unwrap_or_default(),
+        length_offset: at(&state.offsets),
+        ..nominal.clone()
+    };
+    if let Some(pulley) = nominal.pulley
+        && at(&state.pulley_radii) != pulley.radius()
+    {
+        cable.pulley = Some(pulley.with_radius(at(&state.pulley_radii))?);
+    }
+    if let Some(spool) = nominal.spool {
+        let mut spool = spool.with_radius(at(&state.spool_radii))?;
+        if !problem.spool_slopes.is_empty() {
+            cable.length_offset = nominal.length_offset;
+            spool = spool.with_reference_length(
+                spool.reference_length() + nominal.length_offset - at(&state.offsets),
+            )?;
+        }
+        cable.spool = Some(spool);
+    }
+    Ok(cable)
 }
 
 /// The report of the best solve, or the error that it is not good enough.
@@ -432,15 +548,12 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
     let anchor_std: Vec<Vector3<f64>> = (0..n)
         .map(|i| Vector3::from_fn(|c, _| std(3 * i + c)))
         .collect();
-    let offset_std: Vec<f64> = (0..n)
-        .map(|i| {
-            if problem.estimate_offsets {
-                std(3 * n + i)
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let column_std = |columns: &[Option<usize>]| -> Vec<f64> {
+        columns.iter().map(|c| c.map_or(0.0, std)).collect()
+    };
+    let offset_std = column_std(&problem.layout.offsets);
+    let pulley_radius_std = column_std(&problem.layout.pulley_radii);
+    let spool_radius_std = column_std(&problem.layout.spool_radii);
     let weak_directions = weak_directions(
         problem,
         &state,
@@ -450,16 +563,12 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
     );
 
     let largest_std = anchor_std.iter().map(|s| s.amax()).fold(0.0, f64::max);
-    let cables: Vec<Cable> = nominal
+    let cables = nominal
         .cables()
         .iter()
-        .zip(state.anchors.iter().zip(&state.offsets))
-        .map(|(c, (a, o))| Cable {
-            anchor: *a,
-            length_offset: *o,
-            ..c.clone()
-        })
-        .collect();
+        .enumerate()
+        .map(|(i, c)| calibrated_cable(problem, &state, i, c))
+        .collect::<Result<Vec<Cable>>>()?;
     let mut robot = Robot::new(nominal.name(), cables)?
         .with_anchor_radius((3.0 * largest_std).max(ANCHOR_RADIUS_FLOOR))?;
     if let Some(tolerance) = nominal.length_tolerance() {
@@ -468,12 +577,21 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
     if let Some(workspace) = nominal.workspace() {
         robot = robot.with_workspace_unchecked(*workspace);
     }
+    let radii = |cable_radius: fn(&Cable) -> Option<f64>| -> Vec<Option<f64>> {
+        robot.cables().iter().map(cable_radius).collect()
+    };
+    let pulley_radii = radii(|c| c.pulley.map(|p| p.radius()));
+    let spool_radii = radii(|c| c.spool.map(|s| s.radius()));
     Ok(Calibration {
         robot,
         anchors: state.anchors.clone(),
         length_offsets: state.offsets.clone(),
         anchor_std,
         offset_std,
+        pulley_radii,
+        pulley_radius_std,
+        spool_radii,
+        spool_radius_std,
         poses: state.poses.clone(),
         residual_rms,
         pose_residuals,

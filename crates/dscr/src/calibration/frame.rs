@@ -57,6 +57,8 @@ pub(crate) fn shape_then_frame(
     Ok(State {
         anchors: solved.anchors.iter().map(moved).collect(),
         offsets: solved.offsets.clone(),
+        pulley_radii: solved.pulley_radii.clone(),
+        spool_radii: solved.spool_radii.clone(),
         poses: solved
             .poses
             .iter()

@@ -6,9 +6,10 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
+use crate::calibration::parameters::Parameter;
 use crate::calibration::parameters::named_parameters;
-use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
-use crate::calibration::report::{FrameMotion, FramePrior, WeakDirection};
+use crate::calibration::problem::{Problem, State, prior_std};
+use crate::calibration::report::{AngleSpan, FrameMotion, FramePrior, WeakDirection};
 use crate::calibration::schur::{ANALYSIS_RIDGE, Normal};
 use crate::linalg::symmetric_eigen_dynamic;
 
@@ -115,6 +116,10 @@ pub(crate) fn weak_directions(
         .filter(|(std, _)| *std > WEAK_FACTOR * problem.sigma)
         .map(|(std, direction)| weak_direction(problem, &direction, std, &state.anchors))
         .collect();
+    let spools = weak_spool_radii(problem, state, covariance, std_scale);
+    // A pair named on its own, with the angles it needs, replaces the same pair found above.
+    found.retain(|w| !spools.iter().any(|s| s.parameters == w.parameters));
+    found.extend(spools);
     found.sort_by(|a, b| b.std.total_cmp(&a.std));
     found
 }
@@ -201,24 +206,100 @@ pub(crate) fn weak_direction(
     let prior_std = direction
         .iter()
         .enumerate()
-        .map(|(j, v)| {
-            let prior = if j < 3 * problem.n {
-                problem.prior_radius
-            } else {
-                OFFSET_PRIOR
-            };
-            (v * prior).powi(2)
-        })
+        .map(|(j, v)| (v * prior_std(&problem.layout, j, problem.prior_radius)).powi(2))
         .sum::<f64>()
         .sqrt();
     let direction: Vec<f64> = direction.iter().copied().collect();
     WeakDirection {
         std,
         prior_std,
-        parameters: named_parameters(&direction, anchors.len()),
+        parameters: named_parameters(&direction, &problem.layout),
         frame_motion: frame_motion(&direction, anchors),
         direction,
+        angle_span: None,
     }
+}
+
+/// Relative standard deviation of a spool radius (no unit) above which it is weakly
+/// determined: the finding's 0.1 %.
+const SPOOL_RADIUS_SHARE: f64 = 1e-3;
+
+/// The spool radii that trade against their cables' offsets: for each cable with both
+/// estimated whose radius's standard deviation (from `covariance`, m^2, times `std_scale`)
+/// exceeds [`SPOOL_RADIUS_SHARE`] of the radius, the principal direction of the pair's
+/// covariance, with the span of the cable's motor angles and the span that would bring the
+/// radius to that share. With the offset free only the change of the angle over the poses
+/// shows the radius, and its standard deviation falls as the span grows (for poses spread
+/// alike it is `sigma M / (sqrt(K) std(phi))`), so the span needed is the span times the
+/// ratio of the standard deviation to the share.
+fn weak_spool_radii(
+    problem: &Problem,
+    state: &State,
+    covariance: &DMatrix<f64>,
+    std_scale: f64,
+) -> Vec<WeakDirection> {
+    let layout = &problem.layout;
+    let m = layout.count;
+    let mut found = Vec::new();
+    for i in 0..problem.n {
+        let (Some(Some(o)), Some(Some(r))) = (layout.offsets.get(i), layout.spool_radii.get(i))
+        else {
+            continue;
+        };
+        let at = |a: usize, b: usize| covariance.get((a, b)).copied().unwrap_or(0.0);
+        let std = at(*r, *r).max(0.0).sqrt() * std_scale;
+        let radius = state.spool_radii.get(i).copied().unwrap_or(0.0);
+        if !(std > SPOOL_RADIUS_SHARE * radius) {
+            continue;
+        }
+        let block = nalgebra::Matrix2::new(at(*o, *o), at(*o, *r), at(*r, *o), at(*r, *r));
+        let eigen = block.symmetric_eigen();
+        let largest = eigen.eigenvalues.imax();
+        let principal = eigen.eigenvectors.column(largest);
+        let mut direction = vec![0.0; m];
+        for (c, v) in [(*o, principal[0]), (*r, principal[1])] {
+            if let Some(d) = direction.get_mut(c) {
+                *d = v;
+            }
+        }
+        let span = angle_span(problem, i);
+        found.push(WeakDirection {
+            std: eigen.eigenvalues[largest].max(0.0).sqrt() * std_scale,
+            prior_std: (principal[0] * prior_std(layout, *o, problem.prior_radius))
+                .hypot(principal[1] * prior_std(layout, *r, problem.prior_radius)),
+            parameters: vec![
+                Parameter::Offset { cable: i + 1 },
+                Parameter::SpoolRadius { cable: i + 1 },
+            ],
+            frame_motion: None,
+            direction,
+            angle_span: Some(AngleSpan {
+                cable: i + 1,
+                span,
+                needed: span * std / (SPOOL_RADIUS_SHARE * radius),
+            }),
+        });
+    }
+    found
+}
+
+/// Span of cable `i`'s motor angles over the poses (degrees), from the readings' slopes
+/// `phi / M` (phi = theta pi / 180 / G).
+fn angle_span(problem: &Problem, i: usize) -> f64 {
+    let Some(spool) = problem.spools.get(i).copied().flatten() else {
+        return 0.0;
+    };
+    let (low, high) = problem
+        .spool_slopes
+        .iter()
+        .skip(i)
+        .step_by(problem.n.max(1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
+            (l.min(d), h.max(d))
+        });
+    ((high - low) * spool.mechanical_advantage() * spool.gear_ratio())
+        .to_degrees()
+        .abs()
 }
 
 /// The rigid motion `t + w x (A_i - c)` of the anchors (c their centroid) that `direction`

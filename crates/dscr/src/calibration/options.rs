@@ -12,7 +12,7 @@ const MIN_LENGTH_NOISE: f64 = 1e-12;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
     /// Cable-length readings at this pose, one per cable, cable 1 first, as the encoders read
-    /// them (m).
+    /// them (m); with [`CalibrationOptions::with_motor_angles`], the motor angles (degrees).
     pub readings: Vec<f64>,
     /// The pose's position when it is known independently, e.g. a reference mark on the floor
     /// (m); such a pose is not estimated and ties the calibration to the site's frame.
@@ -89,6 +89,13 @@ pub struct CalibrationOptions {
     pub(crate) loss: Loss,
     /// Iteration limit of the joint Levenberg-Marquardt solve; default 100, at least 1.
     pub(crate) max_iterations: u32,
+    /// Whether to estimate the radius (m) of every cable's pulley; default false.
+    pub(crate) estimate_pulley_radius: bool,
+    /// Whether to estimate the radius r0 (m) of every cable's spool; default false.
+    pub(crate) estimate_spool_radius: bool,
+    /// Whether the measurements' readings are motor angles (degrees) rather than lengths;
+    /// default false.
+    pub(crate) motor_angles: bool,
 }
 
 impl Default for CalibrationOptions {
@@ -98,6 +105,9 @@ impl Default for CalibrationOptions {
             estimate_offsets: false,
             loss: Loss::Squared,
             max_iterations: 100,
+            estimate_pulley_radius: false,
+            estimate_spool_radius: false,
+            motor_angles: false,
         }
     }
 }
@@ -127,6 +137,60 @@ impl CalibrationOptions {
     pub fn with_estimate_offsets(mut self, estimate: bool) -> Self {
         self.estimate_offsets = estimate;
         self
+    }
+
+    /// The same options, estimating the radius (m) of every cable's pulley too, or not (the
+    /// nominal radii are then taken as exact). The prior on each radius is weak: 0.1 m
+    /// around the nominal radius. [`calibrate`](crate::calibration::calibrate) fails with
+    /// [`Error::NotEstimable`] when no cable has a pulley.
+    pub fn with_estimate_pulley_radius(mut self, estimate: bool) -> Self {
+        self.estimate_pulley_radius = estimate;
+        self
+    }
+
+    /// The same options, estimating the radius r0 (m, at motor angle 0) of every cable's spool
+    /// too, or not. Only motor angles can show it ([`CalibrationOptions::with_motor_angles`]):
+    /// the length a spool pays out is `reference_length + (r0 phi + k phi^2 / 4) / M`, so the
+    /// readings change by `phi / M` per metre of r0 (phi the spool angle, rad). The prior on
+    /// each radius is weak: 0.1 m around the nominal radius. With the offsets estimated too, a
+    /// radius and its cable's offset are separable only by poses whose motor angles span a
+    /// wide range (the report says when they do not). `calibrate` fails with
+    /// [`Error::NotEstimable`] when a cable has no spool or the readings are lengths.
+    pub fn with_estimate_spool_radius(mut self, estimate: bool) -> Self {
+        self.estimate_spool_radius = estimate;
+        self
+    }
+
+    /// The same options, reading every measurement's readings as motor angles (degrees, one
+    /// per cable, through each cable's spool: every cable needs one), or as lengths (m).
+    ///
+    /// The spool turns an angle into a length relative to its reference (the length at angle
+    /// 0): the angles are those of a relative encoder, and the offset that
+    /// [`CalibrationOptions::with_estimate_offsets`] estimates is the reference length's
+    /// correction: the calibrated robot's spool has reference length `reference_length +
+    /// o_nominal - o` (m), its length offset unchanged (a reading from a motor angle is the
+    /// spool's length plus the length offset, which then cancels). The length noise
+    /// ([`CalibrationOptions::with_length_noise`]) is still in metres: an angle noise of
+    /// `d` degrees is a length noise of `r d pi / 180 / (G M)` (r the spool radius, G the gear
+    /// ratio, M the mechanical advantage).
+    pub fn with_motor_angles(mut self, motor_angles: bool) -> Self {
+        self.motor_angles = motor_angles;
+        self
+    }
+
+    /// Whether every cable's pulley radius (m) is estimated too; default false.
+    pub fn estimate_pulley_radius(&self) -> bool {
+        self.estimate_pulley_radius
+    }
+
+    /// Whether every cable's spool radius (m) is estimated too; default false.
+    pub fn estimate_spool_radius(&self) -> bool {
+        self.estimate_spool_radius
+    }
+
+    /// Whether the readings are motor angles (degrees) rather than lengths (m); default false.
+    pub fn motor_angles(&self) -> bool {
+        self.motor_angles
     }
 
     /// The same options with the iteration limit `iterations` (at least 1).
@@ -239,6 +303,7 @@ mod tests {
                 estimate_offsets: true,
                 loss: Loss::Huber(1.345),
                 max_iterations: 20,
+                ..CalibrationOptions::default()
             }
         );
         assert_eq!(built.check(), Ok(()));

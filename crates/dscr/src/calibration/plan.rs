@@ -2,7 +2,9 @@
 
 use nalgebra::{DMatrix, Vector3};
 
-use crate::calibration::problem::OFFSET_PRIOR;
+use crate::calibration::options::CalibrationOptions;
+use crate::calibration::parameters::Layout;
+use crate::calibration::problem::{Residual, parameter_row, prior_std};
 use crate::error::{Error, Result};
 use crate::robot::{Robot, Workspace, check_position};
 
@@ -90,6 +92,45 @@ pub fn plan_calibration(
     marks: usize,
     estimate_offsets: bool,
 ) -> Result<CalibrationPlan> {
+    let options = CalibrationOptions::default().with_estimate_offsets(estimate_offsets);
+    plan_calibration_for(robot, count, marks, &options)
+}
+
+/// [`plan_calibration`] for the parameters that `options` estimates: the anchors, and the
+/// length offsets, pulley radii and spool radii as [`CalibrationOptions`] asks (each with the
+/// prior [`calibrate`](super::calibrate) puts on it: 1 m for an offset, 0.1 m for a radius),
+/// so that the poses also tell those apart. With the spool radii estimated (from motor
+/// angles), a pose's readings change with a spool radius by `phi / M` (m/m) at the motor angle
+/// the nominal spool has there. The other settings of `options` (noise, loss) do not enter:
+/// the plan weighs 0.5 mm of length noise against the prior.
+///
+/// Fails as `plan_calibration` does, and as `calibrate` does on parameters the robot lacks
+/// ([`Error::NotEstimable`], [`Error::NoSpool`]).
+///
+/// # Example
+///
+/// ```
+/// use dscr::calibration::{CalibrationOptions, plan_calibration_for};
+/// use dscr::winch::Pulley;
+///
+/// let robot = dscr::robots::aras_cam();
+/// let options = CalibrationOptions::default().with_estimate_pulley_radius(true);
+/// // The built-in robot has no pulleys: nothing to estimate.
+/// assert!(plan_calibration_for(&robot, 30, 3, &options).is_err());
+/// let pulley = Pulley::new(0.03, [0.0, 0.0, 1.0])?;
+/// let cables = robot.cables().iter().map(|c| c.clone().with_pulley(pulley)).collect();
+/// let with_pulleys = dscr::Robot::new("with pulleys", cables)?
+///     .with_workspace(robot.workspace_or_default())?;
+/// let plan = plan_calibration_for(&with_pulleys, 30, 3, &options)?;
+/// assert_eq!(plan.poses.len(), 30);
+/// # Ok::<(), dscr::Error>(())
+/// ```
+pub fn plan_calibration_for(
+    robot: &Robot,
+    count: usize,
+    marks: usize,
+    options: &CalibrationOptions,
+) -> Result<CalibrationPlan> {
     if count == 0 {
         return Err(Error::NonPositiveSetting {
             key: "count",
@@ -102,12 +143,12 @@ pub fn plan_calibration(
             poses: count,
         });
     }
-    let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
+    let layout = super::calibrate::layout(robot, options)?;
     let workspace = robot.workspace_or_default();
     let candidates: Vec<(Vector3<f64>, PoseJacobians)> = grid(&workspace, GRID)
-        .filter_map(|p| PoseJacobians::new(&anchors, &p, estimate_offsets).map(|j| (p, j)))
+        .filter_map(|p| PoseJacobians::new(robot, &layout, &p).map(|j| (p, j)))
         .collect();
-    let mut design = Design::new(robot, &anchors, &workspace, estimate_offsets);
+    let mut design = Design::new(robot, &layout, &workspace);
     let mut poses: Vec<Vector3<f64>> = Vec::with_capacity(count);
     for step in 0..count {
         let as_mark = step < marks;
@@ -165,15 +206,11 @@ pub fn predicted_fk_ratio(
         });
     }
     let anchors: Vec<Vector3<f64>> = robot.anchors().collect();
-    let mut design = Design::new(
-        robot,
-        &anchors,
-        &robot.workspace_or_default(),
-        estimate_offsets,
-    );
+    let layout = Layout::new(anchors.len(), estimate_offsets, &[], &[]);
+    let mut design = Design::new(robot, &layout, &robot.workspace_or_default());
     for (k, p) in poses.iter().enumerate() {
         check_position("calibration pose", p)?;
-        let Some(j) = PoseJacobians::new(&anchors, p, estimate_offsets) else {
+        let Some(j) = PoseJacobians::new(robot, &layout, p) else {
             let cable = anchors
                 .iter()
                 .map(|a| (a - p).norm())
@@ -271,9 +308,9 @@ struct PoseJacobians {
 impl PoseJacobians {
     /// The factors at `p` (m); `None` at an anchor or where the cable directions do not
     /// span space.
-    fn new(anchors: &[Vector3<f64>], p: &Vector3<f64>, offsets: bool) -> Option<Self> {
-        let (u, j) = reading_jacobians(anchors, p, offsets)?;
-        let n = anchors.len();
+    fn new(robot: &Robot, layout: &Layout, p: &Vector3<f64>) -> Option<Self> {
+        let (u, j) = reading_jacobians(robot, layout, p)?;
+        let n = layout.n;
         let gram = u.transpose() * &u;
         let gram_inverse = gram.clone().try_inverse()?;
         let projection = DMatrix::<f64>::identity(n, n) - &u * gram_inverse * u.transpose();
@@ -298,26 +335,45 @@ impl PoseJacobians {
     }
 }
 
-/// The unit cable directions `U` (n x 3, rows `(p - A_i) / |p - A_i|`) at `p` (m) and the
-/// readings' Jacobian `J` (n x m) in the parameters: `-u_i^T` in anchor i's columns, and 1 in
-/// offset i's column when `offsets`. `None` at an anchor.
+/// The unit cable directions `U` (n x 3, rows the unit vectors from each cable's exit point
+/// to `p`: `(p - A_i) / |p - A_i|` for a straight cable) at `p` (m) and the readings'
+/// Jacobian `J` (n x m) in the parameters of `layout`: `-u_i^T` in anchor i's columns, 1 in
+/// offset i's column, the length's derivative in pulley radius i's, and minus the spool's
+/// length's derivative (at the motor angle that gives the model length there) in spool
+/// radius i's. `None` at an anchor or where a pulley or spool has no path or angle.
 fn reading_jacobians(
-    anchors: &[Vector3<f64>],
+    robot: &Robot,
+    layout: &Layout,
     p: &Vector3<f64>,
-    offsets: bool,
 ) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
-    let n = anchors.len();
-    let m = if offsets { 4 * n } else { 3 * n };
+    let n = layout.n;
     let mut u = DMatrix::<f64>::zeros(n, 3);
-    let mut j = DMatrix::<f64>::zeros(n, m);
-    for (i, a) in anchors.iter().enumerate() {
-        let d = (p - a).try_normalize(1e-12)?;
-        for (k, d) in d.iter().enumerate() {
-            *u.get_mut((i, k))? = *d;
-            *j.get_mut((i, 3 * i + k))? = -d;
+    let mut j = DMatrix::<f64>::zeros(n, layout.count);
+    for (i, cable) in robot.cables().iter().enumerate() {
+        let path = robot.cable_path(i, p).ok()?;
+        if !(path.length > 1e-12) {
+            return None;
         }
-        if offsets {
-            *j.get_mut((i, 3 * n + i))? = 1.0;
+        let d_spool = match (layout.spool_radii.get(i).copied().flatten(), &cable.spool) {
+            (Some(_), Some(spool)) => {
+                -spool.d_length_d_radius(spool.motor_angle(path.length).ok()?)
+            }
+            _ => 0.0,
+        };
+        let residual = Residual {
+            value: 0.0,
+            direction: path.direction,
+            d_pulley_radius: path.d_radius,
+            d_spool_radius: d_spool,
+            weight: 1.0,
+        };
+        for (k, d) in path.direction.iter().enumerate() {
+            *u.get_mut((i, k))? = *d;
+        }
+        for (column, d) in parameter_row(layout, i, &residual) {
+            if let Some(c) = column {
+                *j.get_mut((i, c))? = d;
+            }
         }
     }
     Some((u, j))
@@ -342,20 +398,21 @@ struct Design {
 
 impl Design {
     /// The prior alone, and the FK weights over a grid of `workspace`.
-    fn new(robot: &Robot, anchors: &[Vector3<f64>], workspace: &Workspace, offsets: bool) -> Self {
-        let n = anchors.len();
-        let m = if offsets { 4 * n } else { 3 * n };
+    fn new(robot: &Robot, layout: &Layout, workspace: &Workspace) -> Self {
+        let m = layout.count;
         let radius = robot.anchor_radius().filter(|r| *r > 0.0).unwrap_or(0.25);
-        let prior = DMatrix::<f64>::from_fn(m, m, |r, c| match (r == c, r < 3 * n) {
-            (false, _) => 0.0,
-            (true, true) => (PLANNING_NOISE / radius).powi(2),
-            (true, false) => (PLANNING_NOISE / OFFSET_PRIOR).powi(2),
+        let prior = DMatrix::<f64>::from_fn(m, m, |r, c| {
+            if r == c {
+                (PLANNING_NOISE / prior_std(layout, r, radius)).powi(2)
+            } else {
+                0.0
+            }
         });
         let mut fk_weight = DMatrix::<f64>::zeros(m, m);
         let mut floor = 0.0;
         let mut points = 0usize;
         for q in grid(workspace, EVALUATION_GRID) {
-            let Some((u, j)) = reading_jacobians(anchors, &q, offsets) else {
+            let Some((u, j)) = reading_jacobians(robot, layout, &q) else {
                 continue;
             };
             let Some(gram_inverse) = (u.transpose() * &u).try_inverse() else {

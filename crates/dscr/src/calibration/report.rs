@@ -48,14 +48,18 @@ fn numbered_from_1<S: Serializer>(indices: &[usize], serializer: S) -> Result<S:
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
     /// The calibrated robot: the estimated anchors and length offsets (the nominal offsets when
-    /// they were not estimated), the nominal robot's name, workspace and length tolerance, no
-    /// home pose, and an anchor radius of 3 times the largest anchor standard deviation (at
-    /// least 1 micrometre) (m).
+    /// they were not estimated), the nominal robot's pulleys and spools with the estimated
+    /// radii (and, from motor angles, the spools' reference lengths corrected by the
+    /// offsets' change, the length offsets left nominal), the nominal robot's name, workspace
+    /// and length tolerance, no home pose, and an anchor radius of 3 times the largest anchor
+    /// standard deviation (at least 1 micrometre) (m).
     #[serde(skip)]
     pub robot: Robot,
     /// Estimated anchors (m), cable 1 first.
     pub anchors: Vec<Vector3<f64>>,
-    /// Estimated length offsets (m), cable 1 first: the nominal ones when not estimated.
+    /// Estimated length offsets (m), cable 1 first: the nominal ones when not estimated. From
+    /// motor angles, the nominal offset less an offset is the correction to the spool's
+    /// reference length (m), which [`Calibration::robot`] carries.
     pub length_offsets: Vec<f64>,
     /// Standard deviation of each anchor coordinate (m), from the covariance of the fit, times
     /// [`ModelFit::std_scale`]. When the frame comes partly or wholly from the prior
@@ -64,6 +68,18 @@ pub struct Calibration {
     /// Standard deviation of each length offset (m), times [`ModelFit::std_scale`]; zero when
     /// offsets were not estimated.
     pub offset_std: Vec<f64>,
+    /// Each cable's pulley radius (m), cable 1 first: estimated, or the nominal one; `None`
+    /// (null) for a cable without a pulley.
+    pub pulley_radii: Vec<Option<f64>>,
+    /// Standard deviation of each pulley radius (m), times [`ModelFit::std_scale`]; zero when
+    /// not estimated.
+    pub pulley_radius_std: Vec<f64>,
+    /// Each cable's spool radius r0 at motor angle 0 (m), cable 1 first: estimated, or the
+    /// nominal one; `None` (null) for a cable without a spool.
+    pub spool_radii: Vec<Option<f64>>,
+    /// Standard deviation of each spool radius (m), times [`ModelFit::std_scale`]; zero when
+    /// not estimated.
+    pub spool_radius_std: Vec<f64>,
     /// Position of the end effector at every measurement (m), in the order given; the known
     /// positions as given.
     #[serde(skip)]
@@ -310,11 +326,13 @@ pub struct WeakDirection {
     /// along the unit [`WeakDirection::direction`], times [`ModelFit::std_scale`].
     pub std: f64,
     /// The prior's standard deviation along it (m), from the nominal robot's anchor radius
-    /// for anchor coordinates and 1 m for offsets: a [`WeakDirection::std`] near it means the
-    /// readings barely fix the direction and the nominal robot did.
+    /// for anchor coordinates, 1 m for offsets and 0.1 m for pulley and spool radii: a
+    /// [`WeakDirection::std`] near it means the readings barely fix the direction and the
+    /// nominal robot did.
     pub prior_std: f64,
     /// The direction, a unit vector over the parameters (no unit): anchor 1 x, y, z, anchor
-    /// 2 x, ..., then the length offsets when they are estimated.
+    /// 2 x, ..., then the length offsets, the pulley radii (of the cables that have a pulley)
+    /// and the spool radii, those that are estimated.
     pub direction: Vec<f64>,
     /// The parameters it moves most (components of at least 0.3 times the largest), in the
     /// order of [`WeakDirection::direction`].
@@ -323,6 +341,22 @@ pub struct WeakDirection {
     /// together, that motion: its rotation axis (unit) and a point on that axis (m), or its
     /// translation (unit) with no point.
     pub frame_motion: Option<FrameMotion>,
+    /// For a spool radius that trades against its cable's offset: the span of that cable's
+    /// motor angles over the poses (degrees), and the span that would determine the radius
+    /// to 0.1 % with poses spread alike (degrees; the radius's standard deviation falls as
+    /// the span grows).
+    pub angle_span: Option<AngleSpan>,
+}
+
+/// The motor angles a spool radius needs to be told from its cable's offset.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AngleSpan {
+    /// Cable number, from 1.
+    pub cable: usize,
+    /// Span of the cable's motor angles over the poses (degrees).
+    pub span: f64,
+    /// Span that would give the spool radius a standard deviation of 0.1 % (degrees).
+    pub needed: f64,
 }
 
 /// A rigid motion of all the anchors together. Serialises as `{"rotation_axis": [x, y, z],
@@ -351,13 +385,14 @@ impl Serialize for WeakDirection {
     /// Its fields (the parameters by name, the frame motion null when there is none) and its
     /// `description` in words.
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut s = serializer.serialize_struct("WeakDirection", 6)?;
+        let mut s = serializer.serialize_struct("WeakDirection", 7)?;
         s.serialize_field("std", &self.std)?;
         s.serialize_field("prior_std", &self.prior_std)?;
         s.serialize_field("parameters", &self.parameters)?;
         s.serialize_field("description", &self.to_string())?;
         s.serialize_field("direction", &self.direction)?;
         s.serialize_field("frame_motion", &self.frame_motion)?;
+        s.serialize_field("angle_span", &self.angle_span)?;
         s.end()
     }
 }
@@ -378,6 +413,17 @@ impl std::fmt::Display for WeakDirection {
             Some(FrameMotion::Translation { along }) => {
                 write!(f, " (a translation of the whole frame along {})", v(along))
             }
+            None => Ok(()),
+        }?;
+        match &self.angle_span {
+            Some(AngleSpan {
+                cable,
+                span,
+                needed,
+            }) => write!(
+                f,
+                " (the motor angles of cable {cable} span {span:.0} degrees; about {needed:.0} degrees would fix the spool radius to 0.1 %)"
+            ),
             None => Ok(()),
         }
     }

@@ -3,11 +3,12 @@
 //! Each pose's three coordinates couple only to the robot's parameters (anchors and offsets),
 //! never to another pose, so the normal matrix is an arrow: 3x3 pose blocks on the diagonal
 //! and a dense parameter block. Eliminating the pose blocks leaves a dense system of size 3n
-//! (4n with offsets): one iteration costs O(K) plus that small dense solve.
+//! (plus one per offset, pulley radius and spool radius estimated): one iteration costs O(K)
+//! plus that small dense solve.
 
 use nalgebra::{DMatrix, DVector, Dyn, Matrix3, OMatrix, U3, Vector3};
 
-use crate::calibration::problem::{OFFSET_PRIOR, Problem, State};
+use crate::calibration::problem::{Problem, State, parameter_row};
 use crate::error::{Error, Result};
 
 type Coupling = OMatrix<f64, U3, Dyn>;
@@ -84,31 +85,25 @@ impl Normal {
                 let r = problem.residual(state, k, i, &pose);
                 let u = r.direction;
                 let wss = r.weight * s * s;
-                let uut = u * u.transpose() * wss;
                 let wrs = r.weight * r.value * s;
-                let mut anchor_block = self.hcc.fixed_view_mut::<3, 3>(3 * i, 3 * i);
-                anchor_block += uut;
-                let mut anchor_gradient = self.gc.fixed_rows_mut::<3>(3 * i);
-                anchor_gradient -= u * wrs;
-                if problem.estimate_offsets {
-                    let o = 3 * n + i;
-                    let mut column = self.hcc.fixed_view_mut::<3, 1>(3 * i, o);
-                    column -= u * wss;
-                    let mut row = self.hcc.fixed_view_mut::<1, 3>(o, 3 * i);
-                    row -= u.transpose() * wss;
-                    add_to_diagonal(&mut self.hcc, o..o + 1, wss);
-                    if let Some(g) = self.gc.get_mut(o) {
-                        *g += wrs;
+                let row = parameter_row(&problem.layout, i, &r);
+                let estimated = || row.iter().filter_map(|(c, d)| c.map(|c| (c, *d)));
+                for (a, da) in estimated() {
+                    for (b, db) in estimated() {
+                        if let Some(h) = self.hcc.get_mut((a, b)) {
+                            *h += da * db * wss;
+                        }
+                    }
+                    if let Some(g) = self.gc.get_mut(a) {
+                        *g += da * wrs;
                     }
                 }
                 if let Some(b) = block.as_mut() {
-                    b.h += uut;
+                    b.h += u * u.transpose() * wss;
                     b.g += u * wrs;
-                    let mut coupling = b.coupling.fixed_columns_mut::<3>(3 * i);
-                    coupling -= uut;
-                    if problem.estimate_offsets {
-                        let mut column = b.coupling.column_mut(3 * n + i);
-                        column += u * wss;
+                    for (a, da) in estimated() {
+                        let mut coupling = b.coupling.column_mut(a);
+                        coupling += u * da * wss;
                     }
                 }
             }
@@ -121,13 +116,10 @@ impl Normal {
                 add_to_diagonal(&mut self.hcc, 3 * i..3 * i + 3, w);
                 let mut anchor_gradient = self.gc.fixed_rows_mut::<3>(3 * i);
                 anchor_gradient += (a - a0) * w;
-                if problem.estimate_offsets {
-                    let o = 3 * n + i;
-                    let w = 1.0 / (OFFSET_PRIOR * OFFSET_PRIOR);
-                    let delta = state.offsets.get(i).copied().unwrap_or(0.0)
-                        - problem.nominal_offsets.get(i).copied().unwrap_or(0.0);
-                    add_to_diagonal(&mut self.hcc, o..o + 1, w);
-                    if let Some(g) = self.gc.get_mut(o) {
+                for (_, column, delta, std) in problem.cable_priors(state, i) {
+                    let w = 1.0 / (std * std);
+                    add_to_diagonal(&mut self.hcc, column..column + 1, w);
+                    if let Some(g) = self.gc.get_mut(column) {
                         *g += delta * w;
                     }
                 }
@@ -201,14 +193,20 @@ pub(crate) fn apply(
     dc: &DVector<f64>,
     dp: &[Vector3<f64>],
 ) -> State {
-    let n = problem.n;
+    let layout = &problem.layout;
     let mut next = state.clone();
     for (i, a) in next.anchors.iter_mut().enumerate() {
         *a += Vector3::from_fn(|c, _| dc.get(3 * i + c).copied().unwrap_or(0.0));
     }
-    if problem.estimate_offsets {
-        for (i, o) in next.offsets.iter_mut().enumerate() {
-            *o += dc.get(3 * n + i).copied().unwrap_or(0.0);
+    for (values, columns) in [
+        (&mut next.offsets, &layout.offsets),
+        (&mut next.pulley_radii, &layout.pulley_radii),
+        (&mut next.spool_radii, &layout.spool_radii),
+    ] {
+        for (v, c) in values.iter_mut().zip(columns) {
+            if let Some(d) = c.and_then(|c| dc.get(c)) {
+                *v += d;
+            }
         }
     }
     for (p, d) in next.poses.iter_mut().zip(dp) {

@@ -73,6 +73,8 @@ fn random_marks_reach_the_optimum_the_truth_leads_to() {
         let start = State {
             anchors: truth.anchors().collect(),
             offsets: vec![0.0; truth.cable_count()],
+            pulley_radii: vec![0.0; truth.cable_count()],
+            spool_radii: vec![0.0; truth.cable_count()],
             poses,
         };
         let from_truth = levenberg_marquardt(&problem, start, 200).expect("finite");

@@ -248,7 +248,8 @@ impl Nonlinear {
                 if !same(&q) {
                     break;
                 }
-                (q, more, q_converged) = self.iterate(readings, p + self.plane.normal * (side * band));
+                (q, more, q_converged) =
+                    self.iterate(readings, p + self.plane.normal * (side * band));
                 iterations += more;
             }
         }
