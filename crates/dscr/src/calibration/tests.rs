@@ -183,3 +183,105 @@ fn known_positions_leave_the_frame_free_by_their_layout() {
     let exact = problem(&nominal, &measurements, &CalibrationOptions::default()).expect("valid");
     assert_eq!(exact.gauge_dimension(), 0);
 }
+
+/// The residual's derivatives in every parameter (anchor, offset, pulley radius, spool radius)
+/// and in the pose, as the normal equations use them, against central finite differences of
+/// the residual itself, on a robot with pulleys about tilted axes and spools with buildup,
+/// read by motor angles.
+#[test]
+fn the_jacobian_columns_match_finite_differences() {
+    use crate::calibration::problem::parameter_row;
+    use crate::winch::{Pulley, Spool};
+    let base = crate::robots::aras_cam();
+    let axes = [
+        [0.0, 0.0, 1.0],
+        [0.3, -0.2, 1.0],
+        [1.0, 0.5, 0.2],
+        [-0.4, 0.1, -1.0],
+    ];
+    let cables = base
+        .cables()
+        .iter()
+        .zip(axes)
+        .enumerate()
+        .map(|(i, (c, axis))| {
+            let pulley = Pulley::new(0.02 + 0.03 * i as f64, axis).expect("valid");
+            let spool = Spool::new(0.03, 5.0)
+                .and_then(|s| s.with_buildup(1.25e-5))
+                .and_then(|s| s.with_gear_ratio(-2.0 + i as f64 * 1.5))
+                .expect("valid");
+            c.clone().with_pulley(pulley).with_spool(spool)
+        })
+        .collect();
+    let robot = Robot::new("winches", cables).expect("valid");
+    let poses = testing::random_poses(&base, 8, 3);
+    let measurements: Vec<Measurement> = poses
+        .iter()
+        .map(|p| Measurement::new(robot.motor_angles(p).expect("reachable")))
+        .collect();
+    let options = CalibrationOptions::default()
+        .with_motor_angles(true)
+        .with_estimate_offsets(true)
+        .with_estimate_pulley_radius(true)
+        .with_estimate_spool_radius(true);
+    let problem = problem(&robot, &measurements, &options).expect("valid");
+    assert_eq!(problem.layout.count, 4 * 6);
+    let mut state = initial_state(&problem, &robot);
+    state.poses = poses;
+    for (i, a) in state.anchors.iter_mut().enumerate() {
+        *a += Vector3::new(0.01, -0.02, 0.015) * (i as f64 + 1.0);
+    }
+    for r in state.pulley_radii.iter_mut().chain(&mut state.spool_radii) {
+        *r *= 1.05;
+    }
+    let sigma = problem.sigma;
+    let h = 1e-6;
+    for k in 0..state.poses.len() {
+        for i in 0..problem.n {
+            let value = |s: &State| {
+                let pose = s.poses.get(k).copied().unwrap_or_default();
+                problem.residual(s, k, i, &pose).value * sigma
+            };
+            let pose = state.poses[k];
+            let r = problem.residual(&state, k, i, &pose);
+            // Perturbs the parameter in `column` (or pose coordinate `c` for None, Some(c)).
+            let moved = |column: Option<usize>, c: usize, step: f64| {
+                let mut s = state.clone();
+                match column {
+                    Some(j) if j < 3 * problem.n => s.anchors[j / 3][j % 3] += step,
+                    Some(j) => {
+                        let l = &problem.layout;
+                        let at = |v: &[Option<usize>]| v.iter().position(|x| *x == Some(j));
+                        if let Some(i) = at(&l.offsets) {
+                            s.offsets[i] += step;
+                        } else if let Some(i) = at(&l.pulley_radii) {
+                            s.pulley_radii[i] += step;
+                        } else if let Some(i) = at(&l.spool_radii) {
+                            s.spool_radii[i] += step;
+                        }
+                    }
+                    None => s.poses[k][c] += step,
+                }
+                s
+            };
+            let fd = |column: Option<usize>, c: usize| {
+                (value(&moved(column, c, h)) - value(&moved(column, c, -h))) / (2.0 * h)
+            };
+            for (column, derivative) in parameter_row(&problem.layout, i, &r) {
+                let column = column.expect("every parameter is estimated");
+                let expected = fd(Some(column), 0);
+                assert!(
+                    (derivative - expected).abs() < 1e-6 * (1.0 + expected.abs()),
+                    "pose {k} cable {i} column {column}: {derivative} against {expected}"
+                );
+            }
+            for c in 0..3 {
+                let expected = fd(None, c);
+                assert!(
+                    (r.direction[c] - expected).abs() < 1e-6,
+                    "pose {k} cable {i}"
+                );
+            }
+        }
+    }
+}
