@@ -71,6 +71,17 @@ pub struct FkArgs {
     pub geometric: GeometricArgs,
 }
 
+/// A parameter `calibrate --estimate` can estimate besides the anchors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Estimate {
+    /// Each cable's length offset (m).
+    Offsets,
+    /// Each pulley's radius (m).
+    PulleyRadius,
+    /// Each spool's radius at motor angle 0 (m), from motor angles.
+    SpoolRadius,
+}
+
 /// Line formats of `track`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum StreamFormat {
@@ -236,16 +247,28 @@ pub enum Command {
     /// Self-calibration: the true anchors (and encoder offsets) from the robot's own cable
     /// lengths at many poses, or (--plan K) the poses to drive to for the best calibration.
     ///
-    /// LOG.csv has columns l1..ln (readings, m) per pose, and x,y,z filled only on the rows
-    /// whose position is known (reference marks). Prints a report; --output writes the
-    /// calibrated robot file, which `dscr --robot FILE ...` then uses.
+    /// LOG.csv has columns l1..ln (readings, m) or m1..mn (motor angles, degrees, through
+    /// each cable's [cables.spool]) per pose, and x,y,z filled only on the rows whose position
+    /// is known (reference marks). Each cable's length is its model's: over its pulley when
+    /// the robot file gives one ([cables.pulley]), straight otherwise. Prints a report;
+    /// --output writes the calibrated robot file, which `dscr --robot FILE ...` then uses.
     Calibrate {
         /// The log of readings (CSV).
         #[arg(long, short, value_name = "LOG.csv", required_unless_present = "plan")]
         input: Option<PathBuf>,
-        /// Estimate a constant length offset per cable too (relative encoders).
+        /// Estimate a constant length offset per cable too (relative encoders); the same as
+        /// `--estimate offsets`.
         #[arg(long)]
         estimate_offsets: bool,
+        /// Parameters to estimate besides the anchors, comma-separated: `offsets` (as
+        /// --estimate-offsets; from motor angles, the correction of each spool's
+        /// reference_length), `pulley-radius` (every pulley's radius; the robot file needs
+        /// [cables.pulley] tables), `spool-radius` (every spool's radius at motor angle 0;
+        /// needs a [cables.spool] table on every cable and a log of motor angles m1..mn).
+        /// Each has a weak prior around the robot file's value: 1 m for an offset, 0.1 m for
+        /// a radius.
+        #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+        estimate: Vec<Estimate>,
         /// Standard deviation of the length readings (m).
         #[arg(
             long,
@@ -260,7 +283,8 @@ pub enum Command {
         /// Plan a calibration run instead: K poses in the workspace that make FK with the
         /// calibrated robot most accurate, --marks of them reference marks (column
         /// `reference` = 1: measure their position and fill x,y,z in the log). With
-        /// --estimate-offsets the plan also serves the offsets.
+        /// --estimate-offsets or --estimate the plan also serves those parameters (with
+        /// spool-radius, for a log of motor angles).
         #[arg(
             long,
             value_name = "K",
@@ -281,8 +305,9 @@ pub enum Command {
         /// x,y,z,reference).
         #[arg(long, short, value_name = "FILE")]
         output: Option<PathBuf>,
-        /// Print the result as JSON: anchors, length_offsets, anchor_std, residual_rms,
-        /// iterations, converged (and more).
+        /// Print the result as JSON: anchors, length_offsets, anchor_std, pulley_radii,
+        /// pulley_radius_std, spool_radii, spool_radius_std (null for a cable without one),
+        /// residual_rms, iterations, converged (and more).
         #[arg(long)]
         json: bool,
     },

@@ -23,9 +23,48 @@ use report::{Row, poor_fit, row, row_list};
 /// The validated settings of one calibration.
 pub struct Settings {
     pub estimate_offsets: bool,
+    pub estimate_pulley_radius: bool,
+    pub estimate_spool_radius: bool,
     pub length_noise: f64,
     pub huber: Option<f64>,
     pub json: bool,
+}
+
+impl Settings {
+    /// The settings of `--estimate-offsets`, `--estimate LIST` and the rest.
+    pub fn new(
+        estimate_offsets: bool,
+        estimate: &[args::Estimate],
+        length_noise: f64,
+        huber: Option<f64>,
+        json: bool,
+    ) -> Self {
+        Self {
+            estimate_offsets: estimate_offsets || estimate.contains(&args::Estimate::Offsets),
+            estimate_pulley_radius: estimate.contains(&args::Estimate::PulleyRadius),
+            estimate_spool_radius: estimate.contains(&args::Estimate::SpoolRadius),
+            length_noise,
+            huber,
+            json,
+        }
+    }
+
+    /// The library's estimation settings, for readings that are motor angles when
+    /// `motor_angles`.
+    pub(super) fn estimates(&self, motor_angles: bool) -> CalibrationOptions {
+        CalibrationOptions::default()
+            .with_estimate_offsets(self.estimate_offsets)
+            .with_estimate_pulley_radius(self.estimate_pulley_radius)
+            .with_estimate_spool_radius(self.estimate_spool_radius)
+            .with_motor_angles(motor_angles)
+    }
+}
+
+/// What a log's readings are: lengths `l1..ln` (m) or motor angles `m1..mn` (degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Readings {
+    Lengths,
+    MotorAngles,
 }
 
 pub fn run(
@@ -35,11 +74,12 @@ pub fn run(
     output: Option<&Path>,
 ) -> Result<Outcome> {
     let source = log.display().to_string();
-    let options = options(settings, &source)?;
+    let kind = readings_kind(robot, log)?;
+    let options = options(settings, kind, &source)?;
     output::check_not_input(("--input", Some(log)), ("--output", output))?;
     // Created before the work, so that an output that cannot be written stops it at once.
     let file = output.map(AtomicFile::create).transpose()?;
-    let (measurements, rows) = read_log(robot, log)?;
+    let (measurements, rows) = read_log(robot, log, kind)?;
     let result = calibration::calibrate(robot, &measurements, &options)
         .map_err(|e| calibration_error(e, &rows, &source))?;
     if let Some(file) = file {
@@ -70,12 +110,12 @@ pub fn run(
 
 /// The library's options from `settings`, checked as they are built: a value out of its
 /// range is said with its flag, any other refusal as a calibration error.
-fn options(settings: &Settings, source: &str) -> Result<CalibrationOptions> {
+fn options(settings: &Settings, kind: Readings, source: &str) -> Result<CalibrationOptions> {
     let flagged = |flag, built: dscr::Result<CalibrationOptions>| match built {
         Err(error @ dscr::Error::OutOfRangeSetting { .. }) => args::option(flag, Err(error)),
         built => built.map_err(|error| calibration_error(error, &[], source)),
     };
-    let options = CalibrationOptions::default().with_estimate_offsets(settings.estimate_offsets);
+    let options = settings.estimates(kind == Readings::MotorAngles);
     let options = flagged(
         "--length-noise",
         options.with_length_noise(settings.length_noise),
@@ -108,9 +148,51 @@ fn calibration_error(error: dscr::Error, rows: &[Row], source: &str) -> anyhow::
     }
 }
 
-/// The log: readings l1..ln per row, and x,y,z where known; with each pose's row and line.
-fn read_log(robot: &dscr::Robot, log: &Path) -> Result<(Vec<Measurement>, Vec<Place>)> {
-    let needed = super::length_columns(robot.cable_count());
+/// The columns of motor angles `m1..mn` for `cable_count` cables.
+fn angle_columns(cable_count: usize) -> Vec<String> {
+    (1..=cable_count).map(|i| format!("m{i}")).collect()
+}
+
+/// What the readings of `log` are, from its header: motor angles when it has any of the
+/// columns m1..mn and none of l1..ln, lengths otherwise (a header without either is left to
+/// the reading of the log, which names the columns it needs). A header with both kinds is an
+/// error naming the columns of each.
+fn readings_kind(robot: &dscr::Robot, log: &Path) -> Result<Readings> {
+    let Ok(rows) = FileRows::open(log, "log", &[]) else {
+        return Ok(Readings::Lengths);
+    };
+    let n = robot.cable_count();
+    let present = |names: Vec<String>| -> Vec<String> {
+        names
+            .into_iter()
+            .filter(|name| rows.header.find(name).is_some())
+            .collect()
+    };
+    let lengths = present(super::length_columns(n));
+    let angles = present(angle_columns(n));
+    match (lengths.is_empty(), angles.is_empty()) {
+        (false, false) => bail!(
+            "{} has both length columns ({}) and motor-angle columns ({}): a log holds one kind, l1..l{n} (m) or m1..m{n} (degrees)",
+            log.display(),
+            lengths.join(", "),
+            angles.join(", ")
+        ),
+        (true, false) => Ok(Readings::MotorAngles),
+        _ => Ok(Readings::Lengths),
+    }
+}
+
+/// The log: readings l1..ln (or motor angles m1..mn, as `kind` says) per row, and x,y,z
+/// where known; with each pose's row and line.
+fn read_log(
+    robot: &dscr::Robot,
+    log: &Path,
+    kind: Readings,
+) -> Result<(Vec<Measurement>, Vec<Place>)> {
+    let (needed, unit) = match kind {
+        Readings::Lengths => (super::length_columns(robot.cable_count()), "m"),
+        Readings::MotorAngles => (angle_columns(robot.cable_count()), "degrees"),
+    };
     let mut rows = FileRows::open(log, "log", &needed)?;
     let header = &rows.header;
     let lengths = header.columns(&log.display().to_string(), &needed)?;
@@ -127,14 +209,14 @@ fn read_log(robot: &dscr::Robot, log: &Path) -> Result<(Vec<Measurement>, Vec<Pl
     while let Some(row) = rows.next_row()? {
         // Checked here, so that the message names the row and line of the file, not the
         // library's pose index.
-        let checked = |k: usize, name: &str| {
+        let checked = |k: usize, name: &str, unit: &str| {
             let value = row.value(k, name)?;
             if !value.is_finite() {
                 return Err(row.error(format!("{name} = {value} is not finite")));
             }
             if value.abs() > dscr::MAX_MAGNITUDE {
                 return Err(row.error(format!(
-                    "{name} = {value:e} m is too large: dscr computes with coordinates and lengths up to {:e} m",
+                    "{name} = {value:e} {unit} is too large: dscr computes with coordinates and lengths up to {:e} m",
                     dscr::MAX_MAGNITUDE
                 )));
             }
@@ -142,7 +224,7 @@ fn read_log(robot: &dscr::Robot, log: &Path) -> Result<(Vec<Measurement>, Vec<Pl
         };
         let mut readings = Vec::with_capacity(lengths.len());
         for (&k, name) in lengths.iter().zip(&needed) {
-            readings.push(checked(k, name)?);
+            readings.push(checked(k, name, unit)?);
         }
         let known_position = match position {
             Some(cols)
@@ -153,7 +235,7 @@ fn read_log(robot: &dscr::Robot, log: &Path) -> Result<(Vec<Measurement>, Vec<Pl
             {
                 let mut p = Vector3::zeros();
                 for (axis, (&k, name)) in cols.iter().zip(["x", "y", "z"]).enumerate() {
-                    p[axis] = checked(k, name)?;
+                    p[axis] = checked(k, name, "m")?;
                 }
                 Some(p)
             }

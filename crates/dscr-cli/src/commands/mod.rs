@@ -62,29 +62,24 @@ pub fn run(args: Args) -> Result<Outcome> {
         Command::Calibrate {
             input,
             estimate_offsets,
+            estimate,
             length_noise,
             huber,
             plan,
             marks,
             output,
             json,
-        } => match (plan, input) {
-            (Some(count), _) => {
-                calibrate::plan(&robot, count, marks, estimate_offsets, output.as_deref())
+        } => {
+            let settings =
+                calibrate::Settings::new(estimate_offsets, &estimate, length_noise, huber, json);
+            match (plan, input) {
+                (Some(count), _) => {
+                    calibrate::plan(&robot, count, marks, &settings, output.as_deref())
+                }
+                (None, Some(log)) => calibrate::run(&robot, &log, &settings, output.as_deref()),
+                (None, None) => anyhow::bail!("calibrate needs --input LOG.csv or --plan K"),
             }
-            (None, Some(log)) => calibrate::run(
-                &robot,
-                &log,
-                &calibrate::Settings {
-                    estimate_offsets,
-                    length_noise,
-                    huber,
-                    json,
-                },
-                output.as_deref(),
-            ),
-            (None, None) => anyhow::bail!("calibrate needs --input LOG.csv or --plan K"),
-        },
+        }
         Command::GeometricPlot {
             lengths,
             truth,

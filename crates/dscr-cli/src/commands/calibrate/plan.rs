@@ -17,7 +17,7 @@ pub fn plan(
     robot: &dscr::Robot,
     count: usize,
     marks: usize,
-    estimate_offsets: bool,
+    settings: &super::Settings,
     output: Option<&Path>,
 ) -> Result<Outcome> {
     args::check("--plan", count as f64, Rule::AtLeast(1.0))?;
@@ -27,7 +27,9 @@ pub fn plan(
         );
     }
     let file = output.map(AtomicFile::create).transpose()?;
-    let plan = calibration::plan_calibration(robot, count, marks, estimate_offsets)?;
+    // A plan for the spool radii is one for a log of motor angles: only they show them.
+    let options = settings.estimates(settings.estimate_spool_radius);
+    let plan = calibration::plan_calibration_for(robot, count, marks, &options)?;
     let mut text = String::from("x,y,z,reference\n");
     for (k, p) in plan.poses.iter().enumerate() {
         text += &format!(

@@ -140,6 +140,35 @@ pub fn write(
             )?;
         }
     }
+    for (estimated, word, radii, stds) in [
+        (
+            settings.estimate_pulley_radius,
+            "pulley radius",
+            &result.pulley_radii,
+            &result.pulley_radius_std,
+        ),
+        (
+            settings.estimate_spool_radius,
+            "spool radius",
+            &result.spool_radii,
+            &result.spool_radius_std,
+        ),
+    ] {
+        if !estimated {
+            continue;
+        }
+        for (i, (r, s)) in radii.iter().zip(stds).enumerate() {
+            if let Some(r) = r {
+                writeln!(
+                    out,
+                    "{word} {}: {:.4} mm (std {:.4} mm)",
+                    i + 1,
+                    r * 1e3,
+                    s * 1e3
+                )?;
+            }
+        }
+    }
     if fit.std_scale > 1.0 {
         writeln!(
             out,
