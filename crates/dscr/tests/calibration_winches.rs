@@ -299,3 +299,285 @@ fn parameters_the_robot_lacks_are_errors_naming_what_is_missing() {
         "{error}"
     );
 }
+
+/// `truth`'s anchors on `nominal`'s cables (their pulleys and spools): the robot as
+/// installed with the nominal winches.
+fn with_anchors_of(nominal: &Robot, truth: &Robot) -> Robot {
+    let moves: Vec<Vector3<f64>> = truth
+        .anchors()
+        .zip(nominal.anchors())
+        .map(|(t, a)| t - a)
+        .collect();
+    installed(nominal, &moves, None, None)
+}
+
+/// Mean FK error (m) along a 100-point spiral of `truth`'s workspace with `solver`, on the
+/// readings `read` gives at each point (seeded by the point); points it rejects left out.
+fn spiral_error(
+    solver: &dyn dscr::fk::ForwardKinematics,
+    truth: &Robot,
+    read: &dyn Fn(&Robot, usize, &Vector3<f64>) -> Vec<f64>,
+) -> f64 {
+    let path = dscr::sim::spiral_path(&truth.workspace_or_default(), 100);
+    let (sum, count) = path
+        .iter()
+        .enumerate()
+        .filter_map(|(j, p)| {
+            solver
+                .solve(&read(truth, j, p))
+                .ok()
+                .map(|s| (s.position - p).norm())
+        })
+        .fold((0.0, 0usize), |(sum, count), e| (sum + e, count + 1));
+    sum / count.max(1) as f64
+}
+
+/// Median and largest of `values`.
+fn median_max(values: &mut [f64]) -> (f64, f64) {
+    values.sort_by(f64::total_cmp);
+    (values[values.len() / 2], values[values.len() - 1])
+}
+
+/// The first finding: the built-in robot with 30 mm pulleys (axis up) on every cable,
+/// anchors installed with the paper's 5 % error, 0.5 mm length noise, the planned run (30
+/// poses, the plan's 3 marks): FK with the robot calibrated with the pulley model (radius
+/// known, or estimated) against the noise floor (FK with the true robot on the same noisy
+/// lengths), and with the robot calibrated as if the cables were straight.
+#[test]
+#[ignore = "a measurement that takes a few seconds in release; run it by name"]
+fn measure_pulley_calibration_over_200_trials() {
+    use dscr::fk::Nonlinear;
+    let straight = dscr::robots::aras_cam();
+    let nominal = with_pulleys(&straight, &[0.03; 4], &[[0.0, 0.0, 1.0]; 4]);
+    let noisy = |seed: u64| {
+        move |truth: &Robot, j: usize, p: &Vector3<f64>| {
+            testing::measure(
+                truth,
+                &[*p],
+                0,
+                testing::READING_NOISE,
+                seed ^ (j as u64 + 1) << 20,
+            )
+            .expect("reachable")
+            .remove(0)
+            .readings
+        }
+    };
+    for (label, options) in [
+        ("pulley model, radius known", CalibrationOptions::default()),
+        (
+            "pulley model, radius estimated",
+            CalibrationOptions::default().with_estimate_pulley_radius(true),
+        ),
+    ] {
+        let plan = plan_calibration_for(&nominal, 30, 3, &options).expect("a plan");
+        let (mut ratios, mut straight_ratios, mut straight_mm, mut radius_err) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut failed, mut straight_failed) = (0, 0);
+        let mut stated = Vec::new();
+        for trial in 0..200 {
+            let truth = with_anchors_of(
+                &nominal,
+                &testing::true_robot(&straight, trial).expect("valid"),
+            );
+            let measurements =
+                testing::measure(&truth, &plan.poses, 3, testing::READING_NOISE, trial)
+                    .expect("reachable");
+            let read = noisy(trial);
+            let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, &read);
+            match calibrate(&nominal, &measurements, &options) {
+                Ok(c) => {
+                    let e = spiral_error(&Nonlinear::new(&c.robot).expect("valid"), &truth, &read);
+                    ratios.push(e / floor);
+                    for r in c.pulley_radii.iter().flatten() {
+                        radius_err.push((r - 0.03).abs());
+                    }
+                }
+                Err(_) => failed += 1,
+            }
+            // The straight model: its fit fails the noise model's test at 0.5 mm, so the
+            // stated noise is doubled until it passes, as a user would have to.
+            let mut noise = testing::READING_NOISE;
+            let result = loop {
+                let o = CalibrationOptions::default()
+                    .with_length_noise(noise)
+                    .expect("valid");
+                match calibrate(&straight, &measurements, &o) {
+                    Err(Error::CalibrationFailed { .. }) if noise < 0.1 => noise *= 2.0,
+                    other => break other,
+                }
+            };
+            match result {
+                Ok(c) => {
+                    let e = spiral_error(&Nonlinear::new(&c.robot).expect("valid"), &truth, &read);
+                    straight_ratios.push(e / floor);
+                    straight_mm.push(e * 1e3);
+                    stated.push(noise * 1e3);
+                    if noise > testing::READING_NOISE {
+                        straight_failed += 1;
+                    }
+                }
+                Err(_) => straight_failed += 1,
+            }
+        }
+        let (r_med, r_max) = median_max(&mut ratios);
+        let (s_med, s_max) = median_max(&mut straight_ratios);
+        let (mm_med, mm_max) = median_max(&mut straight_mm);
+        let rms =
+            (straight_mm.iter().map(|v| v * v).sum::<f64>() / straight_mm.len() as f64).sqrt();
+        let (noise_med, noise_max) = median_max(&mut stated);
+        println!(
+            "{label}: failed {failed}; FK/floor median {r_med:.2} max {r_max:.2}; radius error max {:.3} mm; straight model: {straight_failed} of 200 fail the noise test at 0.5 mm (passing at a stated noise of median {noise_med:.0} mm, max {noise_max:.0} mm), then FK/floor median {s_med:.2} max {s_max:.2}, FK error median {mm_med:.2} mm max {mm_max:.2} mm, RMS over the trials {rms:.2} mm",
+            radius_err.iter().fold(0.0f64, |a, b| a.max(*b)) * 1e3
+        );
+    }
+}
+
+/// Counts per motor turn of the simulated encoder.
+const COUNTS_PER_TURN: f64 = 4096.0;
+
+/// `angle` (degrees) as the encoder reads it: rounded to its count.
+fn quantised(angle: f64) -> f64 {
+    let count = 360.0 / COUNTS_PER_TURN;
+    (angle / count).round() * count
+}
+
+/// The second finding: the built-in robot with 30 mm pulleys and spools of nominal
+/// r0 = 30 mm (buildup of a 1 mm line on a 20 mm wide spool), the true radii up to 2 % off
+/// and the reference lengths up to 50 mm off (a relative encoder), anchors with the paper's
+/// 5 % error; motor angles read by a 4096-count encoder (quantisation, a standard deviation of
+/// 360 / 4096 / sqrt(12) = 0.0254 degrees, 13 um of cable on a 30 mm spool), the planned run of
+/// 40 poses; calibrated with the spool radii and offsets estimated: the spool radius's
+/// error, and FK (from the same quantised angles) against the noise floor.
+#[test]
+#[ignore = "a measurement that takes a few seconds in release; run it by name"]
+fn measure_spool_calibration_over_200_trials() {
+    use dscr::fk::Nonlinear;
+    let nominal = aras_cam_with_winches(0.03);
+    let angle_std = 360.0 / COUNTS_PER_TURN / 12f64.sqrt();
+    let noise = 0.03 * angle_std.to_radians();
+    for (label, offsets, marks) in [
+        (
+            "relative encoders (offsets estimated), the plan's 3 marks",
+            true,
+            3,
+        ),
+        ("relative encoders (offsets estimated), 10 marks", true, 10),
+        (
+            "reference lengths known (homed), the plan's 3 marks",
+            false,
+            3,
+        ),
+    ] {
+        spool_trials(&nominal, label, offsets, marks, noise, angle_std);
+    }
+}
+
+/// 200 trials of [`measure_spool_calibration_over_200_trials`]: offsets estimated when
+/// `offsets` (the true reference lengths then up to 50 mm off), `marks` of the 40 planned poses
+/// reference marks, length noise `noise` (m) stated for angles of `angle_std` (degrees).
+fn spool_trials(
+    nominal: &Robot,
+    label: &str,
+    offsets: bool,
+    marks: usize,
+    noise: f64,
+    angle_std: f64,
+) {
+    use dscr::fk::Nonlinear;
+    let options = CalibrationOptions::default()
+        .with_motor_angles(true)
+        .with_estimate_spool_radius(true)
+        .with_estimate_offsets(offsets)
+        .with_length_noise(noise)
+        .expect("valid");
+    let plan = plan_calibration_for(nominal, 40, marks, &options).expect("a plan");
+    let read = |robot: &Robot, _: usize, p: &Vector3<f64>| {
+        let angles: Vec<f64> = robot
+            .motor_angles(p)
+            .expect("reachable")
+            .into_iter()
+            .map(quantised)
+            .collect();
+        robot.readings_from_motor_angles(&angles).expect("valid")
+    };
+    let (mut ratios, mut radius_share) = (Vec::new(), Vec::new());
+    let mut failed = 0;
+    let mut weak = 0;
+    for trial in 0..200 {
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(trial);
+        let anchors = with_anchors_of(
+            &nominal,
+            &testing::true_robot(&dscr::robots::aras_cam(), trial).expect("valid"),
+        );
+        let cables = anchors
+            .cables()
+            .iter()
+            .map(|c| {
+                let s = c.spool.expect("a spool");
+                let r0 = 0.03 * (1.0 + rand::RngExt::random_range(&mut rng, -0.02..0.02));
+                let shift = rand::RngExt::random_range(&mut rng, -0.05..0.05);
+                let reference = s.reference_length() + if offsets { shift } else { 0.0 };
+                let spool = s
+                    .with_radius(r0)
+                    .and_then(|s| s.with_reference_length(reference))
+                    .expect("valid");
+                c.clone().with_spool(spool)
+            })
+            .collect();
+        let truth = Robot::new("true", cables)
+            .expect("valid")
+            .with_workspace(nominal.workspace_or_default())
+            .expect("below the anchors");
+        let measurements: Vec<Measurement> = motor_angles(&truth, &plan.poses, marks)
+            .into_iter()
+            .map(|m| Measurement {
+                readings: m.readings.into_iter().map(quantised).collect(),
+                ..m
+            })
+            .collect();
+        let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, &read);
+        match calibrate(&nominal, &measurements, &options) {
+            Ok(c) => {
+                // FK from the angles the truth's encoders read, through the calibrated spools.
+                let e = spiral_error(
+                    &Nonlinear::new(&c.robot).expect("valid"),
+                    &truth,
+                    &|t: &Robot, j, p| {
+                        let angles: Vec<f64> = t
+                            .motor_angles(p)
+                            .expect("reachable")
+                            .into_iter()
+                            .map(quantised)
+                            .collect();
+                        let _ = j;
+                        c.robot.readings_from_motor_angles(&angles).expect("valid")
+                    },
+                );
+                ratios.push(e / floor);
+                for (found, t) in c.spool_radii.iter().flatten().zip(truth.cables()) {
+                    let expected = t.spool.expect("a spool").radius();
+                    radius_share.push((found - expected).abs() / expected);
+                }
+                weak += c
+                    .weak_directions
+                    .iter()
+                    .filter(|w| w.angle_span.is_some())
+                    .count();
+            }
+            Err(e) => {
+                failed += 1;
+                println!("trial {trial}: {e}");
+            }
+        }
+    }
+    let (r_med, r_max) = median_max(&mut ratios);
+    let (s_med, s_max) = median_max(&mut radius_share);
+    println!(
+        "{label}, {COUNTS_PER_TURN} counts per turn ({angle_std:.4} degrees, {:.1} um of cable): failed {failed}; spool radius error median {:.4} % max {:.4} %; FK/floor median {r_med:.2} max {r_max:.2} (the plan predicts {:.2}); weak spool radii flagged {weak}",
+        noise * 1e6,
+        s_med * 100.0,
+        s_max * 100.0,
+        (1.0 + plan.predicted_fk_ratio.powi(2)).sqrt()
+    );
+}

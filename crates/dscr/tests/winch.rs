@@ -34,13 +34,16 @@ fn relative_position() -> impl Strategy<Value = (f64, [f64; 3], Vector3<f64>)> {
         -1.0..1.0f64,
         0.5..20.0f64,
     )
-        .prop_filter_map("far enough from the axis", |(r, pol, az, x, y, z, scale)| {
-            let a = axis(pol, az);
-            let p = Vector3::new(x, y, z) * scale;
-            let along = Vector3::from(a).dot(&p);
-            let rho = (p - Vector3::from(a) * along).norm();
-            (rho > 3.0 * r && p.norm() > 4.0 * r).then_some((r, a, p))
-        })
+        .prop_filter_map(
+            "far enough from the axis",
+            |(r, pol, az, x, y, z, scale)| {
+                let a = axis(pol, az);
+                let p = Vector3::new(x, y, z) * scale;
+                let along = Vector3::from(a).dot(&p);
+                let rho = (p - Vector3::from(a) * along).norm();
+                (rho > 3.0 * r && p.norm() > 4.0 * r).then_some((r, a, p))
+            },
+        )
 }
 
 /// The same path found by brute force: in the pulley's plane (axis and position), the exit
@@ -126,8 +129,9 @@ fn the_length_agrees_with_a_brute_force_tangent_and_a_polyline_arc() {
             path.length
         );
         // The exit point is on the circle and the straight part is tangent there.
-        let centre_dir = (p - Vector3::from(axis).normalize() * p.dot(&Vector3::from(axis).normalize()))
-            .normalize();
+        let centre_dir = (p - Vector3::from(axis).normalize()
+            * p.dot(&Vector3::from(axis).normalize()))
+        .normalize();
         let centre = centre_dir * r;
         assert!(((path.exit - centre).norm() - r).abs() < 1e-12);
         assert!((path.exit - centre).dot(&path.direction).abs() < 1e-9);
@@ -159,7 +163,10 @@ fn positions_without_a_path_are_errors_that_say_which() {
         .inverse_kinematics(&Vector3::new(0.0, 0.0, -2.0))
         .unwrap_err()
         .to_string();
-    assert!(error.contains("cable 1") && error.contains("swivel axis"), "{error}");
+    assert!(
+        error.contains("cable 1") && error.contains("swivel axis"),
+        "{error}"
+    );
     for bad in [
         Pulley::new(-0.01, [0.0, 0.0, 1.0]),
         Pulley::new(0.0, [0.0, 0.0, 1.0]),
@@ -268,7 +275,10 @@ fn winch_robot() -> impl Strategy<Value = (Robot, Vector3<f64>)> {
                         // Motor angle 0 at the anchor: every length pays out, and the spool
                         // radius grows with it.
                         cable = cable.with_spool(
-                            Spool::new(0.03, 0.0).unwrap().with_buildup(buildup).unwrap(),
+                            Spool::new(0.03, 0.0)
+                                .unwrap()
+                                .with_buildup(buildup)
+                                .unwrap(),
                         );
                     }
                     cable
@@ -322,4 +332,3 @@ proptest! {
         }
     }
 }
-
