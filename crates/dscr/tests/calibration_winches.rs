@@ -581,3 +581,37 @@ fn spool_trials(
         (1.0 + plan.predicted_fk_ratio.powi(2)).sqrt()
     );
 }
+
+/// Poses close together turn the spools through a small angle: a spool radius, its cable's
+/// offset and its anchor then trade against each other, and the error says so, with the angle
+/// span each cable's poses cover and what would fix it.
+#[test]
+fn a_small_angle_span_is_degenerate_and_says_why() {
+    let nominal = aras_cam_with_winches(0.03);
+    let centre = nominal.workspace_or_default().centre();
+    let poses: Vec<Vector3<f64>> = (0..30)
+        .map(|k| {
+            let t = k as f64;
+            centre + Vector3::new((0.7 * t).sin(), (1.3 * t).cos(), (0.37 * t).sin()) * 0.3
+        })
+        .collect();
+    let measurements = motor_angles(&nominal, &poses, 3);
+    let options = CalibrationOptions::default()
+        .with_motor_angles(true)
+        .with_estimate_spool_radius(true)
+        .with_estimate_offsets(true)
+        .with_length_noise(2e-3)
+        .expect("valid");
+    let Err(Error::DegeneratePoses { advice, .. }) = calibrate(&nominal, &measurements, &options)
+    else {
+        panic!("degenerate poses expected");
+    };
+    assert!(
+        advice.starts_with("a spool radius, its cable's offset and its anchor act on the readings almost alike unless the motor angles span a wide range (here "),
+        "{advice}"
+    );
+    assert!(
+        advice.contains("degrees for cables 1..4): add reference marks"),
+        "{advice}"
+    );
+}

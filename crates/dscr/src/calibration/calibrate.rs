@@ -10,7 +10,9 @@ use crate::calibration::alternation::{
 };
 use crate::calibration::frame::shape_then_frame;
 use crate::calibration::model_fit::{explained, model_fit};
-use crate::calibration::observability::{Spectrum, spectrum, weak_direction, weak_directions};
+use crate::calibration::observability::{
+    Spectrum, angle_span, spectrum, weak_direction, weak_directions,
+};
 use crate::calibration::options::{CalibrationOptions, Loss, Measurement};
 use crate::calibration::parameters::{Layout, Parameter, describe};
 use crate::calibration::problem::{Problem, State};
@@ -457,6 +459,15 @@ fn advice(
         };
         format!(
             "the anchors lie (nearly) in one plane, and with {known} the readings leave their layout in it free: give at least 3 poses of known position, spread through the workspace"
+        )
+    } else if offsets_named && problem.layout.spool_radii.iter().any(Option::is_some) {
+        let spans: Vec<String> = (0..problem.n)
+            .map(|i| format!("{:.0}", angle_span(problem, i)))
+            .collect();
+        format!(
+            "a spool radius, its cable's offset and its anchor act on the readings almost alike unless the motor angles span a wide range (here {} degrees for cables 1..{}): add reference marks (10 of 40 poses serve on the built-in robot), spread the poses over a wider range of cable lengths, or home the encoders and give the reference lengths rather than estimate the offsets",
+            spans.join(", "),
+            problem.n
         )
     } else if offsets_named && problem.layout.estimates_offsets() {
         "at these poses they trade against each other: add poses where they change the readings differently, or give the length offsets rather than estimate them".to_owned()

@@ -285,7 +285,7 @@ fn weak_spool_radii(
 
 /// Span of cable `i`'s motor angles over the poses (degrees), from the readings' slopes
 /// `phi / M` (phi = theta pi / 180 / G).
-fn angle_span(problem: &Problem, i: usize) -> f64 {
+pub(crate) fn angle_span(problem: &Problem, i: usize) -> f64 {
     let Some(spool) = problem.spools.get(i).copied().flatten() else {
         return 0.0;
     };
