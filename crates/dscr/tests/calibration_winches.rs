@@ -311,13 +311,12 @@ fn with_anchors_of(nominal: &Robot, truth: &Robot) -> Robot {
     installed(nominal, &moves, None, None)
 }
 
+/// The readings (m) a robot gives at point `j` of a path, at a position (m).
+type Reader<'a> = dyn Fn(&Robot, usize, &Vector3<f64>) -> Vec<f64> + 'a;
+
 /// Mean FK error (m) along a 100-point spiral of `truth`'s workspace with `solver`, on the
 /// readings `read` gives at each point (seeded by the point); points it rejects left out.
-fn spiral_error(
-    solver: &dyn dscr::fk::ForwardKinematics,
-    truth: &Robot,
-    read: &dyn Fn(&Robot, usize, &Vector3<f64>) -> Vec<f64>,
-) -> f64 {
+fn spiral_error(solver: &dyn dscr::fk::ForwardKinematics, truth: &Robot, read: &Reader) -> f64 {
     let path = dscr::sim::spiral_path(&truth.workspace_or_default(), 100);
     let (sum, count) = path
         .iter()
@@ -452,7 +451,6 @@ fn quantised(angle: f64) -> f64 {
 #[test]
 #[ignore = "a measurement that takes a few seconds in release; run it by name"]
 fn measure_spool_calibration_over_200_trials() {
-    use dscr::fk::Nonlinear;
     let nominal = aras_cam_with_winches(0.03);
     let angle_std = 360.0 / COUNTS_PER_TURN / 12f64.sqrt();
     let noise = 0.03 * angle_std.to_radians();
@@ -507,7 +505,7 @@ fn spool_trials(
     for trial in 0..200 {
         let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(trial);
         let anchors = with_anchors_of(
-            &nominal,
+            nominal,
             &testing::true_robot(&dscr::robots::aras_cam(), trial).expect("valid"),
         );
         let cables = anchors
@@ -537,7 +535,7 @@ fn spool_trials(
             })
             .collect();
         let floor = spiral_error(&Nonlinear::new(&truth).expect("valid"), &truth, &read);
-        match calibrate(&nominal, &measurements, &options) {
+        match calibrate(nominal, &measurements, &options) {
             Ok(c) => {
                 // FK from the angles the truth's encoders read, through the calibrated spools.
                 let e = spiral_error(

@@ -282,24 +282,28 @@ fn refine_cables<const D: usize>(problem: &Problem, state: &mut State, marks_onl
             let a = state.anchors.get(i).copied().unwrap_or_default();
             let a0 = problem.nominal_anchors.get(i).copied().unwrap_or_default();
             let pull = (a - a0) * w_anchor;
-            for c in 0..3 {
-                h[(c, c)] += w_anchor;
-                g[c] += pull[c];
+            for (c, pull) in pull.iter().enumerate() {
+                add(h.get_mut((c, c)), w_anchor);
+                add(g.get_mut(c), *pull);
             }
             let priors = problem.cable_priors(state, i);
             for slot in 3..D {
                 match priors.iter().find(|(s, ..)| *s + 3 == slot) {
                     Some((_, _, delta, std)) => {
                         let w = 1.0 / (std * std);
-                        h[(slot, slot)] += w;
-                        g[slot] += delta * w;
+                        add(h.get_mut((slot, slot)), w);
+                        add(g.get_mut(slot), delta * w);
                     }
                     None => {
                         // Fixed: its row and column become the identity's.
                         h.row_mut(slot).fill(0.0);
                         h.column_mut(slot).fill(0.0);
-                        h[(slot, slot)] = 1.0;
-                        g[slot] = 0.0;
+                        if let Some(d) = h.get_mut((slot, slot)) {
+                            *d = 1.0;
+                        }
+                        if let Some(d) = g.get_mut(slot) {
+                            *d = 0.0;
+                        }
                     }
                 }
             }
@@ -309,7 +313,7 @@ fn refine_cables<const D: usize>(problem: &Problem, state: &mut State, marks_onl
             };
             let mut next = state.clone();
             if let Some(anchor) = next.anchors.get_mut(i) {
-                *anchor += Vector3::new(step[0], step[1], step[2]);
+                *anchor += Vector3::from_fn(|c, _| step.get(c).copied().unwrap_or(0.0));
             }
             for (slot, values) in [
                 &mut next.offsets,
@@ -333,6 +337,13 @@ fn refine_cables<const D: usize>(problem: &Problem, state: &mut State, marks_onl
                 break;
             }
         }
+    }
+}
+
+/// Adds `value` to `entry`, when there is one.
+fn add(entry: Option<&mut f64>, value: f64) {
+    if let Some(entry) = entry {
+        *entry += value;
     }
 }
 

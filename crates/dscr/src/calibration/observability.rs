@@ -255,18 +255,25 @@ fn weak_spool_radii(
         let block = nalgebra::Matrix2::new(at(*o, *o), at(*o, *r), at(*r, *o), at(*r, *r));
         let eigen = block.symmetric_eigen();
         let largest = eigen.eigenvalues.imax();
-        let principal = eigen.eigenvectors.column(largest);
+        let principal: nalgebra::Vector2<f64> = eigen.eigenvectors.column(largest).into_owned();
         let mut direction = vec![0.0; m];
-        for (c, v) in [(*o, principal[0]), (*r, principal[1])] {
+        for (c, v) in [(*o, principal.x), (*r, principal.y)] {
             if let Some(d) = direction.get_mut(c) {
                 *d = v;
             }
         }
         let span = angle_span(problem, i);
         found.push(WeakDirection {
-            std: eigen.eigenvalues[largest].max(0.0).sqrt() * std_scale,
-            prior_std: (principal[0] * prior_std(layout, *o, problem.prior_radius))
-                .hypot(principal[1] * prior_std(layout, *r, problem.prior_radius)),
+            std: eigen
+                .eigenvalues
+                .get(largest)
+                .copied()
+                .unwrap_or(0.0)
+                .max(0.0)
+                .sqrt()
+                * std_scale,
+            prior_std: (principal.x * prior_std(layout, *o, problem.prior_radius))
+                .hypot(principal.y * prior_std(layout, *r, problem.prior_radius)),
             parameters: vec![
                 Parameter::Offset { cable: i + 1 },
                 Parameter::SpoolRadius { cable: i + 1 },
