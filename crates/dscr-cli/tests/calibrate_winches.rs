@@ -236,6 +236,35 @@ fn bad_winch_inputs_are_errors_naming_what_is_wrong() {
         "{}",
         stderr(&out)
     );
+    // --plan plans for the parameters of --estimate, and refuses those the robot lacks.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot_file = dir.path().join("winches.toml");
+    std::fs::write(&robot_file, nominal.to_toml_string()).expect("write robot");
+    let robot = robot_file.to_str().expect("utf-8");
+    let plan = run(
+        &[
+            "calibrate",
+            "--robot",
+            robot,
+            "--plan",
+            "20",
+            "--estimate",
+            "spool-radius,offsets,pulley-radius",
+        ],
+        "",
+    );
+    assert!(plan.status.success(), "{}", stderr(&plan));
+    assert_eq!(stdout(&plan).lines().count(), 21, "{}", stdout(&plan));
+    let plan = run(
+        &["calibrate", "--plan", "20", "--estimate", "pulley-radius"],
+        "",
+    );
+    assert_eq!(plan.status.code(), Some(2));
+    assert!(
+        stderr(&plan).contains("cannot estimate the pulley radii"),
+        "{}",
+        stderr(&plan)
+    );
     // --help documents the list and the motor-angle log.
     let help = stdout(&run(&["calibrate", "--help"], ""));
     for word in [

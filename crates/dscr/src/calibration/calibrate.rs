@@ -56,11 +56,22 @@ const RESTART_SEED: u64 = 0x5eed;
 /// Finds the anchors (and, with [`CalibrationOptions::estimate_offsets`], the length offsets)
 /// of `nominal` that best explain `measurements`, with the pose of every measurement.
 ///
-/// The unknowns are the 3n anchor coordinates (plus n offsets) and 3 coordinates per pose of
-/// unknown position. The residuals are `(|P_k - A_i| + o_i - reading_ki) / sigma` for every
-/// pose k and cable i, plus a prior `(A_i - A_i,nominal) / R` per coordinate, with `R` the
-/// nominal robot's anchor radius (0.25 m without one), and `(o_i - o_i,nominal) / 1 m` per
-/// estimated offset. The poses start from `nonlinear` forward kinematics with the nominal
+/// The unknowns are the 3n anchor coordinates (plus n offsets, the pulley radii and the spool
+/// radii as [`CalibrationOptions`] asks) and 3 coordinates per pose of unknown position. The
+/// residuals are `(l_i(P_k; A_i, r_i) + o_i - reading_ki) / sigma` for every pose k and cable
+/// i, with `l_i` the cable's model length (m): `|P_k - A_i|` for a straight cable, over the
+/// pulley of radius `r_i` swivelling about its fixed axis through `A_i` for a cable with one
+/// ([`crate::winch`]); with motor angles (degrees) the reading is the spool's length
+/// `reference_length + (r0 phi + k phi^2 / 4) / M` plus the nominal length offset. Their
+/// derivatives are the unit vector from the exit point to the pose (with respect to the pose;
+/// its negative with respect to the anchor), 1 (offset), the pulley path's derivative in the
+/// radius, and `-phi / M` (spool radius). A prior adds `(A_i - A_i,nominal) / R` per
+/// coordinate, with `R` the nominal robot's anchor radius (0.25 m without one),
+/// `(o_i - o_i,nominal) / 1 m` per estimated offset and `(r_i - r_i,nominal) / 0.1 m` per
+/// estimated pulley or spool radius. Estimating a pulley radius on a robot without pulleys, or
+/// a spool radius without spools or from lengths, fails with [`Error::NotEstimable`]; motor
+/// angles on a cable without a spool with [`Error::NoSpool`], an angle the spool cannot turn
+/// into a length with [`Error::MotorAngleReading`]. The poses start from `nonlinear` forward kinematics with the nominal
 /// robot; a few rounds of alternation (poses with the anchors fixed, then anchors with the
 /// poses fixed) precede a joint Levenberg-Marquardt solve that eliminates the poses by the
 /// Schur complement. When that fit leaves a chi-square per degree of freedom above 3,

@@ -395,6 +395,68 @@ mod tests {
         v.iter().map(|x| x / norm).collect()
     }
 
+    /// A spool radius whose standard deviation exceeds 0.1 % of it is named with its cable's
+    /// offset, with the span of that cable's motor angles and the span needed: the span times
+    /// the standard deviation over 0.1 % of the radius.
+    #[test]
+    fn a_weak_spool_radius_names_the_angle_span_it_needs() {
+        use crate::calibration::alternation::initial_state;
+        use crate::calibration::calibrate::problem;
+        use crate::calibration::{CalibrationOptions, Measurement};
+        use crate::winch::Spool;
+        let base = crate::robots::aras_cam();
+        let spool = Spool::new(0.03, 5.0).expect("valid");
+        let cables = base
+            .cables()
+            .iter()
+            .map(|c| c.clone().with_spool(spool))
+            .collect();
+        let robot = crate::Robot::new("spools", cables).expect("valid");
+        let angles = [
+            [100.0, 200.0, 300.0, 400.0],
+            [-500.0, 250.0, 310.0, 420.0],
+            [1500.0, 0.0, 0.0, 0.0],
+        ];
+        let measurements: Vec<Measurement> = angles
+            .iter()
+            .map(|a| Measurement::new(a.to_vec()))
+            .collect();
+        let options = CalibrationOptions::default()
+            .with_motor_angles(true)
+            .with_estimate_offsets(true)
+            .with_estimate_spool_radius(true);
+        let problem = problem(&robot, &measurements, &options).expect("valid");
+        let state = initial_state(&problem, &robot);
+        let m = problem.layout.count;
+        let mut covariance = DMatrix::<f64>::identity(m, m) * 1e-12;
+        let (o, r) = (12, 16);
+        let (so, sr) = (5e-3, 1e-4);
+        covariance[(o, o)] = so * so;
+        covariance[(r, r)] = sr * sr;
+        covariance[(o, r)] = 0.999 * so * sr;
+        covariance[(r, o)] = 0.999 * so * sr;
+        let weak = weak_spool_radii(&problem, &state, &covariance, 1.0);
+        assert_eq!(weak.len(), 1, "{weak:?}");
+        let w = &weak[0];
+        assert_eq!(
+            w.parameters,
+            [
+                Parameter::Offset { cable: 1 },
+                Parameter::SpoolRadius { cable: 1 }
+            ]
+        );
+        let span = w.angle_span.expect("an angle span");
+        assert_eq!(span.cable, 1);
+        assert!((span.span - 2000.0).abs() < 1e-9, "{span:?}");
+        assert!(
+            (span.needed - 2000.0 * sr / (1e-3 * 0.03)).abs() < 1e-6,
+            "{span:?}"
+        );
+        assert!(w.to_string().ends_with(
+            "(the motor angles of cable 1 span 2000 degrees; about 6667 degrees would fix the spool radius to 0.1 %)"
+        ), "{w}");
+    }
+
     #[test]
     fn rigid_motions_are_recognised_with_their_axis() {
         let axis = Vector3::new(1.0, 2.0, 0.5).normalize();

@@ -84,7 +84,8 @@ pub struct Calibration {
     /// positions as given.
     #[serde(skip)]
     pub poses: Vec<Vector3<f64>>,
-    /// RMS of all length residuals `|P_k - A_i| + o_i - reading_ki` at the solution (m).
+    /// RMS of all length residuals `l_i(P_k) + o_i - reading_ki` at the solution (m), `l_i`
+    /// the cable's model length (straight, or over its pulley).
     pub residual_rms: f64,
     /// RMS of each pose's length residuals (m), in the order of the measurements.
     #[serde(skip)]
