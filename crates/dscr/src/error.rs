@@ -773,6 +773,26 @@ pub enum Error {
         /// What the value must be.
         requirement: Requirement,
     },
+    /// A calibration asked to estimate a winch parameter that the nominal robot lacks, or
+    /// from readings that cannot show it.
+    #[error("cannot estimate the {parameter}: {missing}")]
+    NotEstimable {
+        /// The parameter: `pulley radii`, `spool radii`.
+        parameter: &'static str,
+        /// What is missing, in words.
+        missing: &'static str,
+    },
+    /// A motor angle of a calibration's measurements that its cable's spool cannot turn into
+    /// a length.
+    #[error("measurement {}: cable {cable}: {source}", pose + 1)]
+    MotorAngleReading {
+        /// Measurement index, from 0.
+        pose: usize,
+        /// Cable number, from 1.
+        cable: usize,
+        /// Why the spool has no length for it.
+        source: Box<Error>,
+    },
 }
 
 /// What is wrong at a place of a robot file ([`Error::RobotFile`]).
@@ -889,7 +909,8 @@ impl Error {
             Error::ReadingCount { pose, .. }
             | Error::NonFiniteReading { pose, .. }
             | Error::NonFiniteKnownPosition { pose, .. }
-            | Error::MeasurementOutOfRange { pose, .. } => Some(*pose),
+            | Error::MeasurementOutOfRange { pose, .. }
+            | Error::MotorAngleReading { pose, .. } => Some(*pose),
             _ => None,
         }
     }

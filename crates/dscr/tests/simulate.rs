@@ -489,6 +489,16 @@ fn the_centroid_tolerance_moves_no_geometric_figure_by_0_3_mm() {
     assert!(largest < 3e-4, "a figure moved by {largest} m");
 }
 
+/// `config` with straight cables on the true robot.
+fn config_without_pulleys(config: &SimConfig) -> SimConfig {
+    SimConfig::default()
+        .with_anchor_error(config.anchor_error())
+        .unwrap()
+        .with_length_noise(config.length_noise())
+        .unwrap()
+        .with_seed(config.seed())
+}
+
 /// `--pulley-radius`: on exact anchors and lengths, the estimators that ignore the pulleys
 /// are off by what the pulley model adds (checked against the nonlinear solve of the
 /// straight robot on the pulley robot's own readings, an independent path), and
@@ -526,10 +536,16 @@ fn pulleys_on_the_true_robot_only_calibrated_pulley_models_them() {
     }
     let modelled = method(&run, "calibrated+pulley").stats();
     assert_eq!(modelled.failures, 0);
-    // 0.1 mm noise: the calibrated pulley model is within a millimetre everywhere.
+    // The same run on the straight robot (the same draws): calibrated+pulley does as well on
+    // the pulley robot as calibrated does on the straight one, and the straight calibration
+    // of the pulley robot fails its model-fit test.
+    let straight_run = simulate(&robot, &path, &config_without_pulleys(&config), 0).unwrap();
+    let reference = method(&straight_run, "calibrated").stats();
     assert!(
-        modelled.max < 1e-3,
-        "calibrated+pulley max error {} m",
-        modelled.max
+        modelled.mean < 1.5 * reference.mean && modelled.mean < 1e-3,
+        "calibrated+pulley {} m against the straight robot's calibrated {} m",
+        modelled.mean,
+        reference.mean
     );
+    assert_eq!(method(&run, "calibrated").stats().failures, path.len());
 }
