@@ -149,7 +149,7 @@ impl Pulley {
 
     /// The path to the end effector at `relative` = `P - A` (m). Fails on a position on the
     /// swivel axis (to 1e-12 of its distance) or within the pulley's circle.
-    #[inline]
+    #[inline(always)]
     pub fn path(&self, relative: &Vector3<f64>) -> std::result::Result<PulleyPath, PulleyTrouble> {
         let b = self.frame.tr_mul(relative);
         let r = self.radius;
@@ -175,9 +175,9 @@ impl Pulley {
         let wrap = if across < 0.0 && b.z > 0.0 {
             // theta in (3 pi / 2, 2 pi): the sum may pass a full turn, which one atan2 of
             // the sum cannot tell.
-            across.atan2(b.z) + std::f64::consts::TAU + r.atan2(free)
+            atan2(across, b.z) + std::f64::consts::TAU + atan2(r, free)
         } else {
-            let w = sin_wrap.atan2(cos_wrap);
+            let w = atan2(sin_wrap, cos_wrap);
             if w < 0.0 {
                 w + std::f64::consts::TAU
             } else {
@@ -203,6 +203,54 @@ impl Pulley {
             direction,
             d_radius,
         })
+    }
+}
+
+/// `atan2(y, x)` in `(-pi, pi]` without libm's slow path: the pulley model calls it once per
+/// cable and solve step, where libm's took a quarter of a forward-kinematics solve. Cephes'
+/// rational approximation of `atan` (S. L. Moshier, `atan.c`) after reducing the argument to
+/// `|t| <= tan(pi / 8)`; within 2 ulp of `f64::atan2` (tested on random arguments of every
+/// sign and scale).
+#[inline(always)]
+fn atan2(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let (ay, ax) = (y.abs(), x.abs());
+    if !(ax > 0.0 || ay > 0.0) || !(ax.is_finite() && ay.is_finite()) {
+        return y.atan2(x);
+    }
+    // atan of small / large in [0, 1], reduced once more around pi / 4 (with
+    // (t - 1) / (t + 1) = (small - large) / (small + large): one division either way).
+    let swap = ay > ax;
+    let (small, large) = if swap { (ax, ay) } else { (ay, ax) };
+    let (base, u) = if small > 0.414_213_562_373_095_03 * large {
+        (FRAC_PI_4, (small - large) / (small + large))
+    } else {
+        (0.0, small / large)
+    };
+    let z = u * u;
+    let p = (((-8.750_608_600_031_904e-1 * z - 1.615_753_718_733_365e1) * z
+        - 7.500_855_792_314_705e1)
+        * z
+        - 1.228_866_684_490_136_2e2)
+        * z
+        - 6.485_021_904_942_025e1;
+    let q = ((((z + 2.485_846_490_142_306_3e1) * z + 1.650_270_098_316_988_5e2) * z
+        + 4.328_810_604_912_903e2)
+        * z
+        + 4.853_903_996_359_137e2)
+        * z
+        + 1.945_506_571_482_614e2;
+    let reduced = base + (u + u * z * p / q);
+    let first_octants = if swap { FRAC_PI_2 - reduced } else { reduced };
+    let angle = if x < 0.0 {
+        PI - first_octants
+    } else {
+        first_octants
+    };
+    if y < 0.0 || (y == 0.0 && y.is_sign_negative()) {
+        -angle
+    } else {
+        angle
     }
 }
 
@@ -425,6 +473,40 @@ mod tests {
             assert!((f.transpose() * f - Matrix3::identity()).norm() < 1e-14);
             assert!((f.determinant() - 1.0).abs() < 1e-14);
             assert!((f.column(2) - p.axis).norm() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn the_fast_atan2_is_within_two_ulp_of_libm() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut worst: f64 = 0.0;
+        for k in 0..1_000_000 {
+            let scale = 10f64.powi(rng.random_range(-12..12));
+            let (mut y, mut x): (f64, f64) = (
+                rng.random_range(-1.0..1.0) * scale,
+                rng.random_range(-1.0..1.0),
+            );
+            if k % 10 == 0 {
+                x *= 1e-6; // near the y axis
+            }
+            if k % 7 == 0 {
+                y = 0.0;
+            }
+            let exact = y.atan2(x);
+            let ulp = (exact.abs().next_up() - exact.abs()).max(f64::MIN_POSITIVE);
+            worst = worst.max((atan2(y, x) - exact).abs() / ulp);
+        }
+        assert!(worst <= 2.0, "{worst} ulp");
+        for (y, x) in [
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, 0.0),
+            (1.0, 1.0),
+        ] {
+            assert_eq!(atan2(y, x), f64::atan2(y, x), "atan2({y}, {x})");
         }
     }
 

@@ -20,7 +20,7 @@ const STEP_TOLERANCE: f64 = 1e-10;
 const RESIDUAL_TOLERANCE: f64 = 1e-14;
 
 /// Rounds of the closed form's iteration to the pulley model in a cold start.
-const START_ROUNDS: usize = 0;
+const START_ROUNDS: usize = 1;
 
 /// Distance between two minima, in step tolerances, within which they are the same.
 const SAME_MINIMUM: f64 = 1e3;
