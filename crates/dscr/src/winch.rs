@@ -78,6 +78,9 @@ pub struct Pulley {
     /// back bit for bit (normalising a unit vector again can move its last bits).
     #[serde(skip)]
     given_axis: [f64; 3],
+    /// Whether `frame` is the identity (the axis straight up), whose products are skipped.
+    #[serde(skip)]
+    vertical: bool,
 }
 
 /// The cable's path over a pulley to one position.
@@ -124,6 +127,7 @@ impl Pulley {
             axis,
             frame: frame_with_third_column(&axis),
             given_axis,
+            vertical: frame_with_third_column(&axis) == Matrix3::identity(),
         })
     }
 
@@ -151,7 +155,12 @@ impl Pulley {
     /// swivel axis (to 1e-12 of its distance) or within the pulley's circle.
     #[inline(always)]
     pub fn path(&self, relative: &Vector3<f64>) -> std::result::Result<PulleyPath, PulleyTrouble> {
-        let b = self.frame.tr_mul(relative);
+        let vertical = self.vertical;
+        let b = if vertical {
+            *relative
+        } else {
+            self.frame.tr_mul(relative)
+        };
         let r = self.radius;
         let rho = (b.x * b.x + b.y * b.y).sqrt();
         if !(rho > 1e-12 * b.z.abs()) {
@@ -189,7 +198,11 @@ impl Pulley {
         let up = r * sin_wrap;
         let (cos_g, sin_g) = (b.x * inv_rho, b.y * inv_rho);
         let exit_local = Vector3::new(out * cos_g, out * sin_g, up);
-        let exit = self.frame * exit_local;
+        let exit = if vertical {
+            exit_local
+        } else {
+            self.frame * exit_local
+        };
         let direction = (relative - exit) * inv_free;
         // d l / d r = beta + r (d theta/dr + d alpha/dr) + d l_free/dr, with l_free^2 =
         // rho^2 - 2 rho r + bz^2 (so d l_free/dr = -rho / l_free), d theta/dr = -bz / BM^2 and
