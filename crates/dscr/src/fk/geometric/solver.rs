@@ -265,7 +265,10 @@ impl ForwardKinematics for Geometric {
     /// With pulleys, the shells are straight shells about the anchors whose lengths are
     /// the readings' straight-cable equivalents (each reading less what its pulley adds to
     /// the straight distance), taken first at the nonlinear fit of the readings with the
-    /// pulley model and then again at the centroid that gives; the solution carries
+    /// pulley model and then again at the centroid that gives (twice the straight cables'
+    /// time; the second pass halves the distance to the pulley region's own centroid where
+    /// the region is wide, 17 to 7.5 mm on one pose of the Monte Carlo test in
+    /// `tests/winch.rs`); the solution carries
     /// [`Warning::StraightCableModel`] and [`FeasibleRegion::model_error`] bounds what the
     /// correction's variation over the region leaves out.
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
