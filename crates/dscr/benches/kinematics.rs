@@ -17,6 +17,25 @@ fn poses(robot: &Robot) -> Vec<Vector3<f64>> {
     dscr::testing::random_poses(robot, POSES, 0x0d5c_0001)
 }
 
+/// `ik` on every pose into one reused buffer, as a benchmark of `group`.
+fn bench_ik(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    robot: &Robot,
+    poses: &[Vector3<f64>],
+) {
+    let mut lengths = vec![0.0; robot.cable_count()];
+    group.bench_function("ik", |b| {
+        b.iter(|| {
+            for p in poses {
+                robot
+                    .inverse_kinematics_into(black_box(p), &mut lengths)
+                    .expect("no pose is on a swivel axis");
+                black_box(&lengths);
+            }
+        });
+    });
+}
+
 /// `ik`, `nonlinear` and `least-squares` on the built-in ARAS-CAM with 30 mm pulleys, axis
 /// up, on every cable (issue 13: under 1 us per nonlinear solve).
 fn pulleys(c: &mut Criterion) {
@@ -36,17 +55,7 @@ fn pulleys(c: &mut Criterion) {
         .collect();
     let mut group = c.benchmark_group("aras-cam-pulleys");
     group.throughput(Throughput::Elements(POSES as u64));
-    group.bench_function("ik", |b| {
-        let mut lengths = vec![0.0; n];
-        b.iter(|| {
-            for p in &poses {
-                robot
-                    .inverse_kinematics_into(black_box(p), &mut lengths)
-                    .expect("poses are finite");
-                black_box(&lengths);
-            }
-        });
-    });
+    bench_ik(&mut group, &robot, &poses);
     for method in [Method::Nonlinear, Method::LeastSquares] {
         let solver = method
             .solver(&robot, FkOptions::for_robot(&robot))
@@ -73,17 +82,7 @@ fn kinematics(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("aras-cam");
     group.throughput(Throughput::Elements(POSES as u64));
-    group.bench_function("ik", |b| {
-        let mut lengths = vec![0.0; n];
-        b.iter(|| {
-            for p in &poses {
-                robot
-                    .inverse_kinematics_into(black_box(p), &mut lengths)
-                    .expect("poses are finite");
-                black_box(&lengths);
-            }
-        });
-    });
+    bench_ik(&mut group, &robot, &poses);
     // Geometric takes hundreds of times longer than the others: it has its own group below.
     for method in Method::ALL.into_iter().filter(|&m| m != Method::Geometric) {
         let solver = method

@@ -391,9 +391,6 @@ impl CableGeometry {
         converged: bool,
         warnings: Warnings,
     ) -> Result<FkSolution> {
-        if !p.iter().all(|c| c.is_finite()) {
-            return Err(Error::NonFiniteSolution { method });
-        }
         let e = self.evaluate(p, readings, used);
         self.finish_evaluated(method, p, &e, iterations, converged, warnings)
     }
