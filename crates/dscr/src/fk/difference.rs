@@ -178,7 +178,7 @@ impl DifferenceSystem {
     }
 
     /// The least-squares estimate for checked `readings`, before the root is chosen.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn estimate(&self, geometry: &CableGeometry, readings: &[f64]) -> Estimate {
         let point = self.constant
             + self
@@ -215,14 +215,39 @@ impl DifferenceSystem {
         geometry: &CableGeometry,
         readings: &[f64],
     ) -> Result<(Vector3<f64>, Warnings)> {
-        let (p, warnings, gap) = self.solve_lenient(geometry, readings);
-        match gap {
-            Some(gap) => Err(Error::NoRealRoot {
-                used: self.used,
-                gap,
-            }),
-            None => Ok((p, warnings)),
+        match self.estimate(geometry, readings) {
+            Estimate::Full(p) => Ok((p, Warnings::NONE)),
+            Estimate::Plane {
+                in_plane,
+                out_of_plane_sq,
+            } => match self.imaginary(geometry, readings, in_plane, out_of_plane_sq) {
+                Some(gap) => Err(Error::NoRealRoot {
+                    used: self.used,
+                    gap,
+                }),
+                None => Ok(self.choose_root(
+                    geometry,
+                    readings,
+                    in_plane,
+                    out_of_plane_sq.max(0.0).sqrt(),
+                )),
+            },
         }
+    }
+
+    /// How far below zero (m^2) the squared distance `out_of_plane_sq` from the plane
+    /// came out, beyond round-off; `None` for a real root.
+    #[inline(always)]
+    fn imaginary(
+        &self,
+        geometry: &CableGeometry,
+        readings: &[f64],
+        in_plane: Vector3<f64>,
+        out_of_plane_sq: f64,
+    ) -> Option<f64> {
+        let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
+        let round_off = 1e-12 * (l1 * l1 + in_plane.norm_squared());
+        (out_of_plane_sq < -round_off || out_of_plane_sq.is_nan()).then_some(-out_of_plane_sq)
     }
 
     /// [`Self::solve`] that takes an imaginary root as zero (the point in the plane) and
@@ -239,10 +264,7 @@ impl DifferenceSystem {
                 in_plane,
                 out_of_plane_sq,
             } => {
-                let l1 = geometry.lengths(readings).next().unwrap_or(0.0);
-                let round_off = 1e-12 * (l1 * l1 + (in_plane).norm_squared());
-                let gap = (out_of_plane_sq < -round_off || out_of_plane_sq.is_nan())
-                    .then_some(-out_of_plane_sq);
+                let gap = self.imaginary(geometry, readings, in_plane, out_of_plane_sq);
                 let (p, w) = self.choose_root(
                     geometry,
                     readings,
