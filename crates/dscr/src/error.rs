@@ -831,6 +831,17 @@ pub enum Requirement {
     Finite,
 }
 
+impl Error {
+    /// A map from a problem of cable `cable` (numbered from 1) to [`Error::Cable`], for
+    /// `map_err`.
+    pub(crate) fn of_cable(cable: usize) -> impl FnOnce(Error) -> Error {
+        move |problem| Error::Cable {
+            cable,
+            problem: Box::new(problem),
+        }
+    }
+}
+
 impl Requirement {
     /// Whether `value` meets the requirement.
     ///

@@ -68,10 +68,7 @@ impl Robot {
                 .as_ref()
                 .ok_or(Error::NoSpool { cable: i + 1 })?;
             let length = self.cable_path(i, position)?.length;
-            *out = spool.motor_angle(length).map_err(|e| Error::Cable {
-                cable: i + 1,
-                problem: Box::new(e),
-            })?;
+            *out = spool.motor_angle(length).map_err(Error::of_cable(i + 1))?;
         }
         Ok(())
     }

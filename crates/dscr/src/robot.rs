@@ -75,7 +75,7 @@ impl Cable {
     /// The cable's model length (m, without the offset) to the end effector at `position`
     /// (m): the straight distance, or over the pulley; what [`Cable::path_from`] gives as its
     /// length, without the straight cable's direction.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn length_to(
         &self,
         position: &Vector3<f64>,
@@ -255,15 +255,14 @@ impl Robot {
     /// comes later (the check then runs with it).
     pub(crate) fn without_spool_check(name: impl Into<String>, cables: Vec<Cable>) -> Result<Self> {
         validate_cables(&cables)?;
-        let robot = Self {
+        Ok(Self {
             name: name.into(),
             cables,
             anchor_radius: None,
             length_tolerance: None,
             home: None,
             workspace: None,
-        };
-        Ok(robot)
+        })
     }
 
     /// Checks that every spool's radius stays positive down to the shortest length the
@@ -275,10 +274,9 @@ impl Robot {
             if let Some(spool) = &cable.spool {
                 let nearest = cable.anchor.sup(&workspace.min).inf(&workspace.max);
                 let shortest = (nearest - cable.anchor).norm();
-                spool.check_range(shortest).map_err(|e| Error::Cable {
-                    cable: i + 1,
-                    problem: Box::new(e),
-                })?;
+                spool
+                    .check_range(shortest)
+                    .map_err(Error::of_cable(i + 1))?;
             }
         }
         Ok(())
@@ -331,10 +329,7 @@ impl Robot {
                 .spool
                 .as_ref()
                 .ok_or(Error::NoSpool { cable: i + 1 })?;
-            let length = spool.length(*angle).map_err(|e| Error::Cable {
-                cable: i + 1,
-                problem: Box::new(e),
-            })?;
+            let length = spool.length(*angle).map_err(Error::of_cable(i + 1))?;
             *out = length + cable.length_offset;
         }
         Ok(())
@@ -429,11 +424,10 @@ impl Robot {
         let radius = self.anchor_radius.unwrap_or(0.0);
         let tolerance = self.length_tolerance.unwrap_or(DEFAULT_LENGTH_TOLERANCE);
         let limit = radius + tolerance;
-        for (i, reading) in home.cable_lengths.iter().enumerate() {
-            let Some(cable) = self.cables.get(i) else {
-                break;
-            };
-            let distance = self.cable_path(i, &home.position)?.length;
+        for (i, (cable, reading)) in self.cables.iter().zip(&home.cable_lengths).enumerate() {
+            let distance = cable
+                .length_to(&home.position)
+                .map_err(no_path(i, &home.position))?;
             let length = reading - cable.length_offset;
             let residual = distance - length;
             if !(residual.abs() <= limit) {
@@ -636,6 +630,7 @@ impl Robot {
 }
 
 /// The error of cable `cable` (from 0) whose pulley model has no path to `position` (m).
+#[inline(always)]
 pub(crate) fn no_path(
     cable: usize,
     position: &Vector3<f64>,

@@ -241,14 +241,7 @@ impl Robot {
                 cable = cable.with_name(name.clone());
             }
             let of_cable = |span: std::ops::Range<usize>, e: Error| {
-                located(
-                    text,
-                    span,
-                    Error::Cable {
-                        cable: i + 1,
-                        problem: Box::new(e),
-                    },
-                )
+                located(text, span, Error::of_cable(i + 1)(e))
             };
             if let Some(pulley) = &c.pulley {
                 let p = pulley.get_ref();

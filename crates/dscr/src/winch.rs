@@ -122,12 +122,13 @@ impl Pulley {
             return Err(Error::InvalidPulleyAxis { axis: given_axis });
         }
         let axis = axis / norm;
+        let frame = frame_with_third_column(&axis);
         Ok(Self {
             radius,
             axis,
-            frame: frame_with_third_column(&axis),
+            frame,
             given_axis,
-            vertical: frame_with_third_column(&axis) == Matrix3::identity(),
+            vertical: frame == Matrix3::identity(),
         })
     }
 

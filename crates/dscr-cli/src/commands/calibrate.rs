@@ -12,6 +12,7 @@ use crate::args;
 use crate::csv_line::{FileRows, Place};
 use crate::number;
 use crate::output::{self, AtomicFile};
+use crate::readings::Kind;
 use crate::robot_io;
 
 mod plan;
@@ -60,13 +61,6 @@ impl Settings {
     }
 }
 
-/// What a log's readings are: lengths `l1..ln` (m) or motor angles `m1..mn` (degrees).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Readings {
-    Lengths,
-    MotorAngles,
-}
-
 pub fn run(
     robot: &dscr::Robot,
     log: &Path,
@@ -110,12 +104,12 @@ pub fn run(
 
 /// The library's options from `settings`, checked as they are built: a value out of its
 /// range is said with its flag, any other refusal as a calibration error.
-fn options(settings: &Settings, kind: Readings, source: &str) -> Result<CalibrationOptions> {
+fn options(settings: &Settings, kind: Kind, source: &str) -> Result<CalibrationOptions> {
     let flagged = |flag, built: dscr::Result<CalibrationOptions>| match built {
         Err(error @ dscr::Error::OutOfRangeSetting { .. }) => args::option(flag, Err(error)),
         built => built.map_err(|error| calibration_error(error, &[], source)),
     };
-    let options = settings.estimates(kind == Readings::MotorAngles);
+    let options = settings.estimates(kind == Kind::MotorAngles);
     let options = flagged(
         "--length-noise",
         options.with_length_noise(settings.length_noise),
@@ -148,50 +142,25 @@ fn calibration_error(error: dscr::Error, rows: &[Row], source: &str) -> anyhow::
     }
 }
 
-/// The columns of motor angles `m1..mn` for `cable_count` cables.
-fn angle_columns(cable_count: usize) -> Vec<String> {
-    (1..=cable_count).map(|i| format!("m{i}")).collect()
-}
-
-/// What the readings of `log` are, from its header: motor angles when it has any of the
-/// columns m1..mn and none of l1..ln, lengths otherwise (a header without either is left to
-/// the reading of the log, which names the columns it needs). A header with both kinds is an
-/// error naming the columns of each.
-fn readings_kind(robot: &dscr::Robot, log: &Path) -> Result<Readings> {
+/// What the readings of `log` are, from its header ([`Kind::of`]: motor angles when it has
+/// any of the columns m1..mn, lengths otherwise; a header without either is left to the
+/// reading of the log, which names the columns it needs). A header with both kinds, or motor
+/// angles on a robot with a cable without a spool, is an error naming them.
+fn readings_kind(robot: &dscr::Robot, log: &Path) -> Result<Kind> {
     let Ok(rows) = FileRows::open(log, "log", &[]) else {
-        return Ok(Readings::Lengths);
+        return Ok(Kind::Lengths);
     };
-    let n = robot.cable_count();
-    let present = |names: Vec<String>| -> Vec<String> {
-        names
-            .into_iter()
-            .filter(|name| rows.header.find(name).is_some())
-            .collect()
-    };
-    let lengths = present(super::length_columns(n));
-    let angles = present(angle_columns(n));
-    match (lengths.is_empty(), angles.is_empty()) {
-        (false, false) => bail!(
-            "{} has both length columns ({}) and motor-angle columns ({}): a log holds one kind, l1..l{n} (m) or m1..m{n} (degrees)",
-            log.display(),
-            lengths.join(", "),
-            angles.join(", ")
-        ),
-        (true, false) => Ok(Readings::MotorAngles),
-        _ => Ok(Readings::Lengths),
-    }
+    Kind::of(robot, |name| rows.header.find(name).is_some())
+        .map_err(|problem| anyhow::anyhow!("{}: {problem}", log.display()))
 }
 
 /// The log: readings l1..ln (or motor angles m1..mn, as `kind` says) per row, and x,y,z
 /// where known; with each pose's row and line.
-fn read_log(
-    robot: &dscr::Robot,
-    log: &Path,
-    kind: Readings,
-) -> Result<(Vec<Measurement>, Vec<Place>)> {
-    let (needed, unit) = match kind {
-        Readings::Lengths => (super::length_columns(robot.cable_count()), "m"),
-        Readings::MotorAngles => (angle_columns(robot.cable_count()), "degrees"),
+fn read_log(robot: &dscr::Robot, log: &Path, kind: Kind) -> Result<(Vec<Measurement>, Vec<Place>)> {
+    let needed = kind.names(robot.cable_count());
+    let unit = match kind {
+        Kind::Lengths => "m",
+        Kind::MotorAngles => "degrees",
     };
     let mut rows = FileRows::open(log, "log", &needed)?;
     let header = &rows.header;

@@ -11,7 +11,7 @@ use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
 use crate::robot::{MAX_MAGNITUDE, Robot, Workspace};
-use crate::winch::{Pulley, PulleyPath};
+use crate::winch::{Pulley, PulleyPath, PulleyTrouble};
 
 /// Anchors, offsets and limits of one robot, prepared once per solver.
 #[derive(Debug, Clone)]
@@ -195,9 +195,25 @@ impl CableGeometry {
     }
 
     /// Cable `i`'s path over its pulley to `p` (relative to the origin) from `anchor` (its
-    /// anchor, relative to the origin); `None` for a straight cable, and where the pulley
-    /// model has no path (on the swivel axis, within the pulley), which the straight distance
-    /// stands in for during an iteration ([`Self::pulley_trouble`] reports it at the end).
+    /// anchor, relative to the origin); `None` for a straight cable, and an error where the
+    /// pulley model has no path (on the swivel axis, within the pulley).
+    #[inline(always)]
+    fn pulley_path_or_trouble(
+        &self,
+        i: usize,
+        anchor: &Vector3<f64>,
+        p: &Vector3<f64>,
+    ) -> Option<std::result::Result<PulleyPath, PulleyTrouble>> {
+        if !self.has_pulleys {
+            return None;
+        }
+        let pulley = self.pulleys.get(i).and_then(Option::as_ref)?;
+        Some(pulley.path(&(p - anchor)))
+    }
+
+    /// [`Self::pulley_path_or_trouble`] where a position without a path counts as straight:
+    /// the straight distance stands in for it during an iteration
+    /// ([`Self::pulley_trouble`] reports it at the end).
     #[inline(always)]
     pub(crate) fn pulley_path(
         &self,
@@ -205,11 +221,7 @@ impl CableGeometry {
         anchor: &Vector3<f64>,
         p: &Vector3<f64>,
     ) -> Option<PulleyPath> {
-        if !self.has_pulleys {
-            return None;
-        }
-        let pulley = self.pulleys.get(i).and_then(Option::as_ref)?;
-        pulley.path(&(p - anchor)).ok()
+        self.pulley_path_or_trouble(i, anchor, p)?.ok()
     }
 
     /// Model length of cable `i` to `p` (relative to the origin), without the offset (m).
@@ -224,15 +236,9 @@ impl CableGeometry {
     /// The first cable whose pulley model has no path to `p` (relative to the origin), as
     /// an error.
     pub(crate) fn pulley_trouble(&self, p: &Vector3<f64>) -> Result<()> {
-        for (i, (pulley, anchor)) in self.pulleys.iter().zip(&self.anchors).enumerate() {
-            if let Some(pulley) = pulley
-                && let Err(trouble) = pulley.path(&(p - anchor))
-            {
-                return Err(Error::PulleyPosition {
-                    cable: i + 1,
-                    position: (p + self.origin).into(),
-                    trouble,
-                });
+        for (i, anchor) in self.anchors.iter().enumerate() {
+            if let Some(Err(trouble)) = self.pulley_path_or_trouble(i, anchor, p) {
+                return Err(crate::robot::no_path(i, &(p + self.origin))(trouble));
             }
         }
         Ok(())
@@ -324,13 +330,13 @@ impl CableGeometry {
             // The straight part of the cable: from the anchor, or from the pulley's exit point
             // (whose length gradient is the unit vector along it; the curvature term below is
             // then the straight part's, which leaves out the exit point's slow motion).
-            let path = match self.pulleys.get(i).and_then(Option::as_ref) {
-                Some(pulley) if self.has_pulleys => {
-                    let path = pulley.path(&(p - anchor)).ok();
-                    e.trouble |= path.is_none();
-                    path
+            let path = match self.pulley_path_or_trouble(i, anchor, p) {
+                Some(Ok(path)) => Some(path),
+                Some(Err(_)) => {
+                    e.trouble = true;
+                    None
                 }
-                _ => None,
+                None => None,
             };
             let (d, distance, model) = match path {
                 Some(path) => (p - anchor - path.exit, path.free_length, path.length),
