@@ -140,7 +140,9 @@ pub enum Command {
     /// residuals are always against the full model, pulleys included. With --method geometric also volume (m^3) of the intersection
     /// of the shells, its guaranteed bounding box xmin, xmax, ymin, ymax, zmin, zmax (m), and
     /// max_error, the largest distance from the estimate to the region: the worst-case error
-    /// when every anchor is within R (m). Other columns are carried through unchanged. A row that cannot
+    /// when every anchor is within R (m), and model_error (m; 0 without pulleys): how far the
+    /// pulley correction of any shell varies over the box, so that the true region lies between
+    /// those of radii R - model_error and R + model_error. Other columns are carried through unchanged. A row that cannot
     /// be solved gets empty numbers and an `error`, and the exit status is 1.
     Fk {
         #[command(flatten)]
@@ -375,7 +377,7 @@ pub enum Command {
         /// Parameter sets, comma separated: lengths, anchor-x, anchor-y, anchor-z, anchors
         /// (all anchor coordinates), all (anchors and lengths), pulley-radius (the pulley
         /// radii; only for a robot with pulleys) (default: all; with --map: lengths,
-        /// anchor-x, anchor-y, anchor-z, all).
+        /// anchor-x, anchor-y, anchor-z, all, and pulley-radius for a robot with pulleys).
         #[arg(long, short, value_delimiter = ',', value_name = "SETS")]
         params: Vec<String>,
         /// Norm on the parameter errors: `inf` (the paper's: every parameter off by up to its

@@ -276,8 +276,42 @@ fn geometric_with_pulleys_warns_straight_cable_model() {
     let out = on(&robot, &["fk", "--method", "geometric"], &lengths);
     let (header, rows) = table(&stdout(&out));
     let warning = column(&header, "warning");
+    let model = dscr::Robot::from_toml_str(&example_robot_file()).expect("the example loads");
     for row in &rows {
         assert!(row[warning].contains("straight-cable-model"), "{row:?}");
+        // model_error bounds how much any cable's pulley correction (model length minus
+        // straight distance, from the library's ik) varies over the box: checked on a grid.
+        let bound = value(&header, row, "model_error");
+        let [lo, hi] = [["xmin", "ymin", "zmin"], ["xmax", "ymax", "zmax"]]
+            .map(|names| nalgebra::Vector3::from(names.map(|c| value(&header, row, c))));
+        let steps = 6;
+        let mut variation: f64 = 0.0;
+        for (i, anchor) in model.anchors().enumerate() {
+            let (mut least, mut most) = (f64::INFINITY, f64::NEG_INFINITY);
+            for k in 0..steps * steps * steps {
+                let t = nalgebra::Vector3::new(k % steps, k / steps % steps, k / steps / steps)
+                    .map(|c| c as f64 / (steps - 1) as f64);
+                let p = lo + (hi - lo).component_mul(&t);
+                let Ok(path) = model.cable_path(i, &p) else {
+                    continue;
+                };
+                let correction = path.length - (p - anchor).norm();
+                least = least.min(correction);
+                most = most.max(correction);
+            }
+            variation = variation.max(most - least);
+        }
+        assert!(
+            variation > 0.0 && variation <= bound,
+            "{variation} > {bound}: {row:?}"
+        );
+    }
+    // Without pulleys the shells are the model's own.
+    let straight = select(&stdout(&run(&["ik"], POSITIONS)), &["l1", "l2", "l3", "l4"]);
+    let out = run(&["fk", "--method", "geometric"], &straight);
+    let (header, rows) = table(&stdout(&out));
+    for row in &rows {
+        assert_eq!(value(&header, row, "model_error"), 0.0, "{row:?}");
     }
     let help = stdout(&run(&["fk", "--help"], ""));
     assert!(help.contains("straight-cable-model"), "{help}");
@@ -326,5 +360,63 @@ fn sensitivity_of_the_pulley_radii() {
         ),
         "{}",
         stderr(&out)
+    );
+}
+
+#[test]
+fn a_sensitivity_map_of_a_robot_with_pulleys_includes_the_pulley_radii() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = write(dir.path(), "winches.toml", &example_robot_file());
+    let maps = dir.path().join("maps");
+    let maps_arg = maps.to_str().expect("a UTF-8 path");
+    let out = on(
+        &robot,
+        &[
+            "sensitivity",
+            "--map",
+            "--out",
+            maps_arg,
+            "--step",
+            "0.5",
+            "--heights",
+            "-2",
+        ],
+        "",
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (header, rows) = table(&std::fs::read_to_string(maps.join("map.csv")).expect("map.csv"));
+    let set = column(&header, "set");
+    let mut sets: Vec<&str> = rows.iter().map(|r| r[set].as_str()).collect();
+    sets.dedup();
+    assert_eq!(
+        sets,
+        [
+            "lengths",
+            "anchor-x",
+            "anchor-y",
+            "anchor-z",
+            "all",
+            "pulley-radius"
+        ]
+    );
+    assert!(maps.join("sensitivity-pulley-radius.png").is_file());
+    // Its values are those of the point query.
+    let sigma = column(&header, "sigma");
+    let row = rows
+        .iter()
+        .find(|r| r[set] == "pulley-radius")
+        .expect("a pulley-radius row");
+    let query = format!("x,y,z\n{},{},{}\n", row[2], row[3], row[4]);
+    let point = on(
+        &robot,
+        &["sensitivity", "--params", "pulley-radius"],
+        &query,
+    );
+    let (ph, pr) = table(&stdout(&point));
+    let expected = value(&ph, &pr[0], "sigma");
+    let got: f64 = row[sigma].parse().expect("a number");
+    assert!(
+        (got - expected).abs() <= 1e-12 * expected,
+        "{got} vs {expected}"
     );
 }

@@ -50,7 +50,7 @@ impl Settings {
 
 /// Columns `fk --method geometric` adds after the others: the region's bounds, each
 /// coordinate of the box in its own column.
-pub const REGION_COLUMNS: [&str; 8] = [
+pub const REGION_COLUMNS: [&str; 9] = [
     "volume",
     "xmin",
     "xmax",
@@ -59,6 +59,7 @@ pub const REGION_COLUMNS: [&str; 8] = [
     "zmin",
     "zmax",
     "max_error",
+    "model_error",
 ];
 
 /// The solver `settings` ask for ([`Method::solver`]). A bad option's message names the
@@ -189,6 +190,7 @@ pub fn write_cell(out: &mut impl std::fmt::Write, s: &FkSolution, j: usize) {
             }
         }),
         16 => region.map_or(f64::NAN, |r| r.max_distance),
+        17 => region.map_or(f64::NAN, |r| r.model_error),
         _ => return,
     };
     number::write(out, value);

@@ -170,6 +170,13 @@ pub fn run(
         "max_error     {} m",
         number::format(region.max_distance)
     )?;
+    if region.model_error > 0.0 {
+        writeln!(
+            stdout,
+            "model_error   {} m (straight shells corrected for the pulleys at the estimate)",
+            number::format(region.model_error)
+        )?;
+    }
     if let Some(t) = &truth {
         writeln!(
             stdout,

@@ -73,8 +73,11 @@ impl Bounds {
 }
 
 /// The validated settings of one `sensitivity` run.
+#[derive(Clone)]
 pub struct Settings {
     sets: Vec<ParameterSet>,
+    /// Whether `sets` are a map's defaults, to which a robot with pulleys adds its radii.
+    map_defaults: bool,
     norm: Norm,
     bounds: Option<Bounds>,
 }
@@ -88,6 +91,7 @@ impl Settings {
                 sets.push(set);
             }
         }
+        let map_defaults = map && sets.is_empty();
         if sets.is_empty() {
             sets = if map {
                 MAP_SETS.to_vec()
@@ -97,17 +101,24 @@ impl Settings {
         }
         Ok(Self {
             sets,
+            map_defaults,
             norm: norm.parse().context("--norm")?,
             bounds,
         })
     }
 
-    /// Checks that `robot` has every set's parameters (the pulley radii need pulleys).
-    fn check_for(&self, robot: &dscr::Robot) -> Result<()> {
+    /// The settings for `robot`: checked that it has every set's parameters (the pulley
+    /// radii need pulleys), and a map's default sets with `pulley-radius` for a robot with
+    /// pulleys.
+    fn for_robot(&self, robot: &dscr::Robot) -> Result<Self> {
         for set in &self.sets {
             set.check_for(robot).context("--params")?;
         }
-        Ok(())
+        let mut settings = self.clone();
+        if self.map_defaults && robot.has_pulleys() {
+            settings.sets.push(ParameterSet::PulleyRadius);
+        }
+        Ok(settings)
     }
 
     /// The name of `prefix`'s column for `set`: plain with one set, suffixed with several.
@@ -122,13 +133,13 @@ impl Settings {
 
 /// The index at each position of a CSV.
 pub fn run_points(robot: &dscr::Robot, settings: &Settings, io: &Io) -> Result<Outcome> {
+    let settings = &settings.for_robot(robot)?;
     let needed = ["x", "y", "z"].map(str::to_owned);
     let mut columns: Vec<String> = settings
         .sets
         .iter()
         .map(|&s| settings.column("sigma", s))
         .collect();
-    settings.check_for(robot)?;
     let bounds = settings.bounds.map(|b| b.per_parameter(robot));
     if bounds.is_some() {
         columns.extend(
@@ -168,7 +179,7 @@ pub fn run_map(
     step: Option<f64>,
     dir: &Path,
 ) -> Result<Outcome> {
-    settings.check_for(robot)?;
+    let settings = &settings.for_robot(robot)?;
     let workspace = robot.workspace_or_default();
     let grid = map_grid(robot, heights, step)?;
     output::writable_dir("--out", dir)?;
