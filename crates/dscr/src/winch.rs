@@ -156,59 +156,134 @@ impl Pulley {
     /// swivel axis (to 1e-12 of its distance) or within the pulley's circle.
     #[inline(always)]
     pub fn path(&self, relative: &Vector3<f64>) -> std::result::Result<PulleyPath, PulleyTrouble> {
-        let vertical = self.vertical;
-        let b = if vertical {
-            *relative
-        } else {
-            self.frame.tr_mul(relative)
-        };
-        let r = self.radius;
-        let rho = (b.x * b.x + b.y * b.y).sqrt();
-        if !(rho > 1e-12 * b.z.abs()) {
-            return Err(PulleyTrouble::OnSwivelAxis);
-        }
-        let across = rho - r;
-        let bm_sq = across * across + b.z * b.z;
-        let free_sq = bm_sq - r * r;
-        if !(free_sq > 0.0) {
-            return Err(PulleyTrouble::InsidePulley);
-        }
-        let free = free_sq.sqrt();
+        PathLanes::new([self], [*relative]).path(0, self)
+    }
+}
+
+/// [`Pulley::path`] of `L` pulleys at once, each to its own position: the same arithmetic
+/// lane by lane, which the compiler turns into instructions on pairs of lanes (a path then
+/// takes about half the time of one alone; the forward kinematics evaluates a robot's
+/// cables four at a time). Lane `k`'s path is [`PathLanes::path`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PathLanes<const L: usize> {
+    r: [f64; L],
+    rho: [f64; L],
+    bz: [f64; L],
+    free_sq: [f64; L],
+    free: [f64; L],
+    wrap: [f64; L],
+    cos_wrap: [f64; L],
+    sin_wrap: [f64; L],
+    /// cos and sin of the swivel angle `gamma`.
+    cos_g: [f64; L],
+    sin_g: [f64; L],
+    /// `1 / l_free` and `1 / BM^2`.
+    inv_free: [f64; L],
+    inv_bm_sq: [f64; L],
+}
+
+// Lane indices run over 0..L by construction (`lanes`), and `path` takes its lane from a
+// caller that iterates 0..L.
+#[allow(clippy::indexing_slicing)]
+impl<const L: usize> PathLanes<L> {
+    /// The paths of `pulleys[k]` to `relatives[k]` = `P - A_k` (m).
+    #[inline(always)]
+    pub(crate) fn new(pulleys: [&Pulley; L], relatives: [Vector3<f64>; L]) -> Self {
+        let b: [Vector3<f64>; L] = std::array::from_fn(|k| {
+            if pulleys[k].vertical {
+                relatives[k]
+            } else {
+                pulleys[k].frame.tr_mul(&relatives[k])
+            }
+        });
+        let bx: [f64; L] = lanes(|k| b[k].x);
+        let by: [f64; L] = lanes(|k| b[k].y);
+        let bz: [f64; L] = lanes(|k| b[k].z);
+        let r: [f64; L] = lanes(|k| pulleys[k].radius);
+        let rho: [f64; L] = lanes(|k| (bx[k] * bx[k] + by[k] * by[k]).sqrt());
+        let across: [f64; L] = lanes(|k| rho[k] - r[k]);
+        let bm_sq: [f64; L] = lanes(|k| across[k] * across[k] + bz[k] * bz[k]);
+        let free_sq: [f64; L] = lanes(|k| bm_sq[k] - r[k] * r[k]);
+        // NaN within the pulley, which `path` reports.
+        let free: [f64; L] = lanes(|k| free_sq[k].sqrt());
         // Reciprocals once: divisions cost as much as the rest of the arithmetic here.
-        let inv_bm_sq = 1.0 / bm_sq;
-        let inv_free = 1.0 / free;
-        let inv_rho = 1.0 / rho;
+        let inv_bm_sq: [f64; L] = lanes(|k| 1.0 / bm_sq[k]);
+        let inv_free: [f64; L] = lanes(|k| 1.0 / free[k]);
+        let inv_rho: [f64; L] = lanes(|k| 1.0 / rho[k]);
         // cos and sin of wrap = theta + alpha from those of its parts (cos theta = bz / BM,
         // sin theta = (rho - r) / BM, cos alpha = l_free / BM, sin alpha = r / BM).
-        let cos_wrap = (b.z * free - across * r) * inv_bm_sq;
-        let sin_wrap = (across * free + b.z * r) * inv_bm_sq;
-        let wrap = if across < 0.0 && b.z > 0.0 {
-            // theta in (3 pi / 2, 2 pi): the sum may pass a full turn, which one atan2 of
-            // the sum cannot tell.
-            atan2(across, b.z) + std::f64::consts::TAU + atan2(r, free)
-        } else {
-            let w = atan2(sin_wrap, cos_wrap);
-            if w < 0.0 {
-                w + std::f64::consts::TAU
-            } else {
-                w
+        let cos_wrap: [f64; L] = lanes(|k| (bz[k] * free[k] - across[k] * r[k]) * inv_bm_sq[k]);
+        let sin_wrap: [f64; L] = lanes(|k| (across[k] * free[k] + bz[k] * r[k]) * inv_bm_sq[k]);
+        let angle = atan2(sin_wrap, cos_wrap);
+        let mut wrap: [f64; L] = lanes(|k| {
+            angle[k]
+                + if angle[k] < 0.0 {
+                    std::f64::consts::TAU
+                } else {
+                    0.0
+                }
+        });
+        for k in 0..L {
+            if across[k] < 0.0 && bz[k] > 0.0 {
+                // theta in (3 pi / 2, 2 pi): the sum may pass a full turn, which one atan2 of
+                // the sum cannot tell.
+                let [theta, alpha] = atan2([across[k], r[k]], [bz[k], free[k]]);
+                wrap[k] = theta + std::f64::consts::TAU + alpha;
             }
-        };
-        // The exit point in the pulley's plane: along the swivelled x axis and along the axis.
-        let out = r * (1.0 - cos_wrap);
-        let up = r * sin_wrap;
-        let (cos_g, sin_g) = (b.x * inv_rho, b.y * inv_rho);
-        let exit_local = Vector3::new(out * cos_g, out * sin_g, up);
-        let exit = if vertical {
-            exit_local
+        }
+        Self {
+            r,
+            rho,
+            bz,
+            free_sq,
+            free,
+            wrap,
+            cos_wrap,
+            sin_wrap,
+            cos_g: lanes(|k| bx[k] * inv_rho[k]),
+            sin_g: lanes(|k| by[k] * inv_rho[k]),
+            inv_free,
+            inv_bm_sq,
+        }
+    }
+
+    /// Lane `k`'s path over `pulley` (the one it was computed for), or why it has none.
+    #[inline(always)]
+    pub(crate) fn path(
+        &self,
+        k: usize,
+        pulley: &Pulley,
+    ) -> std::result::Result<PulleyPath, PulleyTrouble> {
+        let (r, rho, bz, free) = (self.r[k], self.rho[k], self.bz[k], self.free[k]);
+        if !(rho > 1e-12 * bz.abs()) {
+            return Err(PulleyTrouble::OnSwivelAxis);
+        }
+        if !(self.free_sq[k] > 0.0) {
+            return Err(PulleyTrouble::InsidePulley);
+        }
+        let (cos_w, sin_w, cos_g, sin_g) = (
+            self.cos_wrap[k],
+            self.sin_wrap[k],
+            self.cos_g[k],
+            self.sin_g[k],
+        );
+        // The exit point in the pulley's plane, along the swivelled x axis and along the
+        // axis, and the straight part's direction: the tangent there, perpendicular to the
+        // radius (no division by its length).
+        let out = r * (1.0 - cos_w);
+        let exit = Vector3::new(out * cos_g, out * sin_g, r * sin_w);
+        let direction = Vector3::new(sin_w * cos_g, sin_w * sin_g, cos_w);
+        let (exit, direction) = if pulley.vertical {
+            (exit, direction)
         } else {
-            self.frame * exit_local
+            (pulley.frame * exit, pulley.frame * direction)
         };
-        let direction = (relative - exit) * inv_free;
+        let (wrap, inv_free) = (self.wrap[k], self.inv_free[k]);
         // d l / d r = beta + r (d theta/dr + d alpha/dr) + d l_free/dr, with l_free^2 =
         // rho^2 - 2 rho r + bz^2 (so d l_free/dr = -rho / l_free), d theta/dr = -bz / BM^2 and
         // d alpha/dr = (l_free + r rho / l_free) / BM^2.
-        let d_radius = wrap + r * ((free + r * rho * inv_free) - b.z) * inv_bm_sq - rho * inv_free;
+        let d_radius =
+            wrap + r * ((free + r * rho * inv_free) - bz) * self.inv_bm_sq[k] - rho * inv_free;
         Ok(PulleyPath {
             length: r * wrap + free,
             exit,
@@ -220,51 +295,79 @@ impl Pulley {
     }
 }
 
-/// `atan2(y, x)` in `(-pi, pi]` without libm's slow path: the pulley model calls it once per
-/// cable and solve step, where libm's took a quarter of a forward-kinematics solve. Cephes'
-/// rational approximation of `atan` (S. L. Moshier, `atan.c`) after reducing the argument to
-/// `|t| <= tan(pi / 8)`; within 2 ulp of `f64::atan2` (tested on random arguments of every
-/// sign and scale).
+/// `L` values, lane `k` from `f(k)`: the arithmetic of [`Pulley::paths`] written lane by lane.
 #[inline(always)]
-fn atan2(y: f64, x: f64) -> f64 {
+fn lanes<const L: usize>(f: impl FnMut(usize) -> f64) -> [f64; L] {
+    std::array::from_fn(f)
+}
+
+/// `atan2(y, x)` in `(-pi, pi]`, lane by lane, without libm's slow path: the pulley model
+/// calls it once per cable and solve step, where libm's took a quarter of a
+/// forward-kinematics solve. Cephes' rational approximation of `atan` (S. L. Moshier,
+/// `atan.c`) after reducing the argument to `|t| <= tan(pi / 8)`; within 2 ulp of
+/// `f64::atan2` (tested on random arguments of every sign and scale). Every choice is a
+/// select, not a branch, so that lanes can share instructions (and which octant a cable's
+/// angle falls in changes from pose to pose: mispredicted branches would cost more than the
+/// arithmetic).
+#[inline(always)]
+#[allow(clippy::indexing_slicing)] // lanes 0..L by construction
+fn atan2<const L: usize>(y: [f64; L], x: [f64; L]) -> [f64; L] {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-    let (ay, ax) = (y.abs(), x.abs());
-    if !(ax > 0.0 || ay > 0.0) || !(ax.is_finite() && ay.is_finite()) {
-        return y.atan2(x);
-    }
+    let (ay, ax): ([f64; L], [f64; L]) = (lanes(|k| y[k].abs()), lanes(|k| x[k].abs()));
     // atan of small / large in [0, 1], reduced once more around pi / 4 (with
     // (t - 1) / (t + 1) = (small - large) / (small + large): one division either way).
-    let swap = ay > ax;
-    let (small, large) = if swap { (ax, ay) } else { (ay, ax) };
-    let (base, u) = if small > 0.414_213_562_373_095_03 * large {
-        (FRAC_PI_4, (small - large) / (small + large))
+    let swap: [bool; L] = std::array::from_fn(|k| ay[k] > ax[k]);
+    let small: [f64; L] = lanes(|k| if swap[k] { ax[k] } else { ay[k] });
+    let large: [f64; L] = lanes(|k| if swap[k] { ay[k] } else { ax[k] });
+    let mid: [f64; L] = lanes(|k| {
+        if small[k] > 0.414_213_562_373_095_03 * large[k] {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let u: [f64; L] = lanes(|k| (small[k] - mid[k] * large[k]) / (large[k] + mid[k] * small[k]));
+    let z: [f64; L] = lanes(|k| u[k] * u[k]);
+    let p: [f64; L] = lanes(|k| {
+        (((-8.750_608_600_031_904e-1 * z[k] - 1.615_753_718_733_365e1) * z[k]
+            - 7.500_855_792_314_705e1)
+            * z[k]
+            - 1.228_866_684_490_136_2e2)
+            * z[k]
+            - 6.485_021_904_942_025e1
+    });
+    let q: [f64; L] = lanes(|k| {
+        ((((z[k] + 2.485_846_490_142_306_3e1) * z[k] + 1.650_270_098_316_988_5e2) * z[k]
+            + 4.328_810_604_912_903e2)
+            * z[k]
+            + 4.853_903_996_359_137e2)
+            * z[k]
+            + 1.945_506_571_482_614e2
+    });
+    let reduced: [f64; L] = lanes(|k| mid[k] * FRAC_PI_4 + (u[k] + u[k] * z[k] * p[k] / q[k]));
+    let first_octants: [f64; L] = lanes(|k| {
+        if swap[k] {
+            FRAC_PI_2 - reduced[k]
+        } else {
+            reduced[k]
+        }
+    });
+    let angle: [f64; L] = lanes(|k| {
+        if x[k] < 0.0 {
+            PI - first_octants[k]
+        } else {
+            first_octants[k]
+        }
+    });
+    // Negative for y < 0 and for y = -0, as libm's.
+    let out: [f64; L] = lanes(|k| angle[k].copysign(y[k]));
+    // Zeros, infinities and NaN (NaN fails every comparison, and so does an infinite sum) go
+    // to libm: one test for all lanes.
+    let regular = |k: usize| large[k] > 0.0 && small[k] + large[k] < f64::INFINITY;
+    if (0..L).all(regular) {
+        out
     } else {
-        (0.0, small / large)
-    };
-    let z = u * u;
-    let p = (((-8.750_608_600_031_904e-1 * z - 1.615_753_718_733_365e1) * z
-        - 7.500_855_792_314_705e1)
-        * z
-        - 1.228_866_684_490_136_2e2)
-        * z
-        - 6.485_021_904_942_025e1;
-    let q = ((((z + 2.485_846_490_142_306_3e1) * z + 1.650_270_098_316_988_5e2) * z
-        + 4.328_810_604_912_903e2)
-        * z
-        + 4.853_903_996_359_137e2)
-        * z
-        + 1.945_506_571_482_614e2;
-    let reduced = base + (u + u * z * p / q);
-    let first_octants = if swap { FRAC_PI_2 - reduced } else { reduced };
-    let angle = if x < 0.0 {
-        PI - first_octants
-    } else {
-        first_octants
-    };
-    if y < 0.0 || (y == 0.0 && y.is_sign_negative()) {
-        -angle
-    } else {
-        angle
+        lanes(|k| if regular(k) { out[k] } else { y[k].atan2(x[k]) })
     }
 }
 
@@ -509,7 +612,7 @@ mod tests {
             }
             let exact = y.atan2(x);
             let ulp = (exact.abs().next_up() - exact.abs()).max(f64::MIN_POSITIVE);
-            worst = worst.max((atan2(y, x) - exact).abs() / ulp);
+            worst = worst.max((atan2([y], [x])[0] - exact).abs() / ulp);
         }
         assert!(worst <= 2.0, "{worst} ulp");
         for (y, x) in [
@@ -520,7 +623,7 @@ mod tests {
             (0.0, 0.0),
             (1.0, 1.0),
         ] {
-            assert_eq!(atan2(y, x), f64::atan2(y, x), "atan2({y}, {x})");
+            assert_eq!(atan2([y], [x])[0], f64::atan2(y, x), "atan2({y}, {x})");
         }
     }
 

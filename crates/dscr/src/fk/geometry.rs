@@ -11,7 +11,7 @@ use crate::fk::options::FkOptions;
 use crate::fk::solution::{FkSolution, Warning, Warnings};
 use crate::linalg::condition_from_gram;
 use crate::robot::{MAX_MAGNITUDE, Robot, Workspace};
-use crate::winch::{Pulley, PulleyPath, PulleyTrouble};
+use crate::winch::{PathLanes, Pulley, PulleyPath, PulleyTrouble};
 
 /// Anchors, offsets and limits of one robot, prepared once per solver.
 #[derive(Debug, Clone)]
@@ -83,6 +83,78 @@ pub(crate) struct Evaluation {
     /// Whether some cable's pulley model had no path at the position (on its swivel axis,
     /// within its circle): the straight distance stood in for it.
     pub(crate) trouble: bool,
+}
+
+/// Where [`CableGeometry::path_in_order`] is: the last four cables' paths it computed
+/// together, from which cable.
+#[derive(Default)]
+struct PathCursor<'a> {
+    chunk: Option<(usize, PathLanes<4>, [&'a Pulley; 4])>,
+}
+
+/// The sums of [`CableGeometry::evaluate`] over the cables, the symmetric matrices by their
+/// six distinct entries (xx, xy, xz, yy, yz, zz).
+#[derive(Default)]
+struct Sums {
+    cost: f64,
+    max_abs: f64,
+    gram: [f64; 6],
+    /// `sum_i (r_i / d_i) u_i u_i^T`, the residuals' own curvature less its trace part.
+    curvature: [f64; 6],
+    trace: f64,
+    gradient: Vector3<f64>,
+    trouble: bool,
+}
+
+impl Sums {
+    /// One cable's residual `r` (m), and with `row` its row and curvature: a vector `v` along
+    /// its straight part with the Gram weight `w` (`v v^T w = u u^T`), the factor `g` that
+    /// makes it the unit vector `u = g v`, and `1 / l` of the straight part's length `l`.
+    #[inline(always)]
+    fn add(&mut self, row: bool, v: &Vector3<f64>, w: f64, g: f64, inverse: f64, r: f64) {
+        self.cost += r * r;
+        self.max_abs = self.max_abs.max(r.abs());
+        if row {
+            let q = [
+                v.x * v.x,
+                v.x * v.y,
+                v.x * v.z,
+                v.y * v.y,
+                v.y * v.z,
+                v.z * v.z,
+            ];
+            let c = r * inverse * w;
+            for ((gram, curvature), q) in self.gram.iter_mut().zip(&mut self.curvature).zip(q) {
+                *gram += q * w;
+                *curvature += q * c;
+            }
+            self.trace += r * inverse;
+            self.gradient += v * (r * g);
+        }
+    }
+
+    /// The evaluation these sums make; [`Evaluation::hessian`] the exact Hessian of half the
+    /// cost with `second_order`, the Gram matrix without.
+    #[inline(always)]
+    fn evaluation(self, second_order: bool) -> Evaluation {
+        let symmetric =
+            |[xx, xy, xz, yy, yz, zz]: [f64; 6]| Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        let gram = symmetric(self.gram);
+        // The residuals' curvature is `(r / d) (I - u u^T)` per cable.
+        let hessian = if second_order {
+            gram + Matrix3::from_diagonal_element(self.trace) - symmetric(self.curvature)
+        } else {
+            gram
+        };
+        Evaluation {
+            cost: self.cost,
+            max_abs: self.max_abs,
+            gram,
+            hessian,
+            gradient: self.gradient,
+            trouble: self.trouble,
+        }
+    }
 }
 
 impl CableGeometry {
@@ -250,10 +322,11 @@ impl CableGeometry {
     /// meets the pulley model exactly at `p`: iterated, the fixed point fits the pulley
     /// model (see [`crate::fk::Conventional`]).
     pub(crate) fn straight_equivalent(&self, p: &Vector3<f64>, readings: &[f64], out: &mut [f64]) {
+        let mut cursor = PathCursor::default();
         for (i, ((o, r), a)) in out.iter_mut().zip(readings).zip(&self.anchors).enumerate() {
-            *o = match self.pulley_path(i, a, p) {
-                Some(path) => r - (path.length - (p - a).norm()),
-                None => *r,
+            *o = match self.path_in_order(&mut cursor, i, a, p) {
+                Some(Ok(path)) => r - (path.length - (p - a).norm()),
+                _ => *r,
             };
         }
     }
@@ -313,75 +386,122 @@ impl CableGeometry {
         used: usize,
         second_order: bool,
     ) -> Evaluation {
-        let mut e = Evaluation {
-            cost: 0.0,
-            max_abs: 0.0,
-            gram: Matrix3::zeros(),
-            hessian: Matrix3::zeros(),
-            gradient: Vector3::zeros(),
-            trouble: false,
-        };
-        // Symmetric matrices: accumulate the six distinct entries. The residuals' own
-        // curvature is `(r / d) (I - u u^T)` per cable, `u` the unit direction.
-        let [mut xx, mut xy, mut xz, mut yy, mut yz, mut zz] = [0.0; 6];
-        let [mut cxx, mut cxy, mut cxz, mut cyy, mut cyz, mut czz] = [0.0; 6];
-        let mut trace = 0.0;
-        for (i, (anchor, length)) in self.anchors.iter().zip(self.lengths(readings)).enumerate() {
-            // The straight part of the cable: from the anchor, or from the pulley's exit point
-            // (whose length gradient is the unit vector along it; the curvature term below is
-            // then the straight part's, which leaves out the exit point's slow motion).
-            let path = match self.pulley_path_or_trouble(i, anchor, p) {
-                Some(Ok(path)) => Some(path),
-                Some(Err(_)) => {
-                    e.trouble = true;
-                    None
-                }
-                None => None,
-            };
-            let (d, distance, model) = match path {
-                Some(path) => (p - anchor - path.exit, path.free_length, path.length),
-                None => {
-                    let d = p - anchor;
-                    let distance = d.norm();
-                    (d, distance, distance)
-                }
-            };
-            let r = model - length;
-            e.cost += r * r;
-            e.max_abs = e.max_abs.max(r.abs());
-            // At the anchor itself the direction is undefined and the cable constrains nothing
-            // to first order: it adds no row.
-            if i < used && distance > 0.0 {
-                // 1/d^2 from d^2, not from d: the division need not wait for the square root.
-                let w = 1.0 / d.norm_squared();
-                let inverse = distance * w;
-                xx += d.x * d.x * w;
-                xy += d.x * d.y * w;
-                xz += d.x * d.z * w;
-                yy += d.y * d.y * w;
-                yz += d.y * d.z * w;
-                zz += d.z * d.z * w;
-                e.gradient += d * (r * inverse);
-                if second_order {
-                    let c = r * inverse * w;
-                    trace += r * inverse;
-                    cxx += d.x * d.x * c;
-                    cxy += d.x * d.y * c;
-                    cxz += d.x * d.z * c;
-                    cyy += d.y * d.y * c;
-                    cyz += d.y * d.z * c;
-                    czz += d.z * d.z * c;
-                }
+        let mut sums = Sums::default();
+        let cables = self.anchors.iter().zip(self.lengths(readings)).enumerate();
+        if self.has_pulleys {
+            let mut cursor = PathCursor::default();
+            for (i, (anchor, length)) in cables {
+                let path = self.path_in_order(&mut cursor, i, anchor, p);
+                Self::add_cable(&mut sums, i < used, anchor, length, p, path);
+            }
+        } else {
+            for (i, (anchor, length)) in cables {
+                Self::add_cable(&mut sums, i < used, anchor, length, p, None);
             }
         }
-        e.gram = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
-        e.hessian = if second_order {
-            e.gram + Matrix3::from_diagonal_element(trace)
-                - Matrix3::new(cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz)
-        } else {
-            e.gram
-        };
-        e
+        sums.evaluation(second_order)
+    }
+
+    /// Cable `i`'s pulley path to `p` (relative to the origin) from `anchor` (its anchor,
+    /// relative to the origin), or why it has none; `None` for a straight cable. Called for
+    /// the cables in order with one `cursor`: where four cables in a row have pulleys, their
+    /// paths are computed together ([`PathLanes`]) when the first is asked for.
+    #[inline(always)]
+    fn path_in_order<'a>(
+        &'a self,
+        cursor: &mut PathCursor<'a>,
+        i: usize,
+        anchor: &Vector3<f64>,
+        p: &Vector3<f64>,
+    ) -> Option<std::result::Result<PulleyPath, PulleyTrouble>> {
+        if !self.has_pulleys {
+            return None;
+        }
+        if cursor.chunk.is_none_or(|(first, ..)| i >= first + 4)
+            && let Some((lanes, pulleys)) = self.pulley_paths::<4>(i, p)
+        {
+            cursor.chunk = Some((i, lanes, pulleys));
+        }
+        match &cursor.chunk {
+            Some((first, lanes, pulleys)) if i < first + 4 => {
+                let k = i - first;
+                // Not `Option::map`: its closure stays a call of its own.
+                let pulley = pulleys.get(k)?;
+                Some(lanes.path(k, pulley))
+            }
+            _ => self.pulley_path_or_trouble(i, anchor, p),
+        }
+    }
+
+    /// The paths of cables `first..first + L` to `p` (relative to the origin), computed
+    /// together ([`PathLanes`]), with the cables' pulleys; `None` unless all `L` cables
+    /// exist and have pulleys.
+    #[inline(always)]
+    fn pulley_paths<const L: usize>(
+        &self,
+        first: usize,
+        p: &Vector3<f64>,
+    ) -> Option<(PathLanes<L>, [&Pulley; L])> {
+        let pulleys = self.pulleys.get(first..first + L)?;
+        let anchors = self.anchors.get(first..first + L)?;
+        let pulleys = <&[Option<Pulley>; L]>::try_from(pulleys).ok()?;
+        let anchors = <&[Vector3<f64>; L]>::try_from(anchors).ok()?;
+        let some = pulleys.first()?.as_ref()?;
+        if pulleys.iter().any(Option::is_none) {
+            return None;
+        }
+        let pulleys: [&Pulley; L] =
+            std::array::from_fn(|k| pulleys.get(k).and_then(Option::as_ref).unwrap_or(some));
+        let relatives: [Vector3<f64>; L] =
+            std::array::from_fn(|k| p - anchors.get(k).copied().unwrap_or_default());
+        Some((PathLanes::new(pulleys, relatives), pulleys))
+    }
+
+    /// A cable's residual at `p` (relative to the origin) added to `sums`, and with `row` its
+    /// row and curvature: its `anchor` (relative to the origin), offset-corrected `length`
+    /// (m) and its pulley's `path` (`None` for a straight cable).
+    #[inline(always)]
+    fn add_cable(
+        sums: &mut Sums,
+        row: bool,
+        anchor: &Vector3<f64>,
+        length: f64,
+        p: &Vector3<f64>,
+        path: Option<std::result::Result<PulleyPath, PulleyTrouble>>,
+    ) {
+        // The straight part of the cable: from the anchor, or from the pulley's exit point
+        // (whose length gradient is the unit vector along it; the curvature term is then the
+        // straight part's, which leaves out the exit point's slow motion). A pulley's path
+        // gives the unit vector itself; a straight cable's `1 / d^2` comes from `d^2`, not from
+        // `d`: the division need not wait for the square root.
+        match path {
+            Some(Ok(path)) => sums.add(
+                row,
+                &path.direction,
+                1.0,
+                1.0,
+                1.0 / path.free_length,
+                path.length - length,
+            ),
+            other => {
+                sums.trouble |= matches!(other, Some(Err(_)));
+                let d = p - anchor;
+                let d_sq = d.norm_squared();
+                let distance = d_sq.sqrt();
+                let w = 1.0 / d_sq;
+                let inverse = distance * w;
+                // At the anchor itself the direction is undefined and the cable constrains
+                // nothing to first order: it adds no row.
+                sums.add(
+                    row && d_sq > 0.0,
+                    &d,
+                    w,
+                    inverse,
+                    inverse,
+                    distance - length,
+                );
+            }
+        }
     }
 
     /// The solution value at `p` (relative to `origin`), with the shared diagnostics; an
