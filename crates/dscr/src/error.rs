@@ -793,6 +793,80 @@ pub enum Error {
         /// Why the spool has no length for it.
         source: Box<Error>,
     },
+    // The elastic catenary and the sag solvers ([`crate::catenary`], [`crate::sag`]).
+    /// A catenary or sag-model value outside its domain.
+    #[error("{key} = {} must be {requirement}", Shortest(*.value))]
+    InvalidCatenary {
+        /// The value's name: `weight`, `ea`, `horizontal force`, `unstrained length`, ...
+        key: &'static str,
+        /// The value given (in the quantity's unit: N, N/m, m).
+        value: f64,
+        /// What the value must be, in words.
+        requirement: &'static str,
+    },
+    /// An inextensible cable (EA infinite) no longer than the chord to the end effector: no
+    /// tension makes it reach.
+    #[error(
+        "the cable cannot reach: its unstrained length {} m is not longer than the chord {} m, and an inextensible cable (ea = inf) does not stretch",
+        Shortest(*.length), Shortest(*.chord)
+    )]
+    CableCannotReach {
+        /// The unstrained length (m).
+        length: f64,
+        /// The straight distance from the exit point to the end effector (m).
+        chord: f64,
+    },
+    /// A weightless cable at least as long as the chord: it is slack, and no tension holds it.
+    #[error(
+        "a weightless cable of unstrained length {} m is slack over the chord {} m: no tension holds it straight",
+        Shortest(*.length), Shortest(*.chord)
+    )]
+    SlackCable {
+        /// The unstrained length (m).
+        length: f64,
+        /// The straight distance from the exit point to the end effector (m).
+        chord: f64,
+    },
+    /// The end effector is (nearly) straight below the exit point: the cable's vertical plane
+    /// is undefined and the catenary degenerates.
+    #[error(
+        "the cable is vertical: the end effector is {} m horizontally from its exit point, too close for the catenary's vertical plane",
+        Shortest(*.horizontal)
+    )]
+    VerticalCable {
+        /// The horizontal distance (m).
+        horizontal: f64,
+    },
+    /// The Newton iteration of a single cable's catenary did not converge.
+    #[error(
+        "the catenary over x = {} m, h = {} m did not converge in {iterations} iterations",
+        Shortest(*.horizontal), Shortest(*.height)
+    )]
+    CatenaryNotConverged {
+        /// Horizontal distance (m).
+        horizontal: f64,
+        /// Height of the exit point above the end effector (m).
+        height: f64,
+        /// Iterations done.
+        iterations: u32,
+    },
+    /// A sag model with more cables than its fixed-size solver holds, or fewer than three.
+    #[error("the sag model takes 3 to {max} cables, got {count}")]
+    SagCableCount {
+        /// Cables given.
+        count: usize,
+        /// The most the solver holds.
+        max: usize,
+    },
+    /// A cable that neither sags nor stretches (weight 0, ea = inf) in the sag model: its
+    /// tension is not fixed by its length.
+    #[error(
+        "cable {cable} has weight 0 and ea = inf: a straight inextensible cable's tension is not fixed by its length; give it a weight or a finite ea, or use the straight-cable forward kinematics"
+    )]
+    RigidCable {
+        /// Cable number, from 1.
+        cable: usize,
+    },
 }
 
 /// What is wrong at a place of a robot file ([`Error::RobotFile`]).

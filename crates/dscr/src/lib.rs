@@ -78,6 +78,7 @@
 
 mod admissible;
 pub mod calibration;
+pub mod catenary;
 mod error;
 pub mod fk;
 mod ik;
