@@ -86,6 +86,7 @@ mod linalg;
 mod robot;
 pub mod robot_file;
 pub mod robots;
+pub mod sag;
 pub mod sensitivity;
 pub mod sim;
 pub mod winch;
