@@ -512,8 +512,7 @@ impl SagModel {
             *m_out = m;
             let (m11, m12, m22) = (m.m11, m.m12, m.m22);
             let ez = e * z.transpose();
-            s += e * e.transpose() * m11 - (ez + ez.transpose()) * m12
-                + z * z.transpose() * m22;
+            s += e * e.transpose() * m11 - (ez + ez.transpose()) * m12 + z * z.transpose() * m22;
             // G: (H / x) (I_xy - e e^T).
             let g = f.horizontal / x;
             s.m11 += g * (1.0 - e.x * e.x);
@@ -527,12 +526,9 @@ impl SagModel {
         let mut df = [Vector2::zeros(); MAX_SAG_CABLES];
         let mut largest: f64 = 0.0;
         for i in 0..self.count {
-            let (Some(m), Some(e), Some(r), Some(out)) = (
-                inverses.get(i),
-                ev.e.get(i),
-                ev.r.get(i),
-                df.get_mut(i),
-            ) else {
+            let (Some(m), Some(e), Some(r), Some(out)) =
+                (inverses.get(i), ev.e.get(i), ev.r.get(i), df.get_mut(i))
+            else {
                 return None;
             };
             let bt_dp = Vector2::new(-e.dot(&dp), dp.z);
@@ -571,9 +567,7 @@ impl SagModel {
                     f.vertical += alpha * d.y;
                 }
                 if let Some(next) = self.evaluate(lengths, &trial)
-                    && (next.merit <= ev.merit * (1.0 - 1e-4 * alpha)
-                        || next.at_round_off
-                        || small)
+                    && (next.merit <= ev.merit * (1.0 - 1e-4 * alpha) || next.at_round_off || small)
                 {
                     state = trial;
                     ev = next;
@@ -600,7 +594,13 @@ impl SagModel {
         self.check_lengths(lengths)?;
         Self::check_position(start)?;
         let forces = self.start_forces_unchecked(lengths, start)?;
-        Ok(self.solve_state(lengths, State { p: *start, f: forces }))
+        Ok(self.solve_state(
+            lengths,
+            State {
+                p: *start,
+                f: forces,
+            },
+        ))
     }
 
     /// [`Self::solve`] from a position and forces (N, cable 1 first), such as the previous
@@ -642,11 +642,10 @@ impl SagModel {
     fn solve_state(&self, lengths: &[f64], start: State) -> SagSolution {
         let (state, ev, iterations, converged) = self.iterate(lengths, start);
         let (length_residual, force_residual) = ev.map_or((f64::NAN, f64::NAN), |ev| {
-            let worst = ev
-                .r
-                .iter()
-                .take(self.count)
-                .fold(0.0, |m: f64, r| m.max(r.amax()));
+            let worst =
+                ev.r.iter()
+                    .take(self.count)
+                    .fold(0.0, |m: f64, r| m.max(r.amax()));
             (worst, ev.r_eq.norm())
         });
         SagSolution {
@@ -741,12 +740,11 @@ impl SagModel {
         let ev = self
             .evaluate(lengths, &state)
             .ok_or(Error::VerticalCable { horizontal: 0.0 })?;
-        let values = ev
-            .r
-            .iter()
-            .take(self.count)
-            .flat_map(|r| [r.x, r.y])
-            .chain(ev.r_eq.iter().copied());
+        let values =
+            ev.r.iter()
+                .take(self.count)
+                .flat_map(|r| [r.x, r.y])
+                .chain(ev.r_eq.iter().copied());
         for (o, v) in out.iter_mut().zip(values) {
             *o = v;
         }

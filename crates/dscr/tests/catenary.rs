@@ -56,7 +56,10 @@ fn the_chain_converges_to_the_catenary_at_second_order() {
         };
         let (coarse, coarse_length) = error(1000);
         let (fine, fine_length) = error(2000);
-        assert!(fine <= 1e-6 * l0, "{fine} m off with 2000 links ({w}, {ea})");
+        assert!(
+            fine <= 1e-6 * l0,
+            "{fine} m off with 2000 links ({w}, {ea})"
+        );
         let order = (coarse / fine).log2();
         assert!((order - 2.0).abs() < 0.05, "order {order} ({w}, {ea})");
         // The stretched length's error is the stretch's (T / EA smaller): near round-off.
@@ -154,7 +157,10 @@ fn infinite_stiffness_gives_the_inextensible_catenary() {
         assert!((span.horizontal - x).abs() < 1e-10 * l0, "{span:?} vs {x}");
         assert!((span.height - h).abs() < 1e-10 * l0, "{span:?} vs {h}");
         // A stiff cable approaches it at the rate 1 / EA.
-        let stiff = ElasticCatenary::new(w, 1e12).unwrap().profile(f, l0).unwrap();
+        let stiff = ElasticCatenary::new(w, 1e12)
+            .unwrap()
+            .profile(f, l0)
+            .unwrap();
         assert!((stiff.span().horizontal - x).abs() < 1e-9 * l0);
         assert_eq!(rigid.profile(f, l0).unwrap().stretched_length(), l0);
     }
@@ -172,12 +178,18 @@ fn shallow_sag_has_the_parabolas_length() {
         let span = profile.span();
         assert!(span.height.abs() < 1e-13 * l0);
         let lowest = profile.lowest_point().unwrap();
-        assert!((lowest.arc - 0.5 * l0).abs() < 1e-12 && (lowest.horizontal - 0.5 * span.horizontal).abs() < 1e-12);
+        assert!(
+            (lowest.arc - 0.5 * l0).abs() < 1e-12
+                && (lowest.horizontal - 0.5 * span.horizontal).abs() < 1e-12
+        );
         let x = span.horizontal;
         let sag = -lowest.height;
         let n = sag / x;
         let parabola = x * (1.0 + 8.0 / 3.0 * n * n);
-        assert!((l0 - parabola).abs() <= 10.0 * x * n.powi(4), "{h_force}: n {n}");
+        assert!(
+            (l0 - parabola).abs() <= 10.0 * x * n.powi(4),
+            "{h_force}: n {n}"
+        );
         assert!((sag - w * x * x / (8.0 * h_force)).abs() <= sag * n * n * 10.0);
     }
 }
@@ -220,7 +232,12 @@ fn bad_values_are_errors_that_say_so() {
         "the cable cannot reach: its unstrained length 4.5 m is not longer than the chord 5 m, and an inextensible cable (ea = inf) does not stretch"
     );
     assert_eq!(
-        message(ElasticCatenary::new(0.0, 1e5).unwrap().end_forces(span, 5.5).unwrap_err()),
+        message(
+            ElasticCatenary::new(0.0, 1e5)
+                .unwrap()
+                .end_forces(span, 5.5)
+                .unwrap_err()
+        ),
         "a weightless cable of unstrained length 5.5 m is slack over the chord 5 m: no tension holds it straight"
     );
     let vertical = Span {
