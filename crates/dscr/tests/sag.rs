@@ -71,7 +71,7 @@ fn exact_readings(
         }
         let step = total / slope;
         scale -= step;
-        if !(scale > 0.0) {
+        if scale.is_nan() || scale <= 0.0 {
             return None;
         }
         if step.abs() <= 1e-15 * scale {
