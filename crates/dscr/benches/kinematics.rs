@@ -185,5 +185,82 @@ fn geometric(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kinematics, pulleys, geometric);
+/// Sag forward kinematics (issue 14: under 20 us per solve) on the built-in robot with a 2 kg
+/// platform and 2 mm steel cable (0.015 kg/m, EA 200 kN), from the straight-cable solution of
+/// the same readings; and the per-cable step of an inverse kinematics with a tension criterion
+/// (one cable hung with a given horizontal force) and the catenary with its Jacobian.
+fn sag(c: &mut Criterion) {
+    use dscr::catenary::{ElasticCatenary, EndForces, Span};
+    use dscr::sag::{SagCable, SagModel};
+    let robot = dscr::robots::aras_cam();
+    let (mass, weight, ea) = (2.0, 0.015 * 9.81, 200e3);
+    let cables: Vec<SagCable> = robot
+        .anchors()
+        .map(|a| SagCable {
+            exit: a,
+            ea,
+            weight,
+        })
+        .collect();
+    let model = SagModel::new(&cables, mass * 9.81).expect("a valid sag model");
+    let straight = Method::Nonlinear
+        .solver(&robot, FkOptions::for_robot(&robot))
+        .expect("nonlinear works on the built-in robot");
+    // Poses where every cable holds (no near-slack cable), their readings and the straight
+    // solution of those readings as the start.
+    let cases: Vec<(Vec<f64>, Vector3<f64>)> = poses(&robot)
+        .iter()
+        .filter_map(|p| dscr::testing::sag_readings(&cables, mass * 9.81, p))
+        .filter_map(|(lengths, _)| {
+            let start = straight.solve(&lengths).ok()?.position;
+            Some((lengths, start))
+        })
+        .collect();
+    eprintln!("sag: {} of {POSES} poses", cases.len());
+    let mut group = c.benchmark_group("sag");
+    group.throughput(Throughput::Elements(cases.len() as u64));
+    group.bench_function("fk", |b| {
+        b.iter(|| {
+            for (lengths, start) in &cases {
+                let _ = black_box(model.solve(black_box(lengths), black_box(start)));
+            }
+        });
+    });
+    let cable = ElasticCatenary::new(weight, ea).expect("a valid cable");
+    let spans: Vec<(Span, f64)> = poses(&robot)
+        .iter()
+        .map(|p| {
+            let d = p - robot.anchors().next().unwrap_or_default();
+            (
+                Span {
+                    horizontal: d.x.hypot(d.y),
+                    height: -d.z,
+                },
+                5.0 + 10.0 * p.x.abs(),
+            )
+        })
+        .collect();
+    group.throughput(Throughput::Elements(POSES as u64));
+    group.bench_function("hang-with-horizontal-force", |b| {
+        b.iter(|| {
+            for (span, h) in &spans {
+                let _ = black_box(cable.hang_with_horizontal_force(black_box(*span), *h));
+            }
+        });
+    });
+    group.bench_function("catenary-jacobian", |b| {
+        b.iter(|| {
+            for (span, h) in &spans {
+                let forces = EndForces {
+                    horizontal: *h,
+                    vertical: span.height,
+                };
+                let _ = black_box(cable.profile(forces, span.chord()).map(|p| p.jacobian()));
+            }
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, kinematics, pulleys, geometric, sag);
 criterion_main!(benches);

@@ -176,3 +176,82 @@ pub fn largest_anchor_error(anchors: &[Vector3<f64>], truth: &Robot) -> f64 {
         .map(|(a, t)| (a - t).norm())
         .fold(0.0, f64::max)
 }
+
+/// Exact readings of the sag model ([`crate::sag`]) at the end-effector position `p` (m):
+/// each cable's unstrained length (m) and its force on the end effector (N), cable 1 first,
+/// for a platform of weight `platform_weight` (N). Computed by the *forward* problem, not the
+/// forward kinematics it checks: horizontal forces in horizontal equilibrium, in the direction
+/// of the least-norm straight-cable tensions `t = U^T (U U^T)^-1 b` (`U` the unit vectors to
+/// the exit points, `b` the platform's weight and half the cables'), scaled by Newton until the
+/// catenaries' vertical forces through the two points
+/// ([`ElasticCatenary::hang_with_horizontal_force`](crate::catenary::ElasticCatenary::hang_with_horizontal_force))
+/// hold the platform; the lengths follow from the catenaries. `None` where a straight tension
+/// is below 5 % of the mean (a nearly slack cable) or a catenary fails.
+pub fn sag_readings(
+    cables: &[crate::sag::SagCable],
+    platform_weight: f64,
+    p: &Vector3<f64>,
+) -> Option<(Vec<f64>, Vec<crate::catenary::EndForces>)> {
+    use crate::catenary::{ElasticCatenary, Span};
+    let n = cables.len() as f64;
+    let span = |exit: &Vector3<f64>| {
+        let d = p - exit;
+        Span {
+            horizontal: d.x.hypot(d.y),
+            height: -d.z,
+        }
+    };
+    let units: Vec<Vector3<f64>> = cables.iter().map(|c| (c.exit - p).normalize()).collect();
+    let carried = platform_weight
+        + cables
+            .iter()
+            .map(|c| 0.5 * c.weight * (c.exit - p).norm())
+            .sum::<f64>();
+    let gram: nalgebra::Matrix3<f64> = units.iter().map(|u| u * u.transpose()).sum();
+    let y = gram.try_inverse()? * Vector3::new(0.0, 0.0, carried);
+    let models: Vec<ElasticCatenary> = cables
+        .iter()
+        .map(|c| ElasticCatenary::new(c.weight, c.ea).ok())
+        .collect::<Option<_>>()?;
+    let mut base = Vec::with_capacity(cables.len());
+    for (c, u) in cables.iter().zip(&units) {
+        let t = u.dot(&y);
+        if t < 0.05 * carried / n {
+            return None;
+        }
+        let s = span(&c.exit);
+        base.push(t * s.horizontal / s.chord());
+    }
+    let hang = |scale: f64| -> Option<Vec<crate::catenary::Hanging>> {
+        cables
+            .iter()
+            .zip(&models)
+            .zip(&base)
+            .map(|((c, m), h)| m.hang_with_horizontal_force(span(&c.exit), scale * h).ok())
+            .collect()
+    };
+    // sum_i V_i(s H_i) = W, by Newton on the scale s.
+    let mut scale: f64 = 1.0;
+    for _ in 0..100 {
+        let hung = hang(scale)?;
+        let total = hung
+            .iter()
+            .map(|h| h.profile.forces().vertical)
+            .sum::<f64>()
+            - platform_weight;
+        let slope: f64 = hung.iter().zip(&base).map(|(h, b)| h.d_vertical * b).sum();
+        let step = total / slope;
+        scale -= step;
+        if scale.is_nan() || scale <= 0.0 {
+            return None;
+        }
+        if step.abs() <= 1e-15 * scale {
+            break;
+        }
+    }
+    let hung = hang(scale)?;
+    Some((
+        hung.iter().map(|h| h.profile.unstrained_length()).collect(),
+        hung.iter().map(|h| h.profile.forces()).collect(),
+    ))
+}

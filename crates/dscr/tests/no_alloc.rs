@@ -145,3 +145,47 @@ fn inverse_kinematics_into_allocates_nothing() {
         }
     }
 }
+
+#[test]
+fn a_sag_solve_allocates_nothing() {
+    use dscr::catenary::{ElasticCatenary, Span};
+    use dscr::sag::{SagCable, SagModel};
+    let truth = Vector3::new(0.3, -0.4, -3.0);
+    for n in 3..=8 {
+        let cables: Vec<SagCable> = robot(n, 0.4)
+            .anchors()
+            .map(|exit| SagCable {
+                exit,
+                ea: 200e3,
+                weight: 0.15,
+            })
+            .collect();
+        let model = SagModel::new(&cables, 20.0).unwrap();
+        let (lengths, forces) = dscr::testing::sag_readings(&cables, 20.0, &truth).unwrap();
+        let start = truth + Vector3::new(0.01, 0.02, -0.01);
+        let (count, solution) = allocations(|| model.solve(&lengths, &start));
+        assert_eq!(count, 0, "sag solve, {n} cables");
+        assert!((solution.unwrap().position - truth).norm() < 1e-10);
+        let (count, solution) = allocations(|| model.solve_checked(&lengths, &start, 0.2));
+        assert_eq!(count, 0, "sag multi-start, {n} cables");
+        assert!(solution.unwrap().converged);
+        let (count, solution) = allocations(|| model.solve_from(&lengths, &start, &forces));
+        assert_eq!(count, 0, "sag warm solve, {n} cables");
+        assert!(solution.unwrap().converged);
+        // A failure is a value built without the heap too.
+        let (count, result) = allocations(|| model.solve(&lengths[1..], &start));
+        assert!(result.is_err());
+        assert_eq!(count, 0, "sag failing, {n} cables");
+    }
+    let cable = ElasticCatenary::new(0.15, 200e3).unwrap();
+    let span = Span {
+        horizontal: 3.0,
+        height: 4.0,
+    };
+    let (count, solved) = allocations(|| cable.end_forces(span, 5.001));
+    assert_eq!(count, 0);
+    assert!(solved.is_ok());
+    let (count, hung) = allocations(|| cable.hang_with_horizontal_force(span, 30.0));
+    assert_eq!(count, 0);
+    assert!(hung.is_ok());
+}

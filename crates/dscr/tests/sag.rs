@@ -1,14 +1,15 @@
 //! Forward kinematics with sagging, stretching cables ([`dscr::sag`]): the system's Jacobian
 //! against finite differences, and the pose recovered exactly from exact readings on random
-//! robots. The readings come from the *forward* problem: at a chosen pose, horizontal forces
-//! in horizontal equilibrium (the direction of a least-norm straight-cable tension
-//! distribution computed here), scaled until the catenaries' vertical forces hold the
-//! platform; each cable's unstrained length then follows from its catenary.
+//! robots. The readings come from the *forward* problem ([`dscr::testing::sag_readings`]):
+//! at a chosen pose, horizontal forces in horizontal equilibrium, scaled until the
+//! catenaries' vertical forces hold the platform; each cable's unstrained length then follows
+//! from its catenary.
 
 use dscr::Error;
 use dscr::catenary::{ElasticCatenary, EndForces, Span};
 use dscr::sag::{SagCable, SagModel, SagOptions};
-use nalgebra::{Matrix3, Vector3};
+use dscr::testing::sag_readings;
+use nalgebra::Vector3;
 use proptest::prelude::*;
 
 /// The span of cable `exit` to the end effector at `p`, and the horizontal unit vector from
@@ -23,71 +24,6 @@ fn span(exit: &Vector3<f64>, p: &Vector3<f64>) -> (Span, Vector3<f64>) {
         },
         Vector3::new(d.x / x, d.y / x, 0.0),
     )
-}
-
-/// Exact readings at `p`: the unstrained lengths and the end forces (module docs); `None`
-/// where the least-norm straight tensions leave a cable nearly slack.
-fn exact_readings(
-    cables: &[SagCable],
-    weight: f64,
-    p: &Vector3<f64>,
-) -> Option<(Vec<f64>, Vec<EndForces>)> {
-    let n = cables.len() as f64;
-    let units: Vec<Vector3<f64>> = cables.iter().map(|c| (c.exit - p).normalize()).collect();
-    let carried = weight
-        + cables
-            .iter()
-            .map(|c| 0.5 * c.weight * (c.exit - p).norm())
-            .sum::<f64>();
-    let gram: Matrix3<f64> = units.iter().map(|u| u * u.transpose()).sum();
-    let y = gram.try_inverse()? * Vector3::new(0.0, 0.0, carried);
-    let tensions: Vec<f64> = units.iter().map(|u| u.dot(&y)).collect();
-    if tensions.iter().any(|&t| t < 0.05 * carried / n) {
-        return None;
-    }
-    let models: Vec<ElasticCatenary> = cables
-        .iter()
-        .map(|c| ElasticCatenary::new(c.weight, c.ea).unwrap())
-        .collect();
-    let base: Vec<f64> = cables
-        .iter()
-        .zip(&tensions)
-        .map(|(c, t)| {
-            let (s, _) = span(&c.exit, p);
-            t * s.horizontal / s.chord()
-        })
-        .collect();
-    // sum_i V_i(s H_i) = W, by Newton on the scale s.
-    let mut scale = 1.0;
-    for _ in 0..100 {
-        let mut total = -weight;
-        let mut slope = 0.0;
-        for ((c, m), h) in cables.iter().zip(&models).zip(&base) {
-            let hung = m
-                .hang_with_horizontal_force(span(&c.exit, p).0, scale * h)
-                .ok()?;
-            total += hung.profile.forces().vertical;
-            slope += hung.d_vertical * h;
-        }
-        let step = total / slope;
-        scale -= step;
-        if scale.is_nan() || scale <= 0.0 {
-            return None;
-        }
-        if step.abs() <= 1e-15 * scale {
-            break;
-        }
-    }
-    let mut lengths = Vec::new();
-    let mut forces = Vec::new();
-    for ((c, m), h) in cables.iter().zip(&models).zip(&base) {
-        let hung = m
-            .hang_with_horizontal_force(span(&c.exit, p).0, scale * h)
-            .ok()?;
-        lengths.push(hung.profile.unstrained_length());
-        forces.push(hung.profile.forces());
-    }
-    Some((lengths, forces))
 }
 
 /// A random robot: 3 to 8 exit points around a circle of radius `r` (3 to 30 m) at heights up
@@ -126,7 +62,7 @@ proptest! {
     /// reproduces the readings and the equilibrium.
     #[test]
     fn the_pose_is_exact_on_exact_readings((cables, weight, truth, r) in robot()) {
-        let readings = exact_readings(&cables, weight, &truth);
+        let readings = sag_readings(&cables, weight, &truth);
         prop_assume!(readings.is_some());
         let (lengths, forces) = readings.unwrap();
         let model = SagModel::new(&cables, weight).unwrap();
@@ -158,7 +94,7 @@ proptest! {
     /// the solution (forces and position perturbed).
     #[test]
     fn the_system_jacobian_matches_central_differences((cables, weight, truth, r) in robot()) {
-        let readings = exact_readings(&cables, weight, &truth);
+        let readings = sag_readings(&cables, weight, &truth);
         prop_assume!(readings.is_some());
         let (lengths, forces) = readings.unwrap();
         let model = SagModel::new(&cables, weight).unwrap();
@@ -227,7 +163,7 @@ fn one_equilibrium_from_every_start_on_the_built_in_robot() {
     let cables = aras_cam(200e3, 0.015 * 9.81);
     let model = SagModel::new(&cables, 2.0 * 9.81).unwrap();
     let truth = Vector3::new(1.0, -0.5, -2.0);
-    let (lengths, _) = exact_readings(&cables, 2.0 * 9.81, &truth).unwrap();
+    let (lengths, _) = sag_readings(&cables, 2.0 * 9.81, &truth).unwrap();
     let solution = model.solve_checked(&lengths, &truth, 0.3).unwrap();
     assert!(solution.converged);
     assert_eq!(solution.other_equilibrium, None);
@@ -246,7 +182,7 @@ fn the_straight_cable_solution_is_a_start_that_converges() {
     for truth in dscr::testing::random_poses(&robot, 200, 17) {
         // Where a cable is nearly slack it sags by decimetres, and the straight model finds
         // no consistent position: no start from it.
-        let Some((lengths, _)) = exact_readings(&cables, 2.0 * 9.81, &truth) else {
+        let Some((lengths, _)) = sag_readings(&cables, 2.0 * 9.81, &truth) else {
             continue;
         };
         let Ok(start) = straight.solve(&lengths) else {
@@ -268,7 +204,7 @@ fn elastic_straight_cables_are_determined_again() {
     let cables = aras_cam(200e3, 0.0);
     let model = SagModel::new(&cables, 2.0 * 9.81).unwrap();
     let truth = Vector3::new(-1.0, 0.5, -2.5);
-    let (lengths, forces) = exact_readings(&cables, 2.0 * 9.81, &truth).unwrap();
+    let (lengths, forces) = sag_readings(&cables, 2.0 * 9.81, &truth).unwrap();
     let solution = model
         .solve(&lengths, &(truth + Vector3::new(0.01, 0.01, 0.01)))
         .unwrap();
