@@ -887,6 +887,17 @@ mod tests {
                 ),
             ),
         ];
+        let mut cases = cases.to_vec();
+        if cable.ea.is_finite() {
+            let ea_column = central(
+                &|t| at(ElasticCatenary::new(cable.weight, t).unwrap(), h, v, l0),
+                cable.ea,
+                1e-5 * cable.ea,
+            );
+            cases.push((j.d_ea, ea_column));
+        } else {
+            assert_eq!(j.d_ea, Vector2::zeros());
+        }
         for (k, (analytic, numeric)) in cases.iter().enumerate() {
             let scale = analytic.amax().max(numeric.amax()).max(1e-12);
             assert!(

@@ -312,3 +312,39 @@ proptest! {
         prop_assert!((dl - hung.d_unstrained_length).abs() <= 1e-5 * dl.abs() + 1e-12 * scale / step, "{dl} {}", hung.d_unstrained_length);
     }
 }
+
+#[test]
+fn a_nearly_vertical_cable_is_solved_or_an_error_never_nan() {
+    for (w, ea) in [(0.15, 2e5), (0.15, f64::INFINITY), (0.0, 2e5)] {
+        let cable = ElasticCatenary::new(w, ea).unwrap();
+        for x in [1e-3, 1e-6, 1e-8, 3e-9, 1e-12, 0.0] {
+            let span = Span {
+                horizontal: x,
+                height: 4.0,
+            };
+            for l0 in [3.999, 4.0005, 4.1] {
+                match cable.end_forces(span, l0) {
+                    Ok(solved) => {
+                        let back = solved.profile.span();
+                        assert!(
+                            solved.forces.horizontal > 0.0 && solved.forces.vertical.is_finite()
+                        );
+                        assert!(
+                            (back.horizontal - x).abs() <= 1e-12
+                                && (back.height - 4.0).abs() <= 1e-12,
+                            "{x} {l0}: {back:?}"
+                        );
+                    }
+                    Err(Error::VerticalCable { .. }) => assert!(x <= 4e-9, "{x}"),
+                    Err(Error::CableCannotReach { .. }) => assert!(!ea.is_finite() && l0 <= 4.0),
+                    Err(Error::SlackCable { .. }) => assert!(w == 0.0 && l0 >= 4.0),
+                    Err(e) => panic!("{x} {l0} {w} {ea}: {e}"),
+                }
+                if let Ok(hung) = cable.hang_with_horizontal_force(span, 1.0) {
+                    assert!(hung.profile.unstrained_length().is_finite());
+                    assert!(hung.d_vertical.is_finite());
+                }
+            }
+        }
+    }
+}
