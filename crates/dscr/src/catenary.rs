@@ -41,8 +41,8 @@
 //! h = (V L0 + w L0^2 / 2) / EA + (1 / w) [sqrt(H^2 + (V + w L0)^2) - sqrt(H^2 + V^2)]
 //! ```
 //!
-//! the equations of issue 14 (Irvine, *Cable Structures*, 1981, eqs. 2.6-2.7 in his
-//! lower-end convention). `T_E = sqrt(H^2 + V^2)` is the tension at the end effector and
+//! the equations of issue 14 (the elastic catenary of Irvine, *Cable Structures*, 1981,
+//! chapter 2, here measured from the end effector). `T_E = sqrt(H^2 + V^2)` is the tension at the end effector and
 //! `T_A = sqrt(H^2 + V_A^2)`, `V_A = V + w L0`, at the exit point; the cable pulls the exit
 //! point with `H e - V_A z`.
 //!
