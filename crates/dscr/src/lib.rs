@@ -78,6 +78,7 @@
 
 mod admissible;
 pub mod calibration;
+pub mod catenary;
 mod error;
 pub mod fk;
 mod ik;
@@ -85,6 +86,7 @@ mod linalg;
 mod robot;
 pub mod robot_file;
 pub mod robots;
+pub mod sag;
 pub mod sensitivity;
 pub mod sim;
 pub mod winch;
