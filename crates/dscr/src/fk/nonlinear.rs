@@ -19,6 +19,14 @@ const STEP_TOLERANCE: f64 = 1e-10;
 /// the iteration has converged: the round-off of the residuals themselves.
 const RESIDUAL_TOLERANCE: f64 = 1e-14;
 
+/// Step size, relative to the robot's span, below which a Newton step is taken without
+/// evaluating the cables again: the position it reaches is then off by about the step's
+/// square over the span, 1e-16 of the span.
+const EXTRAPOLATION: f64 = 1e-8;
+
+/// Damping below which a step is Newton's own.
+const UNDAMPED: f64 = 1e-6;
+
 /// Rounds of the closed form's iteration to the pulley model in a cold start.
 const START_ROUNDS: usize = 1;
 
@@ -87,6 +95,8 @@ struct Descent {
 pub struct Nonlinear {
     start: ClosedForm,
     step_tolerance: f64,
+    /// [`EXTRAPOLATION`] times the span (m).
+    extrapolation: f64,
     /// The anchors' best-fit plane, relative to the origin.
     plane: AnchorPlane,
     /// Distance from the anchors' plane (m) within which pulleys can put a second
@@ -112,6 +122,7 @@ impl Nonlinear {
             .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r))));
         Ok(Self {
             step_tolerance: STEP_TOLERANCE * robot.span(),
+            extrapolation: EXTRAPOLATION * robot.span(),
             pulley_band: largest_pulley.map(|r| plane.deviation + 8.0 * r),
             plane,
             start,
@@ -213,6 +224,17 @@ impl Nonlinear {
             };
             let small = step.norm() <= self.step_tolerance;
             let candidate = p + step;
+            // A Newton step this short ends within round-off of the minimum (the next one
+            // would be about its square over the robot's size): taken without evaluating the
+            // cables again, the residuals there from the quadratic model of the cost (exact to
+            // the step's square), and the largest residual no larger than the RMS allows.
+            if step.norm() <= self.extrapolation && lambda <= UNDAMPED {
+                let cost = e.cost + 2.0 * step.dot(&e.gradient) + step.dot(&(e.hessian * step));
+                let cost = cost.max(0.0);
+                e.max_abs = e.max_abs.min(cost.sqrt());
+                e.cost = cost;
+                return (candidate, iteration, true, e);
+            }
             let trial = geometry.evaluate_newton(&candidate, readings, n);
             // Within a few hundred step tolerances of the minimum the cost's own round-off
             // (each residual is a difference of two lengths) can hide the decrease a Newton
