@@ -66,7 +66,11 @@ struct Descent {
 ///
 /// The iteration has converged when its step falls below 1e-10 of the robot's span, or when
 /// the residuals themselves are at round-off (a pose in the plane of three anchors is exact
-/// though the iteration crawls along the plane's normal there).
+/// though the iteration crawls along the plane's normal there). An undamped Newton step below
+/// 1e-8 of the span is the last: the point it reaches is within about its square over the
+/// span (1e-16 of the span) of the minimum, and the residuals there come from the cost's
+/// quadratic model (the RMS exact to that order, the largest residual at most the smaller of
+/// its value before the step and the RMS bound), which saves evaluating every cable once more.
 ///
 /// The 3x3 normal equations are formed and solved on the stack: a solve allocates nothing,
 /// whatever the number of cables.
