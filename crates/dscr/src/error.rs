@@ -782,6 +782,85 @@ pub enum Error {
         /// What is missing, in words.
         missing: &'static str,
     },
+    /// A physical quantity of the robot (platform mass or gravity, a cable's tension limit,
+    /// stiffness or weight) outside its range; `key` is its robot-file key.
+    #[error("{key} = {} must be {requirement} ({unit})", Shortest(*.value))]
+    InvalidQuantity {
+        /// The robot-file key: `platform.mass`, `min_tension`, `ea`, ...
+        key: &'static str,
+        /// The value given (in `unit`).
+        value: f64,
+        /// What the value must be.
+        requirement: Requirement,
+        /// The unit of the value: `kg`, `N`, `m/s^2`, ...
+        unit: &'static str,
+    },
+    /// A cable's smallest tension is above its largest.
+    #[error(
+        "min_tension = {} N is above max_tension = {} N",
+        Shortest(*.min),
+        Shortest(*.max)
+    )]
+    TensionLimitsOrder {
+        /// The smallest tension given (N).
+        min: f64,
+        /// The largest tension given (N).
+        max: f64,
+    },
+    /// Two robot-file keys that say the same thing in different ways, both given.
+    #[error("give {first} or {second}, not both")]
+    ConflictingKeys {
+        /// The first key, with its unit: `weight (N per metre)`.
+        first: &'static str,
+        /// The second key, with its unit: `mass_per_length (kg per metre)`.
+        second: &'static str,
+    },
+    /// Statics asked of a robot without a platform mass.
+    #[error(
+        "the robot has no platform mass, which the statics need: add `[platform]` with `mass = ...` (kg) to the robot file"
+    )]
+    NoPlatformMass,
+    /// More cables than the statics' fixed-size solver holds.
+    #[error("the statics handle at most {max} cables; this robot has {count}")]
+    TooManyCablesForStatics {
+        /// The robot's cables.
+        count: usize,
+        /// The most the statics handle ([`crate::statics::MAX_CABLES`]).
+        max: usize,
+    },
+    /// The cable directions at a position do not span space, so no tensions balance a
+    /// general load there (the end effector in the plane of the exit points, or all cables
+    /// along one plane).
+    #[error(
+        "at position {position:?} the cable directions do not span space (the structure matrix has rank below 3): no tensions balance the load"
+    )]
+    SingularStructureMatrix {
+        /// The position (m).
+        position: [f64; 3],
+    },
+    /// No tension distribution within the cables' limits holds the load at a position
+    /// ([`TensionDistribution::check`](crate::statics::TensionDistribution::check)).
+    #[error("{}", no_distribution(position, slack, over))]
+    NoTensionDistribution {
+        /// The position (m).
+        position: [f64; 3],
+        /// The cables (from 1) below their smallest tension in the closest distribution
+        /// found.
+        slack: Vec<usize>,
+        /// The cables (from 1) above their largest tension in it.
+        over: Vec<usize>,
+    },
+    /// The tension distribution's active-set iteration stopped at its limit (it cycles only
+    /// on data at the edge of round-off).
+    #[error(
+        "the tension distribution did not settle in {iterations} iterations at position {position:?}"
+    )]
+    TensionDistributionStalled {
+        /// Iterations done.
+        iterations: usize,
+        /// The position (m).
+        position: [f64; 3],
+    },
     /// A motor angle of a calibration's measurements that its cable's spool cannot turn into
     /// a length.
     #[error("measurement {}: cable {cable}: {source}", pose + 1)]
@@ -954,6 +1033,30 @@ fn calibration_failed(
             "calibration failed: chi-square per degree of freedom is {chi_square_per_dof:.3} (expected about 1, at most 3) with {outliers} outlier poses; {check}"
         )
     }
+}
+
+/// The message of [`Error::NoTensionDistribution`].
+fn no_distribution(position: &[f64; 3], slack: &[usize], over: &[usize]) -> String {
+    let list = |cables: &[usize]| {
+        let names: Vec<String> = cables.iter().map(usize::to_string).collect();
+        let word = if cables.len() == 1 { "cable" } else { "cables" };
+        format!("{word} {}", names.join(", "))
+    };
+    let mut parts = Vec::new();
+    if !slack.is_empty() {
+        parts.push(format!("{} below min_tension", list(slack)));
+    }
+    if !over.is_empty() {
+        parts.push(format!("{} above max_tension", list(over)));
+    }
+    format!(
+        "no tensions within the limits hold the platform at position {position:?}: {}",
+        if parts.is_empty() {
+            "a limit is missed by round-off".to_owned()
+        } else {
+            parts.join(", ")
+        }
+    )
 }
 
 /// The library's result type.

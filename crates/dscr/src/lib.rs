@@ -82,6 +82,7 @@ mod error;
 pub mod fk;
 mod ik;
 mod linalg;
+pub mod physical;
 mod robot;
 pub mod robot_file;
 pub mod robots;
@@ -92,6 +93,7 @@ mod workspace_grid;
 
 pub use admissible::{AdmissibleRegion, Placement};
 pub use error::{Error, Requirement, Result, RobotFileError, Shortest};
+pub use physical::{CableMaterial, LineWeight, Platform, STANDARD_GRAVITY, TensionLimits};
 pub use robot::{
     Cable, CablePath, DEFAULT_LENGTH_TOLERANCE, Home, MAX_MAGNITUDE, Robot, Workspace,
 };

@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 
 use crate::admissible::AdmissibleRegion;
 use crate::error::{Error, Result};
+use crate::physical::{CableMaterial, Platform, STANDARD_GRAVITY, TensionLimits};
 use crate::winch::{Pulley, PulleyTrouble, Spool};
 
 /// Default tolerance on measured cable lengths (m): how far the lengths may disagree with any
@@ -15,8 +16,9 @@ use crate::winch::{Pulley, PulleyTrouble, Spool};
 /// method calls them inconsistent.
 pub const DEFAULT_LENGTH_TOLERANCE: f64 = 0.01;
 
-/// One cable: the anchor it runs from, its encoder's constant offset, and optionally the
-/// pulley it runs over and the spool it winds on ([`crate::winch`]).
+/// One cable: the anchor it runs from, its encoder's constant offset, optionally the pulley it
+/// runs over and the spool it winds on ([`crate::winch`]), and for the statics its tension
+/// limits and material ([`crate::physical`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cable {
     /// Nominal anchor position `A_i` (m): the winch's exit point as surveyed, or with a
@@ -31,6 +33,10 @@ pub struct Cable {
     /// The spool and transmission that turn motor angles into length; `None` when the
     /// readings are lengths only.
     pub spool: Option<Spool>,
+    /// The tensions the cable may carry (N); [`TensionLimits::DEFAULT`] unless given.
+    pub tension_limits: TensionLimits,
+    /// The cable's axial stiffness and weight; inextensible and weightless by default.
+    pub material: CableMaterial,
 }
 
 /// A cable's straight part to one end-effector position, from the cable's model.
@@ -57,7 +63,21 @@ impl Cable {
             name: None,
             pulley: None,
             spool: None,
+            tension_limits: TensionLimits::DEFAULT,
+            material: CableMaterial::default(),
         }
+    }
+
+    /// The same cable with tension limits (N).
+    pub fn with_tension_limits(mut self, limits: TensionLimits) -> Self {
+        self.tension_limits = limits;
+        self
+    }
+
+    /// The same cable made of `material`.
+    pub fn with_material(mut self, material: CableMaterial) -> Self {
+        self.material = material;
+        self
     }
 
     /// The same cable running over `pulley` at its anchor.
@@ -238,6 +258,7 @@ pub struct Robot {
     length_tolerance: Option<f64>,
     home: Option<Home>,
     workspace: Option<Workspace>,
+    platform: Option<Platform>,
 }
 
 impl Robot {
@@ -262,6 +283,7 @@ impl Robot {
             length_tolerance: None,
             home: None,
             workspace: None,
+            platform: None,
         })
     }
 
@@ -357,6 +379,7 @@ impl Robot {
             length_tolerance: None,
             home: None,
             workspace,
+            platform: None,
         }
     }
 
@@ -518,6 +541,26 @@ impl Robot {
     /// The workspace box (m), if any.
     pub fn workspace(&self) -> Option<&Workspace> {
         self.workspace.as_ref()
+    }
+
+    /// The same robot with its end effector a point mass ([`Platform`]), for the statics
+    /// ([`crate::statics`]).
+    pub fn with_platform(mut self, platform: Platform) -> Self {
+        self.platform = Some(platform);
+        self
+    }
+
+    /// The platform (mass, gravity), if the robot has one; without it the statics fail with
+    /// [`Error::NoPlatformMass`].
+    pub fn platform(&self) -> Option<&Platform> {
+        self.platform.as_ref()
+    }
+
+    /// The acceleration of gravity (m/s^2, along -z): the platform's, or
+    /// [`STANDARD_GRAVITY`] without one. It weighs the cables whose weight is given as a
+    /// mass per length.
+    pub fn gravity(&self) -> f64 {
+        self.platform.map_or(STANDARD_GRAVITY, |p| p.gravity())
     }
 
     /// The same robot (name, offsets, radius, tolerance, workspace) with its anchors moved to

@@ -8,6 +8,10 @@
 //! anchor = [-4.0, -3.0, 0.0]  # metres
 //! length_offset = 0.0         # optional: encoder reading minus true length (m)
 //! name = "south-west"         # optional label
+//! min_tension = 1.0           # optional, N: the least tension that keeps it taut; default 1
+//! max_tension = 500.0         # optional, N: what the winch is rated for; default no limit
+//! ea = 2e5                    # optional, N: axial stiffness; default inextensible
+//! mass_per_length = 0.015     # optional, kg/m (or `weight`, N/m); default weightless
 //!
 //! [cables.pulley]             # optional: a swivelling pulley at the anchor (dscr::winch)
 //! radius = 0.03               # m
@@ -19,6 +23,10 @@
 //! buildup = 1.6e-5            # optional, m (line area / (pi spool width)); default 0
 //! gear_ratio = 1.0            # optional: motor turns per spool turn; default 1
 //! mechanical_advantage = 1.0  # optional: line wound per metre of length change; default 1
+//!
+//! [platform]                  # optional: the end effector as a point mass, for the statics
+//! mass = 2.0                  # kg
+//! gravity = 9.81              # optional, m/s^2 along -z; default 9.81
 //!
 //! [uncertainty]               # optional
 //! anchor_radius = 0.25        # each true anchor lies within this distance of its nominal one (m)
@@ -37,6 +45,7 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use crate::error::{Error, Result, RobotFileError};
+use crate::physical::{CableMaterial, LineWeight, Platform, STANDARD_GRAVITY, TensionLimits};
 use crate::robot::{Cable, Robot, Workspace};
 use crate::winch::{Pulley, Spool};
 
@@ -46,6 +55,7 @@ struct FileIn {
     name: Option<String>,
     #[serde(default)]
     cables: Vec<Spanned<CableIn>>,
+    platform: Option<Spanned<PlatformIn>>,
     uncertainty: Option<Spanned<UncertaintyIn>>,
     home: Option<Spanned<HomeIn>>,
     workspace: Option<Spanned<WorkspaceIn>>,
@@ -57,8 +67,20 @@ struct CableIn {
     anchor: Spanned<Vec<f64>>,
     length_offset: Option<Spanned<f64>>,
     name: Option<String>,
+    min_tension: Option<Spanned<f64>>,
+    max_tension: Option<Spanned<f64>>,
+    ea: Option<Spanned<f64>>,
+    weight: Option<Spanned<f64>>,
+    mass_per_length: Option<Spanned<f64>>,
     pulley: Option<Spanned<PulleyIn>>,
     spool: Option<Spanned<SpoolIn>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlatformIn {
+    mass: Spanned<f64>,
+    gravity: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize, Serialize)]
@@ -111,6 +133,8 @@ struct FileOut<'a> {
     name: &'a str,
     cables: Vec<CableOut<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    platform: Option<PlatformOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     uncertainty: Option<UncertaintyOut>,
     #[serde(skip_serializing_if = "Option::is_none")]
     home: Option<HomeOut<'a>>,
@@ -125,9 +149,26 @@ struct CableOut<'a> {
     anchor: [f64; 3],
     length_offset: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
+    min_tension: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_tension: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ea: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    weight: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mass_per_length: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pulley: Option<PulleyIn>,
     #[serde(skip_serializing_if = "Option::is_none")]
     spool: Option<SpoolIn>,
+}
+
+#[derive(Serialize)]
+struct PlatformOut {
+    mass: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gravity: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -188,6 +229,60 @@ fn triple(text: &str, key: &str, value: &Spanned<Vec<f64>>) -> Result<[f64; 3]> 
     }
 }
 
+/// A fault of a cable's value, at the span of its key's value.
+type AtValue = (std::ops::Range<usize>, Error);
+
+/// The tension limits of a `[[cables]]` table (N), the defaults where it gives none.
+fn tension_limits(c: &CableIn) -> std::result::Result<TensionLimits, AtValue> {
+    let value =
+        |v: &Option<Spanned<f64>>, default: f64| v.as_ref().map_or(default, |v| *v.get_ref());
+    let min = value(&c.min_tension, TensionLimits::DEFAULT.min());
+    let max = value(&c.max_tension, TensionLimits::DEFAULT.max());
+    TensionLimits::new(min, max).map_err(|e| {
+        // A bad maximum, or a minimum above it, is at max_tension when the file gives it.
+        let at_max = matches!(
+            e,
+            Error::InvalidQuantity {
+                key: "max_tension",
+                ..
+            }
+        ) || (matches!(e, Error::TensionLimitsOrder { .. })
+            && c.min_tension.is_none());
+        let key = if at_max {
+            &c.max_tension
+        } else {
+            &c.min_tension
+        };
+        (key.as_ref().map_or(0..0, Spanned::span), e)
+    })
+}
+
+/// The material of a `[[cables]]` table: its `ea` and its `weight` or `mass_per_length`.
+fn material(c: &CableIn) -> std::result::Result<CableMaterial, AtValue> {
+    let mut material = CableMaterial::default();
+    if let Some(ea) = &c.ea {
+        material = material
+            .with_ea(*ea.get_ref())
+            .map_err(|e| (ea.span(), e))?;
+    }
+    match (&c.weight, &c.mass_per_length) {
+        (Some(_), Some(mass)) => Err((
+            mass.span(),
+            Error::ConflictingKeys {
+                first: "weight (N per metre)",
+                second: "mass_per_length (kg per metre)",
+            },
+        )),
+        (Some(w), None) => material
+            .with_weight(*w.get_ref())
+            .map_err(|e| (w.span(), e)),
+        (None, Some(m)) => material
+            .with_mass_per_length(*m.get_ref())
+            .map_err(|e| (m.span(), e)),
+        (None, None) => Ok(material),
+    }
+}
+
 impl Robot {
     /// Reads a robot from the text of a robot file (format in the module docs of
     /// [`robot_file`](crate::robot_file) and `docs/robot-file.md`).
@@ -243,6 +338,9 @@ impl Robot {
             let of_cable = |span: std::ops::Range<usize>, e: Error| {
                 located(text, span, Error::of_cable(i + 1)(e))
             };
+            cable = cable
+                .with_tension_limits(tension_limits(c).map_err(|(span, e)| of_cable(span, e))?)
+                .with_material(material(c).map_err(|(span, e)| of_cable(span, e))?);
             if let Some(pulley) = &c.pulley {
                 let p = pulley.get_ref();
                 let key = format!("cables[{}].pulley.axis (cable {})", i, i + 1);
@@ -307,6 +405,17 @@ impl Robot {
             };
             located(text, span, e)
         };
+        if let Some(p) = &file.platform {
+            let p = p.get_ref();
+            let mut platform =
+                Platform::new(*p.mass.get_ref()).map_err(|e| located(text, p.mass.span(), e))?;
+            if let Some(g) = &p.gravity {
+                platform = platform
+                    .with_gravity(*g.get_ref())
+                    .map_err(|e| located(text, g.span(), e))?;
+            }
+            robot = robot.with_platform(platform);
+        }
         if let Some(u) = &file.uncertainty {
             if let Some(r) = &u.get_ref().anchor_radius {
                 robot = robot
@@ -361,6 +470,20 @@ impl Robot {
                     name: c.name.as_deref(),
                     anchor: c.anchor.into(),
                     length_offset: c.length_offset,
+                    min_tension: (c.tension_limits.min().to_bits()
+                        != TensionLimits::DEFAULT.min().to_bits())
+                    .then(|| c.tension_limits.min()),
+                    max_tension: (c.tension_limits.max() != f64::INFINITY)
+                        .then(|| c.tension_limits.max()),
+                    ea: c.material.ea(),
+                    weight: match c.material.line_weight() {
+                        Some(LineWeight::PerMetre(w)) => Some(w),
+                        _ => None,
+                    },
+                    mass_per_length: match c.material.line_weight() {
+                        Some(LineWeight::MassPerMetre(m)) => Some(m),
+                        _ => None,
+                    },
                     pulley: c.pulley.map(|p| PulleyIn {
                         radius: p.radius(),
                         axis: p.given_axis().to_vec(),
@@ -374,6 +497,10 @@ impl Robot {
                     }),
                 })
                 .collect(),
+            platform: self.platform().map(|p| PlatformOut {
+                mass: p.mass(),
+                gravity: (p.gravity().to_bits() != STANDARD_GRAVITY.to_bits()).then(|| p.gravity()),
+            }),
             uncertainty: (self.anchor_radius().is_some() || self.length_tolerance().is_some())
                 .then(|| UncertaintyOut {
                     anchor_radius: self.anchor_radius(),

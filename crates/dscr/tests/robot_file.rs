@@ -3,7 +3,7 @@
 
 mod common;
 
-use dscr::{Cable, Error, Robot, Workspace};
+use dscr::{Cable, CableMaterial, Error, LineWeight, Platform, Robot, TensionLimits, Workspace};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -128,6 +128,17 @@ fn float_bits(robot: &Robot) -> Vec<u64> {
     for c in robot.cables() {
         bits.extend(c.anchor.iter().map(|v| v.to_bits()));
         bits.push(c.length_offset.to_bits());
+        bits.push(c.tension_limits.min().to_bits());
+        bits.push(c.tension_limits.max().to_bits());
+        bits.extend(c.material.ea().map(f64::to_bits));
+        bits.extend(c.material.line_weight().map(|w| match w {
+            LineWeight::PerMetre(v) => v.to_bits(),
+            LineWeight::MassPerMetre(v) => !v.to_bits(),
+        }));
+    }
+    if let Some(p) = robot.platform() {
+        bits.push(p.mass().to_bits());
+        bits.push(p.gravity().to_bits());
     }
     bits.extend(robot.anchor_radius().map(f64::to_bits));
     bits.extend(robot.length_tolerance().map(f64::to_bits));
@@ -168,6 +179,41 @@ fn non_negative() -> impl Strategy<Value = f64> {
     prop_oneof![finite().prop_map(f64::abs), Just(-0.0)]
 }
 
+/// Any finite float > 0.
+fn positive() -> impl Strategy<Value = f64> {
+    finite()
+        .prop_map(f64::abs)
+        .prop_filter("positive", |v| *v > 0.0)
+}
+
+/// A cable's tension limits and material: the defaults, or any valid values (a maximum of
+/// infinity, a minimum of -0.0, the limits equal, weights by either key).
+fn physics() -> impl Strategy<Value = (TensionLimits, CableMaterial)> {
+    let limits = prop_oneof![
+        Just(TensionLimits::DEFAULT),
+        (non_negative(), non_negative(), any::<bool>()).prop_map(|(a, b, unlimited)| {
+            let (min, max) = if a <= b { (a, b) } else { (b, a) };
+            TensionLimits::new(min, if unlimited { f64::INFINITY } else { max }).unwrap()
+        }),
+    ];
+    let material = (
+        proptest::option::of(positive()),
+        proptest::option::of((non_negative(), any::<bool>())),
+    )
+        .prop_map(|(ea, weight)| {
+            let mut m = CableMaterial::default();
+            if let Some(ea) = ea {
+                m = m.with_ea(ea).unwrap();
+            }
+            match weight {
+                Some((w, true)) => m.with_weight(w).unwrap(),
+                Some((w, false)) => m.with_mass_per_length(w).unwrap(),
+                None => m,
+            }
+        });
+    (limits, material)
+}
+
 fn label() -> impl Strategy<Value = String> {
     prop_oneof![
         any::<String>(),
@@ -183,7 +229,8 @@ fn random_robot() -> impl Strategy<Value = Robot> {
         (
             Just(layout),
             label(),
-            proptest::collection::vec((finite(), proptest::option::of(label())), n),
+            proptest::collection::vec((finite(), proptest::option::of(label()), physics()), n),
+            proptest::option::of((non_negative(), proptest::option::of(positive()))),
             proptest::option::of(length_setting()),
             proptest::option::of(length_setting()),
             proptest::option::of((
@@ -196,13 +243,16 @@ fn random_robot() -> impl Strategy<Value = Robot> {
             )),
         )
             .prop_map(
-                |(layout, name, cables, radius, tolerance, home, workspace)| {
+                |(layout, name, cables, platform, radius, tolerance, home, workspace)| {
                     let cables = layout
                         .anchors
                         .iter()
                         .zip(cables)
-                        .map(|(&a, (offset, label))| {
-                            let c = Cable::new(a).with_length_offset(offset);
+                        .map(|(&a, (offset, label, (limits, material)))| {
+                            let c = Cable::new(a)
+                                .with_length_offset(offset)
+                                .with_tension_limits(limits)
+                                .with_material(material);
                             match label {
                                 Some(l) => c.with_name(l),
                                 None => c,
@@ -210,6 +260,13 @@ fn random_robot() -> impl Strategy<Value = Robot> {
                         })
                         .collect();
                     let mut robot = Robot::new(name, cables).unwrap();
+                    if let Some((mass, gravity)) = platform {
+                        let mut p = Platform::new(mass).unwrap();
+                        if let Some(g) = gravity {
+                            p = p.with_gravity(g).unwrap();
+                        }
+                        robot = robot.with_platform(p);
+                    }
                     if let Some(r) = radius {
                         robot = robot.with_anchor_radius(r).unwrap();
                     }
@@ -436,12 +493,12 @@ fn unknown_keys_are_errors_where_they_stand() {
         (
             format!("colour = \"red\"\n{TRIPOD}"),
             "colour",
-            "expected one of `name`, `cables`, `uncertainty`, `home`, `workspace`",
+            "expected one of `name`, `cables`, `platform`, `uncertainty`, `home`, `workspace`",
         ),
         (
             TRIPOD.replace("anchor = [2.0", "anchr = [2.0"),
             "anchr",
-            "expected one of `anchor`, `length_offset`, `name`, `pulley`, `spool`",
+            "expected one of `anchor`, `length_offset`, `name`, `min_tension`, `max_tension`, `ea`, `weight`, `mass_per_length`, `pulley`, `spool`",
         ),
         (
             TRIPOD.replace(
@@ -449,7 +506,7 @@ fn unknown_keys_are_errors_where_they_stand() {
                 "anchor = [1.0, 2.0, 2.0]\noffset = 0.1",
             ),
             "offset",
-            "expected one of `anchor`, `length_offset`, `name`, `pulley`, `spool`",
+            "expected one of `anchor`, `length_offset`, `name`, `min_tension`, `max_tension`, `ea`, `weight`, `mass_per_length`, `pulley`, `spool`",
         ),
         (
             format!("{TRIPOD}[uncertainty]\nanchor_radius = 0.1\nradius = 0.2\n"),
@@ -473,7 +530,7 @@ fn unknown_keys_are_errors_where_they_stand() {
         (
             format!("{TRIPOD}[limits]\nspeed = 1.0\n"),
             "[limits]",
-            "expected one of `name`, `cables`, `uncertainty`, `home`, `workspace`",
+            "expected one of `name`, `cables`, `platform`, `uncertainty`, `home`, `workspace`",
         ),
     ];
     for (text, key, expected) in cases {
@@ -665,4 +722,206 @@ proptest! {
         prop_assert_eq!(text.contains("[cables.spool]"), robot.has_spools(), "{}", text);
         prop_assert_eq!(back.to_toml_string(), text);
     }
+}
+
+/// The statics' keys, every one given: the `[platform]` table and each cable's tension limits
+/// and material.
+const PHYSICS: &str = r#"name = "camera"
+
+[[cables]]
+anchor = [0.0, 0.0, 2.0]
+min_tension = 5.0
+max_tension = 400.0
+ea = 2e5
+mass_per_length = 0.015
+
+[[cables]]
+anchor = [2.0, 0.0, 2.0]
+weight = 0.15
+
+[[cables]]
+anchor = [1.0, 2.0, 2.0]
+max_tension = 250
+
+[platform]
+mass = 2.0
+gravity = 9.80665
+"#;
+
+#[test]
+fn the_platform_and_the_cable_physics_read_value_by_value() {
+    let robot = Robot::from_toml_str(PHYSICS).unwrap();
+    let platform = robot.platform().unwrap();
+    assert_eq!((platform.mass(), platform.gravity()), (2.0, 9.80665));
+    assert_eq!(robot.gravity(), 9.80665);
+    let [first, second, third] = robot.cables() else {
+        panic!("three cables")
+    };
+    assert_eq!(
+        (first.tension_limits.min(), first.tension_limits.max()),
+        (5.0, 400.0)
+    );
+    assert_eq!(first.material.ea(), Some(2e5));
+    assert_eq!(
+        first.material.line_weight(),
+        Some(LineWeight::MassPerMetre(0.015))
+    );
+    assert_eq!(
+        first.material.weight_per_metre(robot.gravity()),
+        0.015 * 9.80665
+    );
+    // A cable without keys has the defaults: 1 N to no limit, inextensible and weightless.
+    assert_eq!(second.tension_limits, TensionLimits::DEFAULT);
+    assert_eq!(
+        (TensionLimits::DEFAULT.min(), TensionLimits::DEFAULT.max()),
+        (1.0, f64::INFINITY)
+    );
+    assert_eq!(second.material.ea(), None);
+    assert_eq!(second.material.weight_per_metre(9.81), 0.15);
+    assert_eq!(third.tension_limits.max(), 250.0);
+    assert_eq!(third.material, CableMaterial::default());
+    assert!(third.material.is_ideal());
+    // Written back: the keys as given, the defaults left out, and the same robot read back.
+    let text = robot.to_toml_string();
+    for key in [
+        "min_tension = 5.0",
+        "max_tension = 400.0",
+        "ea = 200000.0",
+        "mass_per_length = 0.015",
+        "weight = 0.15",
+        "[platform]",
+        "mass = 2.0",
+        "gravity = 9.80665",
+    ] {
+        assert!(text.contains(key), "{key} not in\n{text}");
+    }
+    assert_eq!(text.matches("min_tension").count(), 1, "{text}");
+    assert_eq!(Robot::from_toml_str(&text).unwrap(), robot);
+    // Without [platform] a robot has no mass and the standard gravity.
+    let bare = Robot::from_toml_str(TRIPOD).unwrap();
+    assert_eq!((bare.platform(), bare.gravity()), (None, 9.81));
+    let text = PHYSICS.replace("gravity = 9.80665\n", "");
+    assert_eq!(Robot::from_toml_str(&text).unwrap().gravity(), 9.81);
+    assert!(
+        !Robot::from_toml_str(&text)
+            .unwrap()
+            .to_toml_string()
+            .contains("gravity")
+    );
+}
+
+#[test]
+fn bad_physics_name_the_cable_the_key_and_the_line() {
+    let cases = [
+        (
+            "min_tension = 5.0",
+            "min_tension = -1.0",
+            "cable 1: min_tension = -1 must be a finite number >= 0 (N)",
+        ),
+        (
+            "min_tension = 5.0",
+            "min_tension = nan",
+            "cable 1: min_tension = NaN must be a finite number >= 0 (N)",
+        ),
+        (
+            "min_tension = 5.0",
+            "min_tension = inf",
+            "cable 1: min_tension = inf must be a finite number >= 0 (N)",
+        ),
+        (
+            "max_tension = 400.0",
+            "max_tension = -400.0",
+            "cable 1: max_tension = -400 must be at least 0 (N)",
+        ),
+        (
+            "max_tension = 400.0",
+            "max_tension = 4.0",
+            "cable 1: min_tension = 5 N is above max_tension = 4 N",
+        ),
+        (
+            "max_tension = 250",
+            "max_tension = 0.5",
+            "cable 3: min_tension = 1 N is above max_tension = 0.5 N",
+        ),
+        (
+            "ea = 2e5",
+            "ea = 0.0",
+            "cable 1: ea = 0 must be a finite number > 0 (N)",
+        ),
+        (
+            "ea = 2e5",
+            "ea = -2e5",
+            "cable 1: ea = -200000 must be a finite number > 0 (N)",
+        ),
+        (
+            "ea = 2e5",
+            "ea = inf",
+            "cable 1: ea = inf must be a finite number > 0 (N)",
+        ),
+        (
+            "mass_per_length = 0.015",
+            "mass_per_length = -0.015",
+            "cable 1: mass_per_length = -0.015 must be a finite number >= 0 (kg per metre)",
+        ),
+        (
+            "weight = 0.15",
+            "weight = nan",
+            "cable 2: weight = NaN must be a finite number >= 0 (N per metre)",
+        ),
+        (
+            "weight = 0.15",
+            "weight = 0.15\nmass_per_length = 0.015",
+            "cable 2: give weight (N per metre) or mass_per_length (kg per metre), not both",
+        ),
+        (
+            "mass = 2.0",
+            "mass = -2.0",
+            "platform.mass = -2 must be a finite number >= 0 (kg)",
+        ),
+        (
+            "mass = 2.0",
+            "mass = nan",
+            "platform.mass = NaN must be a finite number >= 0 (kg)",
+        ),
+        (
+            "gravity = 9.80665",
+            "gravity = 0.0",
+            "platform.gravity = 0 must be a finite number > 0 (m/s^2)",
+        ),
+        (
+            "gravity = 9.80665",
+            "gravity = -9.81",
+            "platform.gravity = -9.81 must be a finite number > 0 (m/s^2)",
+        ),
+    ];
+    for (good, bad, expected) in cases {
+        assert!(PHYSICS.contains(good), "{good}");
+        let text = PHYSICS.replacen(good, bad, 1);
+        let (message, line, column) = file_error(&text);
+        assert_eq!(message, expected, "{text}");
+        // The place is the offending value: after `key = ` on its line (for two keys that
+        // conflict, the second).
+        let key_line = bad.lines().last().unwrap();
+        let (key, _) = key_line.split_once(" = ").unwrap();
+        let start = text.find(bad).unwrap() + bad.rfind(key_line).unwrap();
+        let value_at = place(&text[start..], key_line);
+        let before = place(&text, bad);
+        let value_at = (before.0 + bad.lines().count() - 1, value_at.1);
+        let at =
+            if expected.contains("is above max_tension") && !bad.starts_with("max_tension = 0.5") {
+                // min above max is the minimum's fault where the file gives a minimum.
+                place(&text, "min_tension = 5.0")
+            } else {
+                value_at
+            };
+        assert_eq!((line, column), (at.0, at.1 + key.len() + 3), "{text}");
+    }
+    // A platform needs a mass; an unknown key in it is refused.
+    let (message, ..) = file_error(&PHYSICS.replace("mass = 2.0\n", ""));
+    assert_eq!(message, "missing field `mass`");
+    let (message, ..) = file_error(&PHYSICS.replace("mass = 2.0", "mass = 2.0\nweight = 19.6"));
+    assert_eq!(
+        message,
+        "unknown field `weight`, expected `mass` or `gravity`"
+    );
 }
