@@ -88,6 +88,7 @@ pub mod robot_file;
 pub mod robots;
 pub mod sensitivity;
 pub mod sim;
+pub mod statics;
 pub mod winch;
 mod workspace_grid;
 

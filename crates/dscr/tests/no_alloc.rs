@@ -145,3 +145,19 @@ fn inverse_kinematics_into_allocates_nothing() {
         }
     }
 }
+
+#[test]
+fn a_tension_distribution_allocates_nothing() {
+    for (n, step) in (3..=8).flat_map(|n| [(n, 0.0), (n, 0.4)]) {
+        let robot = robot(n, step).with_platform(dscr::Platform::new(2.0).unwrap());
+        // Under the centre (feasible), and beyond the anchors (infeasible: a cable slack).
+        for (p, feasible) in [
+            (Vector3::new(0.3, -0.4, -3.0), true),
+            (Vector3::new(7.0, 0.0, -3.0), false),
+        ] {
+            let (count, result) = allocations(|| robot.tension_distribution(&p));
+            assert_eq!(result.unwrap().feasible(), feasible, "{n} cables at {p:?}");
+            assert_eq!(count, 0, "{n} cables at {p:?}");
+        }
+    }
+}
