@@ -115,10 +115,21 @@ pub enum Command {
     /// has one; and m1..mn, the motor angles (degrees) through the spools, when every cable
     /// has a spool.
     ///
+    /// With --tensions also t1..tn, the cable tensions (N) that hold the platform there (the
+    /// minimum 2-norm distribution within each cable's min_tension and max_tension; see
+    /// docs/methods.md, "Statics"), and feasible: true when every tension is within its
+    /// limits. An infeasible position keeps its row: feasible is false and the tensions are
+    /// the least-norm ones without limits, some below min_tension (a cable that goes slack)
+    /// or above max_tension. The robot file needs `[platform] mass` (kg).
+    ///
     /// Other columns are carried through unchanged; a row that cannot be computed (a position
     /// on a pulley's swivel axis or within a pulley, a length a spool cannot wind) gets empty
     /// lengths and an `error` column saying why, and the exit status is 1.
     Ik {
+        /// Add the tensions t1..tn (N) and `feasible`; needs `[platform] mass` in the robot
+        /// file.
+        #[arg(long)]
+        tensions: bool,
         #[command(flatten)]
         io: Io,
     },
@@ -432,6 +443,48 @@ pub enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         io: Io,
+    },
+
+    /// The static (wrench-feasible) workspace: the grid points of the workspace box where
+    /// tensions within every cable's limits hold the platform, with the smallest tension
+    /// margin. The robot file needs `[platform] mass` (kg); each cable's limits are its
+    /// min_tension (default 1 N) and max_tension (default none).
+    ///
+    /// Writes CSV (to --output, or standard output) with columns x,y,z (m), feasible
+    /// (true/false), margin (N: the smallest of t_i - min_tension and max_tension - t_i over
+    /// the cables, negative where infeasible), t1..tn (N), slack (the cables below
+    /// min_tension, e.g. `1;2`: they would have to push), over (the cables above
+    /// max_tension) and error (a point with no tensions at all, e.g. in the anchors' plane).
+    /// A summary line on standard error gives the fraction that is feasible. With all
+    /// anchors above the end effector no pretension raises every tension at once: where the
+    /// weight leaves a cable slack, no distribution exists.
+    ///
+    /// With --map --out DIR: DIR/workspace.csv and one PNG per height,
+    /// margin-z<HEIGHT>.png, the margin coloured over x and y, the infeasible points grey;
+    /// the summary on standard output.
+    Workspace {
+        /// Grid step (m) in x, y and z, from the workspace box's lower corner (default: 1/70
+        /// of the box's x extent; 0.1 m for the built-in robot).
+        #[arg(long, value_name = "M", allow_negative_numbers = true)]
+        step: Option<f64>,
+        /// Draw one PNG per height to --out.
+        #[arg(long, requires = "out")]
+        map: bool,
+        /// Heights of the grid (m), comma separated, instead of the box's z range in steps
+        /// (with --map at most 64, one PNG each).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            value_name = "Z,...",
+            allow_hyphen_values = true
+        )]
+        heights: Vec<f64>,
+        /// Output folder of --map (created if missing).
+        #[arg(long, value_name = "DIR", requires = "map")]
+        out: Option<PathBuf>,
+        /// Output CSV without --map (default: standard output).
+        #[arg(long, short, value_name = "FILE", conflicts_with = "map")]
+        output: Option<PathBuf>,
     },
 
     /// Measure the speed of ik and of each fk method on this machine, over random poses in the

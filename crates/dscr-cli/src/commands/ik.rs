@@ -1,5 +1,6 @@
 //! `dscr ik`: positions to cable-length readings, through each cable's model (pulley and
-//! spool), and to motor angles when every cable has a spool.
+//! spool), to motor angles when every cable has a spool, and with `--tensions` to the cable
+//! tensions that hold the platform there.
 
 use anyhow::Result;
 use nalgebra::Vector3;
@@ -10,14 +11,24 @@ use crate::csv_table;
 use crate::number;
 use crate::readings::Kind;
 
-/// Adds `l1..ln` (m) to each row of positions, and `m1..mn` (degrees) after them for a robot
-/// whose cables all have spools; a position the model has no path to is that row's error.
-pub fn run(robot: &dscr::Robot, io: &Io) -> Result<Outcome> {
+/// Adds `l1..ln` (m) to each row of positions, `m1..mn` (degrees) after them for a robot
+/// whose cables all have spools, and with `tensions` `t1..tn` (N) and `feasible`; a position
+/// the model has no path to is that row's error, a position where no tensions within the
+/// limits exist is not (its row says `feasible` false).
+pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
+    if tensions {
+        // Before any row: a robot without a mass has no tensions anywhere.
+        robot.gravity_force()?;
+    }
     let needed = ["x", "y", "z"].map(str::to_owned);
     let n = robot.cable_count();
     let mut added = Kind::Lengths.names(n);
     if robot.has_spools() {
         added.extend(Kind::MotorAngles.names(n));
+    }
+    if tensions {
+        added.extend(tension_columns(n));
+        added.push("feasible".to_owned());
     }
     let added: Vec<&str> = added.iter().map(String::as_str).collect();
     let mut lengths = vec![0.0; n];
@@ -34,6 +45,18 @@ pub fn run(robot: &dscr::Robot, io: &Io) -> Result<Outcome> {
                 .map_err(|e| e.to_string())?;
             cells.extend(angles.iter().map(|&m| number::format(m)));
         }
+        if tensions {
+            let d = robot
+                .tension_distribution(&position)
+                .map_err(|e| e.to_string())?;
+            cells.extend(d.tensions().iter().map(|&t| number::format(t)));
+            cells.push(d.feasible().to_string());
+        }
         Ok(cells)
     })
+}
+
+/// The names `t1..tn` of the tension columns.
+pub fn tension_columns(cable_count: usize) -> Vec<String> {
+    (1..=cable_count).map(|i| format!("t{i}")).collect()
 }

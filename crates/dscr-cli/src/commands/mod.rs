@@ -8,6 +8,7 @@ mod ik;
 pub mod sensitivity;
 mod simulate;
 mod track;
+mod workspace;
 
 use anyhow::Result;
 
@@ -26,7 +27,7 @@ pub fn run(args: Args) -> Result<Outcome> {
             out.flush()?;
             Ok(Outcome::Success)
         }
-        Command::Ik { io } => ik::run(&robot, &io),
+        Command::Ik { tensions, io } => ik::run(&robot, &io, tensions),
         Command::Fk { fk, io } => fk::run(&robot, &fk::Settings::new(&robot, &fk)?, &io),
         Command::Track { fk, format, io } => {
             track::run(&robot, &fk::Settings::new(&robot, &fk)?, format, &io)
@@ -108,6 +109,21 @@ pub fn run(args: Args) -> Result<Outcome> {
                 _ => sensitivity::run_points(&robot, &settings, &io),
             }
         }
+        Command::Workspace {
+            step,
+            map,
+            heights,
+            out,
+            output,
+        } => workspace::run(
+            &robot,
+            &workspace::Settings {
+                step,
+                heights,
+                map: map.then_some(out).flatten(),
+                output,
+            },
+        ),
         Command::Bench {
             json,
             poses,

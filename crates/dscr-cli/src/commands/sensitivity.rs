@@ -10,6 +10,8 @@ use nalgebra::Vector3;
 
 mod figures;
 
+pub(crate) use figures::height_title;
+
 use crate::Outcome;
 use crate::args::{self, Io, Rule};
 use crate::csv_table;

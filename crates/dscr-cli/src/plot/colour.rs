@@ -11,7 +11,6 @@ use super::axis::Axis;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ColourScale {
     /// Equal differences of value, equal differences of colour.
-    #[allow(dead_code, reason = "until a command draws a linear colour map")]
     Linear,
     /// Equal ratios of value, equal differences of colour (log10): for values that span
     /// orders of magnitude, as a sensitivity index does. Values at or below zero take the

@@ -110,6 +110,7 @@ pub(super) fn figure<'a>(
         markers: ANCHORS.to_vec(),
         scale,
         shared_scale,
+        not_finite_label: crate::plot::NOT_FINITE_LABEL.to_owned(),
     }
 }
 

@@ -46,12 +46,13 @@ pub fn heatmap_figure<'a>(
         markers: anchors.to_vec(),
         scale: plot::ColourScale::Log,
         shared_scale: true,
+        not_finite_label: plot::NOT_FINITE_LABEL.to_owned(),
     }
 }
 
 /// A height (m) for a panel title: to the centimetre, as the default heights are, unless
 /// that would hide digits (-1e-13 m would read -0.00 m).
-fn height_title(z: f64) -> String {
+pub(crate) fn height_title(z: f64) -> String {
     let centimetres = format!("{z:.2}");
     if centimetres.parse::<f64>() == Ok(z) {
         centimetres

@@ -62,7 +62,13 @@ pub struct HeatmapFigure<'a> {
     /// One colour range and colour bar for all panels, so that they compare (`true`), or
     /// one per panel.
     pub shared_scale: bool,
+    /// What the grey cells of infinite and NaN values mean, for the legend:
+    /// [`NOT_FINITE_LABEL`] for a singular index, "infeasible ..." for a map of margins.
+    pub not_finite_label: String,
 }
+
+/// The legend's words for grey cells when they are singularities.
+pub const NOT_FINITE_LABEL: &str = "infinite or undefined";
 
 /// Draws `figure` to `path` as a PNG 1600 pixels wide, about 1200 high for four panels:
 /// the height follows from drawing x and y to the same scale. A figure without a finite
@@ -111,10 +117,11 @@ struct Layout {
     step: (f64, f64),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 enum LegendEntry {
     Marker,
-    NotFinite,
+    /// Grey cells, with what they mean.
+    NotFinite(String),
 }
 
 impl Layout {
@@ -360,7 +367,7 @@ fn legend_entries(figure: &HeatmapFigure) -> Vec<LegendEntry> {
         .iter()
         .any(|p| p.values.iter().any(|v| !v.is_finite()))
     {
-        entries.push(LegendEntry::NotFinite);
+        entries.push(LegendEntry::NotFinite(figure.not_finite_label.clone()));
     }
     entries
 }
@@ -454,17 +461,16 @@ fn draw_no_colour_bar(canvas: &Canvas, bar: Rect) -> Result<()> {
 impl legend::Entry for LegendEntry {
     fn text(&self) -> String {
         match self {
-            LegendEntry::Marker => "anchor",
-            LegendEntry::NotFinite => "infinite or undefined",
+            LegendEntry::Marker => "anchor".to_owned(),
+            LegendEntry::NotFinite(label) => label.clone(),
         }
-        .to_owned()
     }
 
     fn symbol(&self, canvas: &Canvas, left: i32, y: i32) -> Result<()> {
         let centre = left + legend::SYMBOL / 2;
         match self {
             LegendEntry::Marker => theme::anchor(canvas, (centre, y)),
-            LegendEntry::NotFinite => {
+            LegendEntry::NotFinite(_) => {
                 let half = 9;
                 let corners = [(centre - half, y - half), (centre + half, y + half)];
                 canvas.draw(&Rectangle::new(corners, NOT_FINITE.filled()))?;

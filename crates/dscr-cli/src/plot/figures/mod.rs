@@ -7,7 +7,7 @@ mod line;
 mod path3d;
 mod sections;
 
-pub use heatmap::{HeatmapFigure, HeatmapPanel, MAX_PANELS, heatmap};
+pub use heatmap::{HeatmapFigure, HeatmapPanel, MAX_PANELS, NOT_FINITE_LABEL, heatmap};
 pub use histogram::{HistogramFigure, HistogramSeries, histogram};
 pub use line::{LineFigure, Series, line_plot};
 pub use path3d::{Path3dFigure, Path3dSeries, path3d};
