@@ -307,6 +307,7 @@ fn bench_json_reports_every_task() {
         ("calibrate", "schur"),
         ("calibrate", "schur"),
         ("track", "nonlinear"),
+        ("statics", "min-2-norm"),
     ]
     .iter()
     .map(|(t, m)| (t.to_string(), m.to_string()))
@@ -325,6 +326,9 @@ fn bench_json_reports_every_task() {
         assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 0.01), "{v}");
     }
     // The stream loop recovers every pose of its recorded path to round-off.
+    // The built-in robot holds a 2 kg platform at every pose of its workspace.
+    assert_eq!(lines[15]["n"], 4);
+    assert_eq!(lines[15]["failures"], 0);
     let track = &lines[14];
     assert_eq!(track["failures"], 0);
     assert!(

@@ -145,6 +145,7 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
         tasks::calibration_task(robot, count, budget, &mut results)?;
     }
     tasks::track_task(robot, budget, &mut results)?;
+    tasks::statics_task(robot, &truths, budget, &mut results)?;
     print(&results, json)?;
     Ok(Outcome::Success)
 }

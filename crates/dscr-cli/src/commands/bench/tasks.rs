@@ -249,3 +249,32 @@ pub(super) fn sensitivity_tasks<'a>(
     ));
     Ok(())
 }
+
+/// The tension distribution at the random poses, with the robot's platform or, for a robot
+/// without one, a 2 kg platform (the speed does not depend on the mass); `failures` counts
+/// the poses where no distribution within the limits exists.
+pub(super) fn statics_task<'a>(
+    robot: &'a dscr::Robot,
+    poses: &[Vector3<f64>],
+    budget: Duration,
+    results: &mut Vec<Measurement<'a>>,
+) -> Result<()> {
+    let loaded = match robot.platform() {
+        Some(_) => robot.clone(),
+        None => robot.clone().with_platform(dscr::Platform::new(2.0)?),
+    };
+    let mut failures = 0;
+    for p in poses {
+        if !loaded.tension_distribution(p).is_ok_and(|d| d.feasible()) {
+            failures += 1;
+        }
+    }
+    let timing = repeat(budget, poses.len(), |k| {
+        let _ = black_box(loaded.tension_distribution(black_box(&poses[k])));
+    });
+    results.push(Measurement {
+        failures,
+        ..Measurement::new("statics", "min-2-norm", robot.cable_count(), timing, robot)
+    });
+    Ok(())
+}
