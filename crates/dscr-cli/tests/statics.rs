@@ -224,3 +224,66 @@ fn workspace_arguments_are_checked() {
         assert!(help.contains(words), "{words} not in\n{help}");
     }
 }
+
+/// A bad platform mass or cable value stops at load, naming the file, line, cable and key.
+#[test]
+fn bad_physics_stop_at_load() {
+    let dir = tempfile::tempdir().unwrap();
+    for (good, bad, expected) in [
+        (
+            "mass = 2.0",
+            "mass = -2.0",
+            "line 11, column 8: platform.mass = -2 must be a finite number >= 0 (kg)",
+        ),
+        (
+            "anchor = [-4.0, 3.0, 0.0]",
+            "anchor = [-4.0, 3.0, 0.0]\nea = 0",
+            "line 6, column 6: cable 2: ea = 0 must be a finite number > 0 (N)",
+        ),
+        (
+            "anchor = [4.0, 3.0, 0.0]",
+            "anchor = [4.0, 3.0, 0.0]\nmin_tension = 5\nmax_tension = 4",
+            "line 8, column 15: cable 3: min_tension = 5 N is above max_tension = 4 N",
+        ),
+        (
+            "anchor = [4.0, -3.0, 0.0]",
+            "anchor = [4.0, -3.0, 0.0]\nweight = 0.1\nmass_per_length = 0.01",
+            "line 11, column 19: cable 4: give weight (N per metre) or mass_per_length (kg per metre), not both",
+        ),
+    ] {
+        let robot = robot_file(dir.path(), &CAMERA.replace(good, bad));
+        let out = run(&["--robot", &robot, "robot"], "");
+        assert_eq!(out.status.code(), Some(2));
+        assert_eq!(
+            stderr(&out),
+            format!("dscr: error: robot file {robot}: {expected}\n")
+        );
+    }
+}
+
+/// The finding of docs/findings.md ("Statics on the built-in ARAS-CAM"): with a 2 kg platform
+/// and the default limits the whole box is wrench-feasible.
+#[test]
+fn the_example_robot_holds_its_platform_in_the_whole_box() {
+    let robot = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/examples/aras-cam-2kg.toml"
+    );
+    let out = run(&["--robot", robot, "workspace", "--step", "0.1"], "");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        "wrench-feasible: 119493 of 119493 grid points (100.0 %) hold the 2 kg platform (19.62 N) within the tension limits; smallest margin there 0 N\n"
+    );
+    let (header, rows) = table(&stdout(&out));
+    assert_eq!(rows.len(), 71 * 51 * 33);
+    let largest = rows
+        .iter()
+        .flat_map(|r| {
+            (1..=4)
+                .map(|i| value(&header, r, &format!("t{i}")))
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max);
+    assert!((largest - 123.175).abs() < 1e-3, "{largest}");
+}

@@ -7,8 +7,9 @@
 //! the `dscr` binary reads the files. [`sensitivity`] bounds how far anchor and length errors
 //! move the end effector; [`sim`] simulates the paper's comparison of the methods on robots
 //! installed with anchor errors; [`calibration`] finds the true anchors (and encoder offsets)
-//! from the readings of many poses. [`robots`] holds the built-in ARAS-CAM and other canonical
-//! layouts.
+//! from the readings of many poses. [`statics`] finds the cable tensions that hold a platform of
+//! known mass ([`Platform`], with each cable's [`TensionLimits`]). [`robots`] holds the built-in
+//! ARAS-CAM and other canonical layouts.
 //!
 //! Every length, position and coordinate is in metres, in the robot's frame: z up, the
 //! anchors high, the end effector hanging below them. Equations follow `THEORY.md`, the
