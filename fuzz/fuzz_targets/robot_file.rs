@@ -1,12 +1,13 @@
 //! `Robot::from_toml_str` on arbitrary text (bytes read as lossy UTF-8) never panics, and a
 //! robot it reads writes back (`to_toml_string`) to text that reads back to an equal robot.
 //! The same bytes also decode to a robot built through the constructors (fuzzed names,
-//! offsets, radius, tolerance, home, workspace) whose file must round-trip too.
+//! offsets, tension limits, cable materials, platform, radius, tolerance, home, workspace)
+//! whose file must round-trip too.
 
 #![no_main]
 
 use arbitrary::Unstructured;
-use dscr::{Cable, Robot};
+use dscr::{Cable, CableMaterial, Platform, Robot, TensionLimits};
 use libfuzzer_sys::fuzz_target;
 
 fn round_trip(robot: &Robot, origin: &str) {
@@ -42,16 +43,38 @@ fn constructed(data: &[u8]) {
         .cables()
         .iter()
         .map(|c| {
-            if u.arbitrary::<bool>().unwrap_or(false) {
+            let mut cable = if u.arbitrary::<bool>().unwrap_or(false) {
                 c.clone().with_name(text(&mut u))
             } else {
                 c.clone()
+            };
+            // Whatever the constructors accept of fuzzed limits and materials.
+            if let Ok(limits) = TensionLimits::new(dscr_fuzz::num(&mut u), dscr_fuzz::num(&mut u)) {
+                cable = cable.with_tension_limits(limits);
             }
+            let mut material = CableMaterial::default();
+            if let Ok(m) = material.with_ea(dscr_fuzz::num(&mut u)) {
+                material = m;
+            }
+            let weight = dscr_fuzz::num(&mut u);
+            let weighed = if u.arbitrary::<bool>().unwrap_or(false) {
+                material.with_weight(weight)
+            } else {
+                material.with_mass_per_length(weight)
+            };
+            cable.with_material(weighed.unwrap_or(material))
         })
         .collect();
     let Ok(mut named) = Robot::new(name, cables) else {
         panic!("renaming a valid robot's cables made it invalid");
     };
+    if let Ok(platform) = Platform::new(dscr_fuzz::num(&mut u)) {
+        named = named.with_platform(
+            platform
+                .with_gravity(dscr_fuzz::num(&mut u))
+                .unwrap_or(platform),
+        );
+    }
     if let Some(r) = robot.anchor_radius() {
         named = named
             .with_anchor_radius(r)
