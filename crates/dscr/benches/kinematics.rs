@@ -1,5 +1,5 @@
-//! Inverse kinematics and every forward-kinematics method on the built-in ARAS-CAM, over a
-//! fixed set of random poses in its workspace. Each iteration handles all poses, so the time
+//! Inverse kinematics, every forward-kinematics method and the tension distribution on the
+//! built-in ARAS-CAM, over a fixed set of random poses in its workspace. Each iteration handles all poses, so the time
 //! per pose is the reported time divided by [`POSES`] (criterion shows it as throughput).
 
 use std::hint::black_box;
@@ -185,5 +185,37 @@ fn geometric(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kinematics, pulleys, geometric);
+/// The minimum 2-norm tension distribution of a 2 kg platform on the built-in ARAS-CAM, and on
+/// an 8-cable ring (every pose of the workspace feasible on both).
+fn statics(c: &mut Criterion) {
+    let platform = dscr::Platform::new(2.0).expect("a valid mass");
+    let four = dscr::robots::aras_cam().with_platform(platform);
+    let anchors: Vec<[f64; 3]> = (0..8)
+        .map(|k| {
+            let angle = k as f64 * std::f64::consts::TAU / 8.0;
+            [5.0 * angle.cos(), 4.0 * angle.sin(), 0.0]
+        })
+        .collect();
+    let eight = Robot::from_anchors("ring", &anchors)
+        .expect("a valid ring")
+        .with_platform(platform);
+    let mut group = c.benchmark_group("statics");
+    group.throughput(Throughput::Elements(POSES as u64));
+    for (name, robot) in [
+        ("tension-distribution-4", &four),
+        ("tension-distribution-8", &eight),
+    ] {
+        let poses = poses(robot);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                for p in &poses {
+                    let _ = black_box(robot.tension_distribution(black_box(p)));
+                }
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, kinematics, pulleys, geometric, statics);
 criterion_main!(benches);
