@@ -388,3 +388,38 @@ fn the_built_in_robot_holds_a_2_kg_platform_everywhere_in_its_box() {
         .count();
     assert_eq!(feasible, results.len());
 }
+
+/// A calibrated robot keeps the nominal one's platform and cable physics: the readings say
+/// nothing about them, and the calibrated robot file must still serve the statics.
+#[test]
+fn calibration_keeps_the_platform_and_the_cable_physics() {
+    use dscr::calibration::{CalibrationOptions, calibrate};
+    let limits = TensionLimits::new(2.0, 300.0).unwrap();
+    let nominal = with_physics(&dscr::robots::aras_cam(), 2.0, limits)
+        .with_anchor_radius(0.25)
+        .unwrap()
+        .with_workspace(*dscr::robots::aras_cam().workspace().unwrap())
+        .unwrap();
+    let scenario = dscr::testing::CalibrationScenario::new(&nominal, 30, 1).unwrap();
+    let result = calibrate(
+        &scenario.nominal,
+        &scenario.measurements,
+        &CalibrationOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(result.robot.platform(), nominal.platform());
+    assert!(
+        result
+            .robot
+            .cables()
+            .iter()
+            .all(|c| c.tension_limits == limits)
+    );
+    assert!(
+        result
+            .robot
+            .tension_distribution(&Vector3::new(0.0, 0.0, -2.0))
+            .unwrap()
+            .feasible()
+    );
+}

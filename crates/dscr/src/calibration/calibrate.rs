@@ -599,6 +599,10 @@ fn report(nominal: &Robot, problem: &Problem, best: Solved) -> Result<Calibratio
     if let Some(workspace) = nominal.workspace() {
         robot = robot.with_workspace_unchecked(*workspace);
     }
+    // The platform is the nominal one's: the readings say nothing about its mass.
+    if let Some(platform) = nominal.platform() {
+        robot = robot.with_platform(*platform);
+    }
     let radii = |cable_radius: fn(&Cable) -> Option<f64>| -> Vec<Option<f64>> {
         robot.cables().iter().map(cable_radius).collect()
     };
