@@ -287,3 +287,43 @@ fn the_example_robot_holds_its_platform_in_the_whole_box() {
         .fold(0.0, f64::max);
     assert!((largest - 123.175).abs() < 1e-3, "{largest}");
 }
+
+/// The robot file example of docs/robot-file.md's "Platform mass, tension limits and cable
+/// material".
+fn documented_robot_file() -> String {
+    let doc = include_str!("../../../docs/robot-file.md");
+    let section = doc
+        .split("## Platform mass, tension limits and cable material")
+        .nth(1)
+        .expect("the section");
+    let start = section.find("```toml\n").expect("a TOML block") + "```toml\n".len();
+    let end = start + section[start..].find("```").expect("its end");
+    section[start..end].to_owned()
+}
+
+/// The documented example loads, holds its camera under the centre, and its documented bad
+/// values give the documented messages.
+#[test]
+fn the_documented_robot_file_and_its_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = robot_file(dir.path(), &documented_robot_file());
+    let out = run(&["--robot", &robot, "ik", "--tensions"], "x,y,z\n0,0,-2\n");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (header, rows) = table(&stdout(&out));
+    assert_eq!(rows[0][column(&header, "feasible")], "true");
+    let doc = include_str!("../../../docs/robot-file.md");
+    for (good, bad) in [
+        ("ea = 2e5", "ea = 0.0"),
+        ("max_tension = 300.0", "max_tension = 0.5"),
+    ] {
+        let text = documented_robot_file().replace(good, bad);
+        let robot = robot_file(dir.path(), &text);
+        let out = run(&["--robot", &robot, "robot"], "");
+        assert_eq!(out.status.code(), Some(2));
+        let message = stderr(&out).replace(&robot, "bad.toml");
+        assert!(
+            doc.contains(&format!("    {}", message.trim_end())),
+            "docs/robot-file.md does not show\n{message}"
+        );
+    }
+}
