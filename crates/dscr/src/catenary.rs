@@ -529,6 +529,14 @@ impl ElasticCatenary {
         }
         let (vertical, l0, iterations) = if self.compliance == 0.0 {
             (rigid_vertical, rigid_length, 0)
+        } else if w == 0.0 {
+            // Straight and elastic: Hooke's law along the chord.
+            let tension = hf.hypot(rigid_vertical);
+            (
+                rigid_vertical,
+                rigid_length / (1.0 + tension * self.compliance),
+                0,
+            )
         } else {
             let te = hf.hypot(rigid_vertical);
             let ta = hf.hypot(rigid_vertical + w * rigid_length);

@@ -946,6 +946,28 @@ pub enum Error {
         /// Cable number, from 1.
         cable: usize,
     },
+    /// A robot with sagging or stretching cables and pulleys: the catenary's exit point on a
+    /// pulley moves with the cable's tangent, which the sag model does not follow yet.
+    #[error(
+        "cable {cable} has a pulley and the robot's cables sag or stretch (ea, weight): the sag model takes no pulleys yet; remove the [cables.pulley] tables or the cable materials"
+    )]
+    SagWithPulleys {
+        /// The first cable with a pulley, from 1.
+        cable: usize,
+    },
+    /// The sag inverse kinematics did not reach the vertical equilibrium.
+    #[error(
+        "the sag inverse kinematics at ({}, {}, {}) did not reach the vertical equilibrium in {iterations} iterations ({} N left over)",
+        Shortest(position[0]), Shortest(position[1]), Shortest(position[2]), Shortest(*imbalance)
+    )]
+    SagInverseNotConverged {
+        /// End-effector position (m).
+        position: [f64; 3],
+        /// Iterations done.
+        iterations: u32,
+        /// The vertical force left out of equilibrium (N).
+        imbalance: f64,
+    },
 }
 
 /// What is wrong at a place of a robot file ([`Error::RobotFile`]).

@@ -326,6 +326,39 @@ impl Robot {
         self.cables.iter().all(|c| c.spool.is_some())
     }
 
+    /// Motor angles (degrees) that give `readings` (m), one per cable, through each cable's
+    /// spool: the inverse of [`Robot::readings_from_motor_angles_into`], for readings that
+    /// come from another model than [`Robot::inverse_kinematics`] (the unstrained lengths of
+    /// [`crate::sag`]). Fails naming a cable without a spool, or one whose spool cannot reach
+    /// the reading.
+    pub fn motor_angles_from_readings_into(
+        &self,
+        readings: &[f64],
+        angles: &mut [f64],
+    ) -> Result<()> {
+        if angles.len() != self.cables.len() || readings.len() != self.cables.len() {
+            return Err(Error::CableCount {
+                expected: self.cables.len(),
+                found: readings.len(),
+            });
+        }
+        for (i, ((out, reading), cable)) in angles
+            .iter_mut()
+            .zip(readings)
+            .zip(&self.cables)
+            .enumerate()
+        {
+            let spool = cable
+                .spool
+                .as_ref()
+                .ok_or(Error::NoSpool { cable: i + 1 })?;
+            *out = spool
+                .motor_angle(reading - cable.length_offset)
+                .map_err(Error::of_cable(i + 1))?;
+        }
+        Ok(())
+    }
+
     /// Length readings (m, as the encoders would show them: model length plus the length
     /// offset) from motor angles (degrees, one per cable) through each cable's spool.
     /// Fails naming the cable that has no spool or whose angle the spool cannot turn into a

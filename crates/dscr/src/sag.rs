@@ -100,6 +100,12 @@ use nalgebra::{DMatrix, Matrix2, Matrix3, Vector2, Vector3};
 use crate::catenary::{ElasticCatenary, EndForces};
 use crate::error::{Error, Requirement, Result};
 use crate::linalg::cholesky_solve;
+use crate::physical::TensionLimits;
+use crate::robot::Robot;
+
+mod inverse;
+
+pub use inverse::SagPose;
 
 /// The most cables [`SagModel`] holds: its solver works on fixed-size arrays on the stack.
 pub const MAX_SAG_CABLES: usize = 16;
@@ -195,6 +201,10 @@ impl SagOptions {
 pub struct SagModel {
     exits: [Vector3<f64>; MAX_SAG_CABLES],
     cables: [ElasticCatenary; MAX_SAG_CABLES],
+    /// Each cable's tension limits, for the inverse kinematics' tension criterion.
+    limits: [TensionLimits; MAX_SAG_CABLES],
+    /// Each encoder's constant offset (m): reading minus unstrained length.
+    offsets: [f64; MAX_SAG_CABLES],
     count: usize,
     platform_weight: f64,
     options: SagOptions,
@@ -298,10 +308,80 @@ impl SagModel {
         Ok(Self {
             exits,
             cables: models,
+            limits: [TensionLimits::DEFAULT; MAX_SAG_CABLES],
+            offsets: [0.0; MAX_SAG_CABLES],
             count,
             platform_weight,
             options: SagOptions::default(),
         })
+    }
+
+    /// The sag model of `robot`: its anchors, each cable's `ea` and weight
+    /// ([`CableMaterial`](crate::CableMaterial), in the robot's gravity), its tension limits
+    /// and its platform's weight; `None` for a robot without a `[platform]` or whose cables
+    /// are all ideal (neither `ea` nor a weight), which the straight-cable models describe.
+    ///
+    /// Fails on a cable that neither sags nor stretches among others that do
+    /// ([`Error::RigidCable`]: give it its `ea`), on pulleys (the catenary's exit point on a
+    /// pulley moves with the cable's tangent, which this model does not follow yet:
+    /// [`Error::SagWithPulleys`]), and as [`SagModel::new`] does.
+    pub fn for_robot(robot: &Robot) -> Result<Option<Self>> {
+        let Some(platform) = robot.platform() else {
+            return Ok(None);
+        };
+        if robot.cables().iter().all(|c| c.material.is_ideal()) {
+            return Ok(None);
+        }
+        if let Some(i) = robot.cables().iter().position(|c| c.pulley.is_some()) {
+            return Err(Error::SagWithPulleys { cable: i + 1 });
+        }
+        let gravity = robot.gravity();
+        let cables: Vec<SagCable> = robot
+            .cables()
+            .iter()
+            .map(|c| SagCable {
+                exit: c.anchor,
+                ea: c.material.ea().unwrap_or(f64::INFINITY),
+                weight: c.material.weight_per_metre(gravity),
+            })
+            .collect();
+        let mut model = Self::new(&cables, platform.weight())?;
+        for ((limits, offset), cable) in model
+            .limits
+            .iter_mut()
+            .zip(model.offsets.iter_mut())
+            .zip(robot.cables())
+        {
+            *limits = cable.tension_limits;
+            *offset = cable.length_offset;
+        }
+        Ok(Some(model))
+    }
+
+    /// The same model with the tension limits `limits` (one per cable, cable 1 first) for
+    /// [`SagModel::inverse_kinematics`]; fails on a wrong count.
+    pub fn with_tension_limits(mut self, limits: &[TensionLimits]) -> Result<Self> {
+        if limits.len() != self.count {
+            return Err(Error::CableCount {
+                expected: self.count,
+                found: limits.len(),
+            });
+        }
+        for (slot, l) in self.limits.iter_mut().zip(limits) {
+            *slot = *l;
+        }
+        Ok(self)
+    }
+
+    /// Each encoder's length offset (m, reading minus unstrained length), cable 1 first: the
+    /// robot's `length_offset`s from [`SagModel::for_robot`], zeros from [`SagModel::new`].
+    pub fn length_offsets(&self) -> &[f64] {
+        self.offsets.get(..self.count).unwrap_or(&[])
+    }
+
+    /// Each cable's tension limits, cable 1 first.
+    pub fn tension_limits(&self) -> &[TensionLimits] {
+        self.limits.get(..self.count).unwrap_or(&[])
     }
 
     /// The same model with `options`.

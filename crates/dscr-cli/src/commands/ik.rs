@@ -1,6 +1,6 @@
 //! `dscr ik`: positions to cable-length readings, through each cable's model (pulley and
-//! spool), to motor angles when every cable has a spool, and with `--tensions` to the cable
-//! tensions that hold the platform there.
+//! spool, or the sag model of cables that sag and stretch), to motor angles when every cable
+//! has a spool, and with `--tensions` to the cable tensions that hold the platform there.
 
 use anyhow::Result;
 use nalgebra::Vector3;
@@ -10,16 +10,21 @@ use crate::args::Io;
 use crate::csv_table;
 use crate::number;
 use crate::readings::Kind;
+use dscr::sag::SagModel;
 
 /// Adds `l1..ln` (m) to each row of positions, `m1..mn` (degrees) after them for a robot
 /// whose cables all have spools, and with `tensions` `t1..tn` (N) and `feasible`; a position
 /// the model has no path to is that row's error, a position where no tensions within the
-/// limits exist is not (its row says `feasible` false).
+/// limits exist is not (its row says `feasible` false). For a robot whose cables sag or
+/// stretch (a `[platform]` and cable materials: [`SagModel::for_robot`]) the readings are the
+/// unstrained lengths of the sag model's inverse kinematics and the tensions its own; there a
+/// position the tensions cannot hold has no readings, and is that row's error.
 pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
     if tensions {
         // Before any row: a robot without a mass has no tensions anywhere.
         robot.gravity_force()?;
     }
+    let sag = SagModel::for_robot(robot)?;
     let needed = ["x", "y", "z"].map(str::to_owned);
     let n = robot.cable_count();
     let mut added = Kind::Lengths.names(n);
@@ -35,22 +40,42 @@ pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
     let mut angles = vec![0.0; n];
     csv_table::process(io, &needed, &added, |xyz| {
         let position = Vector3::from_column_slice(xyz);
-        robot
-            .inverse_kinematics_into(&position, &mut lengths)
-            .map_err(|e| e.to_string())?;
+        let pose = match &sag {
+            Some(model) => {
+                let pose = model
+                    .inverse_kinematics(&position)
+                    .map_err(|e| e.to_string())?;
+                lengths.copy_from_slice(pose.readings());
+                Some(pose)
+            }
+            None => {
+                robot
+                    .inverse_kinematics_into(&position, &mut lengths)
+                    .map_err(|e| e.to_string())?;
+                None
+            }
+        };
         let mut cells: Vec<String> = lengths.iter().map(|&l| number::format(l)).collect();
         if robot.has_spools() {
-            robot
-                .motor_angles_into(&position, &mut angles)
-                .map_err(|e| e.to_string())?;
+            match &pose {
+                Some(_) => robot.motor_angles_from_readings_into(&lengths, &mut angles),
+                None => robot.motor_angles_into(&position, &mut angles),
+            }
+            .map_err(|e| e.to_string())?;
             cells.extend(angles.iter().map(|&m| number::format(m)));
         }
         if tensions {
-            let d = robot
-                .tension_distribution(&position)
-                .map_err(|e| e.to_string())?;
-            cells.extend(d.tensions().iter().map(|&t| number::format(t)));
-            cells.push(d.feasible().to_string());
+            let (t, feasible) = match &pose {
+                Some(pose) => (pose.tensions().to_vec(), pose.margin >= 0.0),
+                None => {
+                    let d = robot
+                        .tension_distribution(&position)
+                        .map_err(|e| e.to_string())?;
+                    (d.tensions().to_vec(), d.feasible())
+                }
+            };
+            cells.extend(t.iter().map(|&t| number::format(t)));
+            cells.push(feasible.to_string());
         }
         Ok(cells)
     })
