@@ -54,9 +54,10 @@
 //! With sag or stretch, each cable's `(H_i, V_i)` is fixed by its own length and the geometry
 //! (`K_i` is invertible), so the system is square and generically regular for any `n`. For
 //! straight inextensible cables (`w = 0`, `EA` infinite) `K_i` is singular (the tension along
-//! the cable is free) and for `n > 3` the tensions are undetermined: [`SagModel::new`] rejects
-//! such a cable ([`Error::RigidCable`]); the straight-cable methods of [`crate::fk`] solve that
-//! case. An elastic straight cable (`w = 0`, finite `EA`) is determined again.
+//! the cable is free) and for `n > 3` the tensions are undetermined: the forward kinematics
+//! refuses such a cable ([`Error::RigidCable`]; the straight-cable methods of [`crate::fk`]
+//! solve that case), while the inverse kinematics takes it (its length is its chord). An
+//! elastic straight cable (`w = 0`, finite `EA`) is determined again.
 //!
 //! Sagging cable robots can have several equilibria for one set of lengths.
 //! [`SagModel::solve_checked`] solves again from six starts moved by a given distance along
@@ -266,8 +267,9 @@ struct State {
 impl SagModel {
     /// The model of `cables` (3 to [`MAX_SAG_CABLES`], cable 1 first) holding a platform of
     /// weight `platform_weight` (`m g`, N, finite, >= 0), with the default options. Fails on
-    /// a cable count outside that range, an invalid weight or stiffness (naming the cable), and
-    /// a cable that neither sags nor stretches ([`Error::RigidCable`]).
+    /// a cable count outside that range and an invalid weight or stiffness (naming the cable).
+    /// A cable that neither sags nor stretches is taken; the forward kinematics then refuses
+    /// to solve ([`Error::RigidCable`]), the inverse kinematics does not.
     pub fn new(cables: &[SagCable], platform_weight: f64) -> Result<Self> {
         let count = cables.len();
         if !(3..=MAX_SAG_CABLES).contains(&count) {
@@ -301,9 +303,6 @@ impl SagModel {
             *exit = cable.exit;
             *model =
                 ElasticCatenary::new(cable.weight, cable.ea).map_err(Error::of_cable(i + 1))?;
-            if model.is_rigid() {
-                return Err(Error::RigidCable { cable: i + 1 });
-            }
         }
         Ok(Self {
             exits,
@@ -321,8 +320,9 @@ impl SagModel {
     /// and its platform's weight; `None` for a robot without a `[platform]` or whose cables
     /// are all ideal (neither `ea` nor a weight), which the straight-cable models describe.
     ///
-    /// Fails on a cable that neither sags nor stretches among others that do
-    /// ([`Error::RigidCable`]: give it its `ea`), on pulleys (the catenary's exit point on a
+    /// A cable without a material among others with one is a straight inextensible cable, which
+    /// the forward kinematics refuses ([`Error::RigidCable`]: give it its `ea`). Fails on
+    /// pulleys (the catenary's exit point on a
     /// pulley moves with the cable's tangent, which this model does not follow yet:
     /// [`Error::SagWithPulleys`]), and as [`SagModel::new`] does.
     pub fn for_robot(robot: &Robot) -> Result<Option<Self>> {
@@ -410,6 +410,9 @@ impl SagModel {
     }
 
     fn check_lengths(&self, lengths: &[f64]) -> Result<()> {
+        if let Some(i) = self.cables().iter().position(ElasticCatenary::is_rigid) {
+            return Err(Error::RigidCable { cable: i + 1 });
+        }
         if lengths.len() != self.count {
             return Err(Error::CableCount {
                 expected: self.count,

@@ -219,7 +219,12 @@ fn elastic_straight_cables_are_determined_again() {
 fn bad_models_and_readings_are_errors_that_say_so() {
     let message = |e: Error| e.to_string();
     assert_eq!(
-        message(SagModel::new(&aras_cam(f64::INFINITY, 0.0), 10.0).unwrap_err()),
+        message(
+            SagModel::new(&aras_cam(f64::INFINITY, 0.0), 10.0)
+                .unwrap()
+                .solve(&[5.0; 4], &Vector3::new(0.0, 0.0, -2.0))
+                .unwrap_err()
+        ),
         "cable 1 has weight 0 and ea = inf: a straight inextensible cable's tension is not fixed by its length; give it a weight or a finite ea, or use the straight-cable forward kinematics"
     );
     assert_eq!(

@@ -204,13 +204,19 @@ fn the_robots_sag_model_comes_from_its_file() {
     for (reading, l0) in pose.readings().iter().zip(pose.unstrained_lengths()) {
         assert_eq!(*reading, l0 + 0.25);
     }
-    // One cable without a material among sagging ones cannot be solved: said, naming it.
+    // One cable without a material among sagging ones is straight and inextensible: the
+    // inverse kinematics gives it its chord, the forward kinematics refuses it, naming it.
     let one_rigid = with_mass.replacen(
         "[[cables]]\n",
         "[[cables]]\nea = 200000.0\nmass_per_length = 0.015\n",
         3,
     );
     let robot = Robot::from_toml_str(&one_rigid).unwrap();
-    let e = SagModel::for_robot(&robot).unwrap_err();
+    let model = SagModel::for_robot(&robot).unwrap().unwrap();
+    let p = Vector3::new(0.5, -1.0, -2.0);
+    let pose = model.inverse_kinematics(&p).unwrap();
+    let chord = (p - Vector3::new(4.0, -3.0, 0.0)).norm();
+    assert!((pose.unstrained_lengths()[3] - chord).abs() <= 1e-12 * chord);
+    let e = model.solve(pose.readings(), &p).unwrap_err();
     assert!(matches!(e, Error::RigidCable { cable: 4 }), "{e}");
 }
