@@ -27,15 +27,16 @@ def poses():
 
 
 def dscr_binary():
-    """The `dscr` binary: $DSCR_BIN, else release/dscr under $CARGO_TARGET_DIR or the
-    repository's target/, else `dscr` on PATH."""
+    """The `dscr` binary: $DSCR_BIN, else release/dscr or debug/dscr (the one `cargo test`
+    builds) under $CARGO_TARGET_DIR or the repository's target/, else `dscr` on PATH."""
     if os.environ.get("DSCR_BIN"):
         return os.environ["DSCR_BIN"]
     targets = [os.environ.get("CARGO_TARGET_DIR"), str(REPO / "target")]
     for target in filter(None, targets):
-        candidate = pathlib.Path(target) / "release" / "dscr"
-        if candidate.is_file():
-            return str(candidate)
+        for profile in ["release", "debug"]:
+            candidate = pathlib.Path(target) / profile / "dscr"
+            if candidate.is_file():
+                return str(candidate)
     return shutil.which("dscr")
 
 
@@ -45,6 +46,7 @@ def cli():
     if binary is None:
         pytest.skip(
             "the dscr binary is missing: build it with `cargo build --release -p dscr-cli` "
-            "(found through $DSCR_BIN or $CARGO_TARGET_DIR/release/dscr)"
+            "(found through $DSCR_BIN, or as release/dscr or debug/dscr under "
+            "$CARGO_TARGET_DIR or target/)"
         )
     return binary
