@@ -3,7 +3,7 @@
 //! exceptions.
 
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -15,10 +15,29 @@ pub struct Floats {
     pub shape: Vec<usize>,
 }
 
+/// Numbers from Python read in place: a contiguous float64 array (the caller's own when it
+/// already is one, else NumPy's converted copy) borrowed read-only, and its shape.
+pub struct View<'py> {
+    array: PyReadonlyArrayDyn<'py, f64>,
+    pub shape: Vec<usize>,
+}
+
+impl View<'_> {
+    /// The values in C order. The batch loops read them without the GIL: a caller that
+    /// writes to the same array from another thread during the call gets undefined numbers
+    /// in the rows it changes.
+    pub fn values(&self) -> PyResult<&[f64]> {
+        self.array
+            .as_slice()
+            .map_err(|e| PyValueError::new_err(format!("cannot read the array: {e}")))
+    }
+}
+
 /// `obj` (any array-like: a list, a tuple, an array of any numeric dtype, non-contiguous)
-/// as float64 values, through `numpy.ascontiguousarray`; a `TypeError` naming `name` when
-/// NumPy cannot read it as numbers.
-pub fn floats(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Floats> {
+/// as a contiguous float64 array, through `numpy.ascontiguousarray` (which returns a
+/// contiguous float64 array itself); a `TypeError` naming `name` when NumPy cannot read it
+/// as numbers.
+pub fn view<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str) -> PyResult<View<'py>> {
     let numpy = py.import("numpy")?;
     let array = numpy
         .call_method1("ascontiguousarray", (obj, numpy.getattr("float64")?))
@@ -31,14 +50,20 @@ pub fn floats(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Fl
         .cast_into::<PyArrayDyn<f64>>()
         .map_err(|_| PyTypeError::new_err(format!("{name} must be an array of numbers")))?;
     let shape = array.shape().to_vec();
-    let readonly = array
+    let array = array
         .try_readonly()
         .map_err(|e| PyValueError::new_err(format!("{name} cannot be read: {e}")))?;
-    let values = readonly
-        .as_slice()
-        .map_err(|e| PyValueError::new_err(format!("{name} cannot be read: {e}")))?
-        .to_vec();
-    Ok(Floats { values, shape })
+    Ok(View { array, shape })
+}
+
+/// [`view`] copied into Rust.
+pub fn floats(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Floats> {
+    let view = view(py, obj, name)?;
+    let values = view.values()?.to_vec();
+    Ok(Floats {
+        values,
+        shape: view.shape,
+    })
 }
 
 /// The shape as Python prints it: `(3,)`, `(2, 4)`.
@@ -54,8 +79,8 @@ pub fn shape_text(shape: &[usize]) -> String {
 
 /// Rows of `width` values: `(width,)` is one row (`single` true), `(N, width)` is N rows.
 /// Anything else is a `ValueError` naming `name`, the expected and the actual shape.
-pub fn rows(floats: &Floats, width: usize, name: &str) -> PyResult<(usize, bool)> {
-    match floats.shape.as_slice() {
+pub fn rows(shape: &[usize], width: usize, name: &str) -> PyResult<(usize, bool)> {
+    match shape {
         [w] if *w == width => Ok((1, true)),
         [n, w] if *w == width => Ok((*n, false)),
         other => Err(PyValueError::new_err(format!(
@@ -65,16 +90,16 @@ pub fn rows(floats: &Floats, width: usize, name: &str) -> PyResult<(usize, bool)
     }
 }
 
-/// `floats` read as rows of `width` ([`rows`]): `(values, row count, single)`.
-pub fn table(
-    py: Python<'_>,
-    obj: &Bound<'_, PyAny>,
+/// `obj` read in place as rows of `width` ([`rows`]): `(view, row count, single)`.
+pub fn table<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
     width: usize,
     name: &str,
-) -> PyResult<(Vec<f64>, usize, bool)> {
-    let floats = floats(py, obj, name)?;
-    let (n, single) = rows(&floats, width, name)?;
-    Ok((floats.values, n, single))
+) -> PyResult<(View<'py>, usize, bool)> {
+    let view = view(py, obj, name)?;
+    let (n, single) = rows(&view.shape, width, name)?;
+    Ok((view, n, single))
 }
 
 /// A (3,) position (m) from `obj`, or a `ValueError` naming `name`.

@@ -501,11 +501,12 @@ impl PyTracker {
     /// Every row of `L` (N, n) (m) in order, as a stream (without the GIL); an `FkSolution`.
     #[allow(non_snake_case)]
     fn track(&mut self, py: Python<'_>, L: &Bound<'_, PyAny>) -> PyResult<PyFkSolution> {
-        let (values, _, _) = convert::table(py, L, self.n, "L")?;
+        let (view, _, _) = convert::table(py, L, self.n, "L")?;
+        let values = view.values()?;
         let geometric = self.method == Method::Geometric;
         let n = self.n;
         let tracker = &mut self.tracker;
-        let columns = py.detach(|| solve_tracked(tracker, &values, n, geometric));
+        let columns = py.detach(|| solve_tracked(tracker, values, n, geometric));
         Ok(PyFkSolution::new(columns, self.method))
     }
 

@@ -239,10 +239,11 @@ impl PyRobot {
         return_errors: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.robot.cable_count();
-        let (values, rows, single) = convert::table(py, M, n, "M")?;
+        let (view, rows, single) = convert::table(py, M, n, "M")?;
+        let values = view.values()?;
         let robot = &self.robot;
         let (out, errors) = py.detach(|| {
-            fill_rows(&values, n, n, rows, |angles, out| {
+            fill_rows(values, n, n, rows, |angles, out| {
                 robot.readings_from_motor_angles_into(angles, out)
             })
         });
@@ -285,13 +286,15 @@ impl PyRobot {
         };
         let solver = fk::solver(&self.robot, &settings)?;
         let n = self.robot.cable_count();
-        let (values, rows, _) = convert::table(py, L, n, "L")?;
+        let (view, rows, _) = convert::table(py, L, n, "L")?;
+        let converted;
         let values = if motor_angles {
-            self.readings(py, values, rows)?
+            converted = self.readings(py, view.values()?, rows)?;
+            &converted
         } else {
-            values
+            view.values()?
         };
-        let columns = py.detach(|| fk::solve_parallel(solver.as_ref(), &values, n));
+        let columns = py.detach(|| fk::solve_parallel(solver.as_ref(), values, n));
         Ok(fk::PyFkSolution::new(columns, solver.method()))
     }
 
@@ -347,7 +350,8 @@ impl PyRobot {
                 ));
             }
         };
-        let (values, rows, single) = convert::table(py, P, 3, "P")?;
+        let (view, rows, single) = convert::table(py, P, 3, "P")?;
+        let values = view.values()?;
         let robot = &self.robot;
         let results: Vec<Vec<f64>> = py.detach(|| {
             sets.iter()
@@ -442,7 +446,7 @@ impl PyRobot {
 impl PyRobot {
     /// Length readings (m) from `rows` rows of motor angles (degrees); a row that fails is NaN
     /// (and then fails in the solve as a NaN reading).
-    fn readings(&self, py: Python<'_>, angles: Vec<f64>, rows: usize) -> PyResult<Vec<f64>> {
+    fn readings(&self, py: Python<'_>, angles: &[f64], rows: usize) -> PyResult<Vec<f64>> {
         if !self.robot.has_spools() {
             let cable = self
                 .robot
@@ -458,7 +462,7 @@ impl PyRobot {
         let n = self.robot.cable_count();
         let robot = &self.robot;
         let (out, _) = py.detach(|| {
-            fill_rows(&angles, n, n, rows, |a, out| {
+            fill_rows(angles, n, n, rows, |a, out| {
                 robot.readings_from_motor_angles_into(a, out)
             })
         });
@@ -475,10 +479,11 @@ impl PyRobot {
         f: impl Fn(&dscr::Robot, &Vector3<f64>, &mut [f64]) -> dscr::Result<()> + Sync,
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.robot.cable_count();
-        let (values, rows, single) = convert::table(py, positions, 3, name)?;
+        let (view, rows, single) = convert::table(py, positions, 3, name)?;
+        let values = view.values()?;
         let robot = &self.robot;
         let (out, errors) = py.detach(|| {
-            fill_rows(&values, 3, n, rows, |p, out| {
+            fill_rows(values, 3, n, rows, |p, out| {
                 f(robot, &Vector3::new(p[0], p[1], p[2]), out)
             })
         });
@@ -487,47 +492,49 @@ impl PyRobot {
 }
 
 /// Rows of `width` inputs to rows of `n` outputs through `f`, in parallel: a row that fails is
-/// NaN, with its message in the second vector (None for the rows that succeed).
+/// NaN, and listed with its message (row index, message), in order.
 pub fn fill_rows(
     inputs: &[f64],
     width: usize,
     n: usize,
     rows: usize,
     f: impl Fn(&[f64], &mut [f64]) -> dscr::Result<()> + Sync,
-) -> (Vec<f64>, Vec<Option<String>>) {
+) -> (Vec<f64>, Vec<(usize, String)>) {
     let mut out = vec![0.0; rows * n];
-    let mut errors: Vec<Option<String>> = vec![None; rows];
     if n == 0 || width == 0 {
-        return (out, errors);
+        return (out, Vec::new());
     }
-    out.par_chunks_mut(n)
+    let failures = out
+        .par_chunks_mut(n)
         .zip(inputs.par_chunks(width))
-        .zip(errors.par_iter_mut())
-        .for_each(|((row, input), error)| {
-            if let Err(e) = f(input, row) {
+        .enumerate()
+        .filter_map(|(k, (row, input))| {
+            f(input, row).err().map(|e| {
                 row.fill(f64::NAN);
-                *error = Some(e.to_string());
-            }
-        });
-    (out, errors)
+                (k, e.to_string())
+            })
+        })
+        .collect();
+    (out, failures)
 }
 
 /// The Python result of [`fill_rows`]: (n,) for a single row (raising its error), (N, n)
-/// otherwise, with the errors list when `return_errors`.
+/// otherwise, with the list of N messages or None when `return_errors`.
 fn finish_rows<'py>(
     py: Python<'py>,
     out: Vec<f64>,
     n: usize,
-    errors: Vec<Option<String>>,
+    failures: Vec<(usize, String)>,
     single: bool,
     return_errors: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     if single && !return_errors {
-        if let Some(Some(message)) = errors.first() {
-            return Err(PyValueError::new_err(message.clone()));
+        if let Some((_, message)) = failures.into_iter().next() {
+            return Err(PyValueError::new_err(message));
         }
         return Ok(array1(py, out));
     }
+    let rows = out.len().checked_div(n).unwrap_or(0);
     let array = if single {
         array1(py, out)
     } else {
@@ -535,6 +542,12 @@ fn finish_rows<'py>(
     };
     if !return_errors {
         return Ok(array);
+    }
+    let mut errors: Vec<Option<String>> = vec![None; rows];
+    for (k, message) in failures {
+        if let Some(e) = errors.get_mut(k) {
+            *e = Some(message);
+        }
     }
     let list = PyList::new(py, errors)?;
     Ok((array, list).into_pyobject(py)?.into_any())
