@@ -76,6 +76,8 @@ class Robot:
         """Whether every cable has a spool (motor angles available)."""
     def to_toml(self) -> str:
         """The robot file's text (TOML)."""
+    def __reduce__(self) -> Tuple[Any, Tuple[str]]:
+        """Pickling goes through the robot file's text."""
     @overload
     def ik(self, P: ArrayLike) -> FloatArray: ...
     @overload
@@ -190,9 +192,11 @@ class Tracker:
         tolerance: Optional[float] = None,
         home_correction: bool = True,
         max_iterations: Optional[int] = None,
+        motor_angles: bool = False,
     ) -> None: ...
     def update(self, lengths_row: ArrayLike) -> Dict[str, Any]:
-        """The next sample's (n,) readings (m) -> dict with position (3,) (m), residual_rms,
+        """The next sample's (n,) readings (m; motor angles in degrees with
+        motor_angles=True) -> dict with position (3,) (m), residual_rms,
         residual_max (m), condition, iterations, converged, warnings, error."""
     def track(self, L: ArrayLike) -> FkSolution:
         """Every row of L (N, n) (m) in order, as a stream."""

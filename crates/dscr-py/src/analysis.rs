@@ -62,11 +62,14 @@ pub fn simulate<'py>(
         None => "5%".to_owned(),
         Some(e) => match e.extract::<String>() {
             Ok(s) => s,
-            Err(_) => e.extract::<f64>().map(|v| v.to_string()).map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(
-                    "anchor_error must be a string (\"5%\", \"0.2m\") or a fraction",
-                )
-            })?,
+            Err(_) => e
+                .extract::<f64>()
+                .map(|v| dscr::Shortest(v).to_string())
+                .map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(
+                        "anchor_error must be a string (\"5%\", \"0.2m\") or a fraction",
+                    )
+                })?,
         },
     };
     let error: AnchorError = text.parse().map_err(|_| {

@@ -9,6 +9,9 @@ use pyo3::prelude::*;
 
 use crate::RobotFileError;
 
+/// The rows of a batch that failed, in order: (row index from 0, message).
+pub type Failures = Vec<(usize, String)>;
+
 /// Numbers from Python, copied into Rust: their values in C order and the array's shape.
 pub struct Floats {
     pub values: Vec<f64>,
@@ -39,13 +42,26 @@ impl View<'_> {
 /// as numbers.
 pub fn view<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str) -> PyResult<View<'py>> {
     let numpy = py.import("numpy")?;
+    let unreadable = |e: PyErr| {
+        PyTypeError::new_err(format!(
+            "{name} must be an array of numbers (float64 or convertible to it): {e}"
+        ))
+    };
+    let array = numpy.call_method1("asarray", (obj,)).map_err(unreadable)?;
+    // NumPy would drop the imaginary part with a warning: a complex position is a mistake.
+    if array
+        .getattr("dtype")?
+        .getattr("kind")?
+        .extract::<String>()?
+        == "c"
+    {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be real numbers, not complex"
+        )));
+    }
     let array = numpy
-        .call_method1("ascontiguousarray", (obj, numpy.getattr("float64")?))
-        .map_err(|e| {
-            PyTypeError::new_err(format!(
-                "{name} must be an array of numbers (float64 or convertible to it): {e}"
-            ))
-        })?;
+        .call_method1("ascontiguousarray", (array, numpy.getattr("float64")?))
+        .map_err(unreadable)?;
     let array = array
         .cast_into::<PyArrayDyn<f64>>()
         .map_err(|_| PyTypeError::new_err(format!("{name} must be an array of numbers")))?;

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 
-use crate::convert::{self, array1, array1_of, array2};
+use crate::convert::{self, Failures, array1, array1_of, array2};
 use crate::robot::PyRobot;
 
 /// Rows solved per parallel task: large enough that the task overhead vanishes, small enough
@@ -156,18 +156,31 @@ impl Columns {
                     }
                 }
             }
-            Err(e) => {
-                self.positions.extend(NAN3);
-                self.residual_rms.push(f64::NAN);
-                self.residual_max.push(f64::NAN);
-                self.condition.push(f64::NAN);
-                self.iterations.push(0);
-                self.converged.push(false);
-                self.warnings.push(Warnings::NONE);
-                self.errors.push(Some(e.to_string()));
-                if geometric {
-                    self.push_no_region();
-                }
+            Err(e) => self.push_failed(e.to_string(), geometric),
+        }
+    }
+
+    /// A row with no solution: NaN, no iterations, and `message`.
+    fn push_failed(&mut self, message: String, geometric: bool) {
+        self.positions.extend([f64::NAN; 3]);
+        self.residual_rms.push(f64::NAN);
+        self.residual_max.push(f64::NAN);
+        self.condition.push(f64::NAN);
+        self.iterations.push(0);
+        self.converged.push(false);
+        self.warnings.push(Warnings::NONE);
+        self.errors.push(Some(message));
+        if geometric {
+            self.push_no_region();
+        }
+    }
+
+    /// Rows whose readings could not be made (motor angles without a length): their message
+    /// replaces the solve's, whose NaN readings failed.
+    pub fn fail(&mut self, failures: Failures) {
+        for (k, message) in failures {
+            if let Some(error) = self.errors.get_mut(k) {
+                *error = Some(message);
             }
         }
     }
@@ -219,17 +232,24 @@ pub fn solve_parallel(solver: &dyn ForwardKinematics, readings: &[f64], n: usize
 }
 
 /// Every row of `readings` (`n` a row) through `tracker`, in order: each sample warm-started
-/// from the ones before, as `dscr track` solves a stream.
+/// from the ones before, as `dscr track` solves a stream. The rows of `unread` (whose motor
+/// angles gave no readings) fail with their message without reaching the tracker, which
+/// keeps its warm start, as in `dscr track`.
 fn solve_tracked(
     tracker: &mut dscr::fk::Tracker,
     readings: &[f64],
     n: usize,
     geometric: bool,
+    unread: Failures,
 ) -> Columns {
     let rows = readings.len().checked_div(n).unwrap_or(0);
     let mut columns = Columns::with_capacity(rows, geometric);
-    for row in readings.chunks_exact(n.max(1)) {
-        columns.push(tracker.update(row), geometric);
+    let mut unread = unread.into_iter().peekable();
+    for (k, row) in readings.chunks_exact(n.max(1)).enumerate() {
+        match unread.next_if(|(j, _)| *j == k) {
+            Some((_, message)) => columns.push_failed(message, geometric),
+            None => columns.push(tracker.update(row), geometric),
+        }
     }
     columns
 }
@@ -416,6 +436,24 @@ pub struct PyTracker {
     tracker: dscr::fk::Tracker,
     method: Method,
     n: usize,
+    /// The robot, when the samples are motor angles (degrees) to turn into readings.
+    motor_angles: Option<PyRobot>,
+}
+
+impl PyTracker {
+    /// The length readings (m) of `rows` samples of `values`: as they are, or through the
+    /// spools from motor angles.
+    fn readings(
+        &self,
+        py: Python<'_>,
+        values: &[f64],
+        rows: usize,
+    ) -> PyResult<(Vec<f64>, Failures)> {
+        match &self.motor_angles {
+            Some(robot) => robot.readings(py, values, rows),
+            None => Ok((values.to_vec(), Vec::new())),
+        }
+    }
 }
 
 #[pymethods]
@@ -423,7 +461,7 @@ impl PyTracker {
     #[new]
     #[pyo3(signature = (robot, method = "nonlinear", *, anchor_radius = None,
         length_tolerance = None, condition_limit = dscr::fk::DEFAULT_CONDITION_LIMIT,
-        tolerance = None, home_correction = true, max_iterations = None))]
+        tolerance = None, home_correction = true, max_iterations = None, motor_angles = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: PyRef<'_, PyRobot>,
@@ -434,6 +472,7 @@ impl PyTracker {
         tolerance: Option<f64>,
         home_correction: bool,
         max_iterations: Option<u32>,
+        motor_angles: bool,
     ) -> PyResult<Self> {
         let settings = FkSettings {
             method,
@@ -446,14 +485,25 @@ impl PyTracker {
         };
         let solver = solver(&robot.robot, &settings)?;
         let method = solver.method();
+        if motor_angles && !robot.robot.has_spools() {
+            let cable = robot.robot.cables().iter().position(|c| c.spool.is_none());
+            return Err(PyValueError::new_err(format!(
+                "motor_angles=True, but {}",
+                dscr::Error::NoSpool {
+                    cable: cable.unwrap_or(0) + 1
+                }
+            )));
+        }
         Ok(Self {
             tracker: dscr::fk::Tracker::new(solver),
             method,
             n: robot.robot.cable_count(),
+            motor_angles: motor_angles.then(|| PyRobot::new(robot.robot.clone())),
         })
     }
 
-    /// The next sample: `lengths_row` (n,) readings (m). Returns a dict: `position` (3,) (m,
+    /// The next sample: `lengths_row` (n,) readings (m; motor angles in degrees when the
+    /// tracker was made with `motor_angles=True`). Returns a dict: `position` (3,) (m,
     /// NaN when it failed), `residual_rms`, `residual_max` (m), `condition`, `iterations`,
     /// `converged`, `warnings` (codes), `error` (message or None), and for `geometric`
     /// `volume` (m^3), `box_min`, `box_max` (m), `max_error`, `model_error` (m). A sample
@@ -472,7 +522,8 @@ impl PyTracker {
             )));
         }
         let geometric = self.method == Method::Geometric;
-        let c = solve_tracked(&mut self.tracker, &floats.values, self.n, geometric);
+        let (readings, unread) = self.readings(py, &floats.values, 1)?;
+        let c = solve_tracked(&mut self.tracker, &readings, self.n, geometric, unread);
         let dict = PyDict::new(py);
         dict.set_item("position", array1(py, c.positions.clone()))?;
         let first = |v: &[f64]| v.first().copied().unwrap_or(f64::NAN);
@@ -501,12 +552,22 @@ impl PyTracker {
     /// Every row of `L` (N, n) (m) in order, as a stream (without the GIL); an `FkSolution`.
     #[allow(non_snake_case)]
     fn track(&mut self, py: Python<'_>, L: &Bound<'_, PyAny>) -> PyResult<PyFkSolution> {
-        let (view, _, _) = convert::table(py, L, self.n, "L")?;
-        let values = view.values()?;
+        let (view, rows, _) = convert::table(py, L, self.n, "L")?;
+        let (converted, failures);
+        let values = match self.motor_angles {
+            Some(_) => {
+                (converted, failures) = self.readings(py, view.values()?, rows)?;
+                &converted
+            }
+            None => {
+                failures = Vec::new();
+                view.values()?
+            }
+        };
         let geometric = self.method == Method::Geometric;
         let n = self.n;
         let tracker = &mut self.tracker;
-        let columns = py.detach(|| solve_tracked(tracker, values, n, geometric));
+        let columns = py.detach(|| solve_tracked(tracker, values, n, geometric, failures));
         Ok(PyFkSolution::new(columns, self.method))
     }
 

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use dscr::sensitivity::{self, MapGrid, Norm, ParameterSet};
 
-use crate::convert::{self, array1, array2, array3, robot_file_error, value_error};
+use crate::convert::{self, Failures, array1, array2, array3, robot_file_error, value_error};
 use crate::fk::{self, FkSettings};
 
 /// A suspended cable robot: its anchors (m), cables (pulleys, spools, sag model) and settings,
@@ -189,6 +189,12 @@ impl PyRobot {
         )
     }
 
+    /// Pickling (and so `multiprocessing`) goes through the robot file's text.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_toml = slf.get_type().getattr("from_toml")?;
+        Ok((from_toml, (slf.get().robot.to_toml_string(),)))
+    }
+
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyRobot>()
@@ -287,14 +293,16 @@ impl PyRobot {
         let solver = fk::solver(&self.robot, &settings)?;
         let n = self.robot.cable_count();
         let (view, rows, _) = convert::table(py, L, n, "L")?;
-        let converted;
+        let (converted, failures);
         let values = if motor_angles {
-            converted = self.readings(py, view.values()?, rows)?;
+            (converted, failures) = self.readings(py, view.values()?, rows)?;
             &converted
         } else {
+            failures = Vec::new();
             view.values()?
         };
-        let columns = py.detach(|| fk::solve_parallel(solver.as_ref(), values, n));
+        let mut columns = py.detach(|| fk::solve_parallel(solver.as_ref(), values, n));
+        columns.fail(failures);
         Ok(fk::PyFkSolution::new(columns, solver.method()))
     }
 
@@ -444,16 +452,16 @@ impl PyRobot {
 }
 
 impl PyRobot {
-    /// Length readings (m) from `rows` rows of motor angles (degrees); a row that fails is NaN
-    /// (and then fails in the solve as a NaN reading).
-    fn readings(&self, py: Python<'_>, angles: &[f64], rows: usize) -> PyResult<Vec<f64>> {
-        if !self.robot.has_spools() {
-            let cable = self
-                .robot
-                .cables()
-                .iter()
-                .position(|c| c.spool.is_none())
-                .unwrap_or(0);
+    /// Length readings (m) from `rows` rows of motor angles (degrees), and the rows whose
+    /// angles have no length with their messages: those rows are NaN, so they fail in the
+    /// solve too, and the caller reports them with the motor-angle message.
+    pub fn readings(
+        &self,
+        py: Python<'_>,
+        angles: &[f64],
+        rows: usize,
+    ) -> PyResult<(Vec<f64>, Failures)> {
+        if let Some(cable) = self.robot.cables().iter().position(|c| c.spool.is_none()) {
             return Err(PyValueError::new_err(format!(
                 "motor_angles=True, but {}",
                 dscr::Error::NoSpool { cable: cable + 1 }
@@ -461,12 +469,11 @@ impl PyRobot {
         }
         let n = self.robot.cable_count();
         let robot = &self.robot;
-        let (out, _) = py.detach(|| {
+        Ok(py.detach(|| {
             fill_rows(angles, n, n, rows, |a, out| {
                 robot.readings_from_motor_angles_into(a, out)
             })
-        });
-        Ok(out)
+        }))
     }
 
     /// Positions `P` (m) through `f`, which fills one row of n values per position.
@@ -499,7 +506,7 @@ pub fn fill_rows(
     n: usize,
     rows: usize,
     f: impl Fn(&[f64], &mut [f64]) -> dscr::Result<()> + Sync,
-) -> (Vec<f64>, Vec<(usize, String)>) {
+) -> (Vec<f64>, Failures) {
     let mut out = vec![0.0; rows * n];
     if n == 0 || width == 0 {
         return (out, Vec::new());
@@ -524,7 +531,7 @@ fn finish_rows<'py>(
     py: Python<'py>,
     out: Vec<f64>,
     n: usize,
-    failures: Vec<(usize, String)>,
+    failures: Failures,
     single: bool,
     return_errors: bool,
 ) -> PyResult<Bound<'py, PyAny>> {

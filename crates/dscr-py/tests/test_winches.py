@@ -1,0 +1,111 @@
+"""Pulleys and spools come through the robot file: the module's results with them equal the
+CLI's to the last bit, motor angles included."""
+
+import csv
+import io
+import pickle
+import subprocess
+
+import numpy as np
+import pytest
+
+import dscr
+
+WINCHES = '''name = "two pulleys, four spools"
+
+[[cables]]
+anchor = [-4.0, -3.0, 0.0]
+[cables.pulley]
+radius = 0.03
+axis = [0.0, 0.0, 1.0]
+[cables.spool]
+radius = 0.03
+reference_length = 5.4
+buildup = 1.25e-5
+gear_ratio = 5.0
+
+[[cables]]
+anchor = [-4.0, 3.0, 0.0]
+[cables.pulley]
+radius = 0.05
+axis = [1.0, 0.0, 0.0]
+[cables.spool]
+radius = 0.03
+reference_length = 5.4
+
+[[cables]]
+anchor = [4.0, 3.0, 0.0]
+[cables.spool]
+radius = 0.03
+reference_length = 5.4
+gear_ratio = -5.0
+
+[[cables]]
+anchor = [4.0, -3.0, 0.0]
+[cables.spool]
+radius = 0.03
+reference_length = 5.4
+mechanical_advantage = 2.0
+
+[uncertainty]
+anchor_radius = 0.25
+'''
+
+
+@pytest.fixture
+def winches():
+    return dscr.Robot.from_toml(WINCHES)
+
+
+def run(cli, robot_file, *args, stdin):
+    done = subprocess.run([cli, "--robot", str(robot_file), *args], input=stdin, capture_output=True, text=True, timeout=120)
+    assert done.returncode in (0, 1), done.stderr
+    return list(csv.DictReader(io.StringIO(done.stdout)))
+
+
+def values(rows, names):
+    return np.array([[float(r[n]) if r[n] else np.nan for n in names] for r in rows])
+
+
+def test_the_model_has_pulleys_and_spools(winches, poses):
+    assert winches.has_pulleys and winches.has_spools
+    L = winches.ik(poses)
+    # Over a pulley the cable is longer than the straight distance.
+    straight = np.linalg.norm(poses[:, None, :] - winches.anchors[None], axis=2)
+    assert (L[:, :2] > straight[:, :2]).all()
+    np.testing.assert_allclose(L[:, 2:], straight[:, 2:], rtol=0, atol=1e-12)
+    M = winches.motor_angles(poses)
+    np.testing.assert_allclose(winches.readings_from_motor_angles(M), L, rtol=0, atol=1e-9)
+    sol = winches.fk(M, motor_angles=True)
+    np.testing.assert_allclose(sol.positions, poses, rtol=0, atol=1e-8)
+
+
+def test_ik_and_motor_angles_equal_the_cli(cli, winches, poses, tmp_path):
+    robot_file = tmp_path / "winches.toml"
+    robot_file.write_text(WINCHES)
+    text = "x,y,z\n" + "".join(",".join(repr(float(v)) for v in p) + "\n" for p in poses)
+    rows = run(cli, robot_file, "ik", stdin=text)
+    np.testing.assert_array_equal(winches.ik(poses), values(rows, ["l1", "l2", "l3", "l4"]))
+    np.testing.assert_array_equal(winches.motor_angles(poses), values(rows, ["m1", "m2", "m3", "m4"]))
+
+
+@pytest.mark.parametrize("method", ["least-squares", "nonlinear"])
+def test_fk_from_motor_angles_equals_the_cli(cli, winches, poses, tmp_path, method):
+    robot_file = tmp_path / "winches.toml"
+    robot_file.write_text(WINCHES)
+    M = winches.motor_angles(poses[:50]) + np.random.default_rng(4).normal(0, 0.5, (50, 4))
+    M[3] = [np.nan, 0, 0, 0]
+    text = "m1,m2,m3,m4\n" + "".join(",".join(repr(float(v)) for v in m) + "\n" for m in M)
+    rows = run(cli, robot_file, "fk", "--method", method, stdin=text)
+    sol = winches.fk(M, method=method, motor_angles=True)
+    np.testing.assert_array_equal(sol.positions, values(rows, ["x", "y", "z"]))
+    assert sol.errors == [r["error"] or None for r in rows]
+    tracked = dscr.Tracker(winches, method=method, motor_angles=True).track(M)
+    rows = run(cli, robot_file, "track", "--method", method, stdin=text)
+    np.testing.assert_array_equal(tracked.positions, values(rows, ["x", "y", "z"]))
+    assert tracked.errors == [r["error"] or None for r in rows]
+
+
+def test_a_robot_pickles_through_its_file(winches):
+    again = pickle.loads(pickle.dumps(winches))
+    assert again == winches and again.to_toml() == winches.to_toml()
