@@ -113,10 +113,12 @@ class Robot:
         anchor_bound: Optional[float] = None,
         length_bound: Optional[float] = None,
         pulley_radius_bound: Optional[float] = None,
+        return_errors: bool = False,
     ) -> Any:
         """The sensitivity index sigma (m per unit parameter error) at P (m): (3,) -> float,
         (N, 3) -> (N,); a list of sets gives a dict by set name. With anchor_bound and
-        length_bound (m): the worst-case position error (m)."""
+        length_bound (m): the worst-case position error (m). Failing rows are NaN;
+        return_errors=True returns (sigma, errors)."""
     def sensitivity_map(
         self,
         params: str = "all",

@@ -311,10 +311,11 @@ impl PyRobot {
     /// errors of the parameter set `params` cause, measured by `norm` ("inf" or "2") on the
     /// parameters. `params`: "lengths", "anchor-x", "anchor-y", "anchor-z", "anchors", "all",
     /// "pulley-radius"; a list of names gives a dict of arrays by name. A position that fails
-    /// is NaN. With `anchor_bound` and `length_bound` (m) it is the worst-case error (m) for
+    /// is NaN (with `return_errors=True` the result is `(sigma, errors)`); a single position
+    /// that fails raises `ValueError`. With `anchor_bound` and `length_bound` (m) it is the worst-case error (m) for
     /// errors within those bounds (`pulley_radius_bound`, m, for the pulley radii) instead.
     #[pyo3(signature = (P, params = None, norm = "inf", *, anchor_bound = None,
-        length_bound = None, pulley_radius_bound = None))]
+        length_bound = None, pulley_radius_bound = None, return_errors = false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn sensitivity<'py>(
         &self,
@@ -325,6 +326,7 @@ impl PyRobot {
         anchor_bound: Option<f64>,
         length_bound: Option<f64>,
         pulley_radius_bound: Option<f64>,
+        return_errors: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (sets, single_set) = match params {
             Some(p) => parameter_sets(p)?,
@@ -361,24 +363,33 @@ impl PyRobot {
         let (view, rows, single) = convert::table(py, P, 3, "P")?;
         let values = view.values()?;
         let robot = &self.robot;
-        let results: Vec<Vec<f64>> = py.detach(|| {
+        let results: Vec<(Vec<f64>, Failures)> = py.detach(|| {
             sets.iter()
                 .map(|&set| {
-                    values
-                        .par_chunks(3)
-                        .map(|p| {
-                            let p = Vector3::new(p[0], p[1], p[2]);
-                            match &bounds {
-                                None => sensitivity::sensitivity(robot, &p, set, norm),
-                                Some(b) => sensitivity::worst_case_error(robot, &p, set, b, norm),
-                            }
-                            .unwrap_or(f64::NAN)
-                        })
-                        .collect()
+                    fill_rows(values, 3, 1, rows, |p, out| {
+                        let p = Vector3::new(p[0], p[1], p[2]);
+                        let sigma = match &bounds {
+                            None => sensitivity::sensitivity(robot, &p, set, norm),
+                            Some(b) => sensitivity::worst_case_error(robot, &p, set, b, norm),
+                        }?;
+                        out.fill(sigma);
+                        Ok(())
+                    })
                 })
                 .collect()
         });
-        debug_assert!(results.iter().all(|r| r.len() == rows));
+        // A row's message is its first set's that failed, as `dscr sensitivity` reports it.
+        let mut errors: Vec<Option<String>> = vec![None; rows];
+        for (_, failures) in &results {
+            for (k, message) in failures {
+                if let Some(e @ None) = errors.get_mut(*k) {
+                    *e = Some(message.clone());
+                }
+            }
+        }
+        if single && let Some(Some(message)) = errors.first() {
+            return Err(PyValueError::new_err(message.clone()));
+        }
         let to_py = |v: Vec<f64>| -> PyResult<Bound<'py, PyAny>> {
             if single {
                 Ok(v.first()
@@ -390,15 +401,22 @@ impl PyRobot {
                 Ok(array1(py, v))
             }
         };
-        if single_set {
-            let first = results.into_iter().next().unwrap_or_default();
-            return to_py(first);
+        let result = if single_set {
+            let first = results.into_iter().next().map(|r| r.0).unwrap_or_default();
+            to_py(first)?
+        } else {
+            let dict = PyDict::new(py);
+            for (set, (v, _)) in sets.iter().zip(results) {
+                dict.set_item(set.name(), to_py(v)?)?;
+            }
+            dict.into_any()
+        };
+        if !return_errors {
+            return Ok(result);
         }
-        let dict = PyDict::new(py);
-        for (set, v) in sets.iter().zip(results) {
-            dict.set_item(set.name(), to_py(v)?)?;
-        }
-        Ok(dict.into_any())
+        Ok((result, PyList::new(py, errors)?)
+            .into_pyobject(py)?
+            .into_any())
     }
 
     /// A workspace map of the sensitivity index (as `dscr sensitivity --map`): a dict with

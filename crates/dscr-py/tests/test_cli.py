@@ -82,11 +82,14 @@ def test_track_equals_the_cli_to_the_last_bit(cli, robot):
 
 
 def test_sensitivity_equals_the_cli_to_the_last_bit(cli, robot, poses):
-    text = "x,y,z\n" + "".join(",".join(repr(float(v)) for v in p) + "\n" for p in poses[:50])
+    P = np.vstack([poses[:50], [np.nan, 0, 0], [0, 0, 0]])
+    text = "x,y,z\n" + "".join(",".join(repr(float(v)) for v in p) + "\n" for p in P)
     rows = table(run(cli, "sensitivity", "--params", "lengths,all", stdin=text))
-    got = robot.sensitivity(poses[:50], params=["lengths", "all"])
+    got, errors = robot.sensitivity(P, params=["lengths", "all"], return_errors=True)
     np.testing.assert_array_equal(got["lengths"], column(rows, "sigma_lengths"))
     np.testing.assert_array_equal(got["all"], column(rows, "sigma_all"))
+    assert errors == [r["error"] or None for r in rows]
+    assert errors[50] is not None
 
 
 def test_simulate_equals_the_cli_json(cli, robot):
