@@ -214,8 +214,10 @@ impl PyRobot {
         P: &Bound<'py, PyAny>,
         return_errors: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let sag = dscr::sag::SagModel::for_robot(&self.robot)
+            .map_err(|e| crate::convert::value_error(&e))?;
         self.rows_through(py, P, "P", return_errors, |robot, p, out| {
-            robot.inverse_kinematics_into(p, out)
+            robot.model_readings_into(sag.as_ref(), p, out).map(|_| ())
         })
     }
 
@@ -229,8 +231,15 @@ impl PyRobot {
         P: &Bound<'py, PyAny>,
         return_errors: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.rows_through(py, P, "P", return_errors, |robot, p, out| {
-            robot.motor_angles_into(p, out)
+        // As `dscr ik`: for cables that sag, the angles of the sag model's readings.
+        let sag = dscr::sag::SagModel::for_robot(&self.robot)
+            .map_err(|e| crate::convert::value_error(&e))?;
+        self.rows_through(py, P, "P", return_errors, |robot, p, out| match &sag {
+            Some(model) => {
+                let pose = model.inverse_kinematics(p)?;
+                robot.motor_angles_from_readings_into(pose.readings(), out)
+            }
+            None => robot.motor_angles_into(p, out),
         })
     }
 

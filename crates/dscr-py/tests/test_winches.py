@@ -109,3 +109,27 @@ def test_fk_from_motor_angles_equals_the_cli(cli, winches, poses, tmp_path, meth
 def test_a_robot_pickles_through_its_file(winches):
     again = pickle.loads(pickle.dumps(winches))
     assert again == winches and again.to_toml() == winches.to_toml()
+
+
+SAGGING = """name = "ARAS-CAM, 2 kg on 2 mm steel"
+[platform]
+mass = 2.0
+""" + "".join(
+    f"[[cables]]\nanchor = [{x}, {y}, 0.0]\nea = 200000.0\nmass_per_length = 0.015\n"
+    for x, y in [(-4.0, -3.0), (-4.0, 3.0), (4.0, 3.0), (4.0, -3.0)]
+)
+
+
+def test_ik_of_sagging_cables_equals_the_cli(cli, poses, tmp_path):
+    # A robot whose cables sag and stretch: ik gives the sag model's unstrained lengths, as
+    # `dscr ik` does, longer or shorter than the chords by millimetres mid-workspace.
+    robot = dscr.Robot.from_toml(SAGGING)
+    robot_file = tmp_path / "sagging.toml"
+    robot_file.write_text(SAGGING)
+    text = "x,y,z\n" + "".join(",".join(repr(float(v)) for v in p) + "\n" for p in poses)
+    rows = run(cli, robot_file, "ik", stdin=text)
+    L = robot.ik(poses)
+    np.testing.assert_array_equal(L, values(rows, ["l1", "l2", "l3", "l4"]))
+    chords = np.linalg.norm(poses[:, None, :] - robot.anchors[None], axis=2)
+    assert np.nanmax(np.abs(L - chords)) > 1e-4
+    assert np.nanmedian(np.abs(L - chords)) < 0.01

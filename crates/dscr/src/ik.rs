@@ -49,6 +49,33 @@ impl Robot {
         Ok(())
     }
 
+    /// The readings (m) at `position` (m) through the robot's whole model, written into
+    /// `readings` (one per cable): for a robot whose cables sag and stretch, `sag` is its
+    /// model ([`SagModel::for_robot`](crate::sag::SagModel::for_robot)) and the readings are
+    /// the unstrained lengths of its inverse kinematics, whose state is returned; otherwise
+    /// (`sag` `None`) they are [`Robot::inverse_kinematics_into`]'s. What `dscr ik` and the
+    /// Python module's `Robot.ik` give.
+    pub fn model_readings_into(
+        &self,
+        sag: Option<&crate::sag::SagModel>,
+        position: &Vector3<f64>,
+        readings: &mut [f64],
+    ) -> Result<Option<crate::sag::SagPose>> {
+        let Some(model) = sag else {
+            self.inverse_kinematics_into(position, readings)?;
+            return Ok(None);
+        };
+        if readings.len() != self.cable_count() {
+            return Err(Error::CableCount {
+                expected: self.cable_count(),
+                found: readings.len(),
+            });
+        }
+        let pose = model.inverse_kinematics(position)?;
+        readings.copy_from_slice(pose.readings());
+        Ok(Some(pose))
+    }
+
     /// Motor angles (degrees) at `position` (m), one per cable, through each cable's pulley
     /// and spool model ([`crate::winch`]): the angles whose
     /// [`Robot::readings_from_motor_angles`] are the readings of

@@ -40,21 +40,9 @@ pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
     let mut angles = vec![0.0; n];
     csv_table::process(io, &needed, &added, |xyz| {
         let position = Vector3::from_column_slice(xyz);
-        let pose = match &sag {
-            Some(model) => {
-                let pose = model
-                    .inverse_kinematics(&position)
-                    .map_err(|e| e.to_string())?;
-                lengths.copy_from_slice(pose.readings());
-                Some(pose)
-            }
-            None => {
-                robot
-                    .inverse_kinematics_into(&position, &mut lengths)
-                    .map_err(|e| e.to_string())?;
-                None
-            }
-        };
+        let pose = robot
+            .model_readings_into(sag.as_ref(), &position, &mut lengths)
+            .map_err(|e| e.to_string())?;
         let mut cells: Vec<String> = lengths.iter().map(|&l| number::format(l)).collect();
         if robot.has_spools() {
             match &pose {
