@@ -534,19 +534,26 @@ pub fn fill_rows(
     rows: usize,
     f: impl Fn(&[f64], &mut [f64]) -> dscr::Result<()> + Sync,
 ) -> (Vec<f64>, Failures) {
+    // Rows go to the threads in blocks: per row, rayon's bookkeeping would cost as much as
+    // a row of `ik`.
+    const BLOCK: usize = 1024;
     let mut out = vec![0.0; rows * n];
     if n == 0 || width == 0 {
         return (out, Vec::new());
     }
     let failures = out
-        .par_chunks_mut(n)
-        .zip(inputs.par_chunks(width))
+        .par_chunks_mut(n * BLOCK)
+        .zip(inputs.par_chunks(width * BLOCK))
         .enumerate()
-        .filter_map(|(k, (row, input))| {
-            f(input, row).err().map(|e| {
-                row.fill(f64::NAN);
-                (k, e.to_string())
-            })
+        .flat_map_iter(|(b, (rows, inputs))| {
+            let mut failed = Vec::new();
+            for (k, (row, input)) in rows.chunks_mut(n).zip(inputs.chunks(width)).enumerate() {
+                if let Err(e) = f(input, row) {
+                    row.fill(f64::NAN);
+                    failed.push((b * BLOCK + k, e.to_string()));
+                }
+            }
+            failed
         })
         .collect();
     (out, failures)
