@@ -336,25 +336,33 @@ impl Robot {
         readings: &[f64],
         angles: &mut [f64],
     ) -> Result<()> {
-        if angles.len() != self.cables.len() || readings.len() != self.cables.len() {
+        self.through_spools(readings, angles, |spool, cable, reading| {
+            spool.motor_angle(reading - cable.length_offset)
+        })
+    }
+
+    /// `outputs[i] = f(spool_i, cable_i, inputs[i])` for every cable, naming the cable without
+    /// a spool or whose `f` fails; fails on a wrong count.
+    fn through_spools(
+        &self,
+        inputs: &[f64],
+        outputs: &mut [f64],
+        f: impl Fn(&Spool, &Cable, f64) -> Result<f64>,
+    ) -> Result<()> {
+        if inputs.len() != self.cables.len() || outputs.len() != self.cables.len() {
             return Err(Error::CableCount {
                 expected: self.cables.len(),
-                found: readings.len(),
+                found: inputs.len(),
             });
         }
-        for (i, ((out, reading), cable)) in angles
-            .iter_mut()
-            .zip(readings)
-            .zip(&self.cables)
-            .enumerate()
+        for (i, ((out, input), cable)) in
+            outputs.iter_mut().zip(inputs).zip(&self.cables).enumerate()
         {
             let spool = cable
                 .spool
                 .as_ref()
                 .ok_or(Error::NoSpool { cable: i + 1 })?;
-            *out = spool
-                .motor_angle(reading - cable.length_offset)
-                .map_err(Error::of_cable(i + 1))?;
+            *out = f(spool, cable, *input).map_err(Error::of_cable(i + 1))?;
         }
         Ok(())
     }
@@ -368,26 +376,9 @@ impl Robot {
         angles: &[f64],
         readings: &mut [f64],
     ) -> Result<()> {
-        if angles.len() != self.cables.len() || readings.len() != self.cables.len() {
-            return Err(Error::CableCount {
-                expected: self.cables.len(),
-                found: angles.len(),
-            });
-        }
-        for (i, ((out, angle), cable)) in readings
-            .iter_mut()
-            .zip(angles)
-            .zip(&self.cables)
-            .enumerate()
-        {
-            let spool = cable
-                .spool
-                .as_ref()
-                .ok_or(Error::NoSpool { cable: i + 1 })?;
-            let length = spool.length(*angle).map_err(Error::of_cable(i + 1))?;
-            *out = length + cable.length_offset;
-        }
-        Ok(())
+        self.through_spools(angles, readings, |spool, cable, angle| {
+            Ok(spool.length(angle)? + cable.length_offset)
+        })
     }
 
     /// [`Robot::readings_from_motor_angles_into`] into a new vector.

@@ -5,6 +5,9 @@
 //! catenaries' vertical forces hold the platform; each cable's unstrained length then follows
 //! from its catenary.
 
+mod common;
+
+use common::sag_robot;
 use dscr::Error;
 use dscr::catenary::{ElasticCatenary, EndForces, Span};
 use dscr::sag::{SagCable, SagModel, SagOptions};
@@ -26,42 +29,13 @@ fn span(exit: &Vector3<f64>, p: &Vector3<f64>) -> (Span, Vector3<f64>) {
     )
 }
 
-/// A random robot: 3 to 8 exit points around a circle of radius `r` (3 to 30 m) at heights up
-/// to 0.3 r, a pose below and inside them, a mass of 0.5 to 30 kg, and per cable a weight of
-/// 0 to 1 N/m and an EA of 1e4 to 1e7 N.
-fn robot() -> impl Strategy<Value = (Vec<SagCable>, f64, Vector3<f64>, f64)> {
-    (3usize..=8, 3.0..30.0f64, 0.5..30.0f64).prop_flat_map(|(n, r, mass)| {
-        (
-            proptest::collection::vec((-0.3..0.3f64, 0.0..0.3f64, 0.0..1.0f64, 4.0..7.0f64), n),
-            (-0.5..0.5f64, -0.5..0.5f64, 0.2..1.0f64),
-            Just((r, mass)),
-        )
-            .prop_map(move |(per_cable, (px, py, depth), (r, mass))| {
-                let cables: Vec<SagCable> = per_cable
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &(jitter, height, weight, log_ea))| {
-                        let angle = (k as f64 + jitter) * std::f64::consts::TAU / n as f64;
-                        SagCable {
-                            exit: Vector3::new(r * angle.cos(), r * angle.sin(), height * r),
-                            ea: 10f64.powf(log_ea),
-                            weight,
-                        }
-                    })
-                    .collect();
-                let p = Vector3::new(px * r, py * r, -depth * r);
-                (cables, mass * 9.81, p, r)
-            })
-    })
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     /// From a start 1 % of the size away, the pose is found again to round-off, and it
     /// reproduces the readings and the equilibrium.
     #[test]
-    fn the_pose_is_exact_on_exact_readings((cables, weight, truth, r) in robot()) {
+    fn the_pose_is_exact_on_exact_readings((cables, weight, truth, r) in sag_robot(0.5)) {
         let readings = sag_readings(&cables, weight, &truth);
         prop_assume!(readings.is_some());
         let (lengths, forces) = readings.unwrap();
@@ -93,7 +67,7 @@ proptest! {
     /// The analytic Jacobian of the 2n + 3 equations against central differences, away from
     /// the solution (forces and position perturbed).
     #[test]
-    fn the_system_jacobian_matches_central_differences((cables, weight, truth, r) in robot()) {
+    fn the_system_jacobian_matches_central_differences((cables, weight, truth, r) in sag_robot(0.5)) {
         let readings = sag_readings(&cables, weight, &truth);
         prop_assume!(readings.is_some());
         let (lengths, forces) = readings.unwrap();

@@ -5,44 +5,14 @@
 //! here where no limit is active), weightless cables give the straight statics with Hooke's
 //! law, and the sag forward kinematics brings its readings back to the pose, on random robots.
 
+mod common;
+
+use common::sag_robot;
 use dscr::catenary::ElasticCatenary;
 use dscr::sag::{SagCable, SagModel};
 use dscr::{Error, Platform, Robot, TensionLimits};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
-
-/// A random robot: 3 to 8 exit points around a circle of radius `r` (3 to 30 m) at heights up
-/// to 0.3 r, a pose below and inside them, a mass of 0.5 to 30 kg, and per cable a weight of
-/// 0 to 1 N/m and an EA of 1e4 to 1e7 N.
-fn robot() -> impl Strategy<Value = (Vec<SagCable>, f64, Vector3<f64>, f64)> {
-    (3usize..=8, 3.0..30.0f64, 0.5..30.0f64).prop_flat_map(|(n, r, mass)| {
-        (
-            proptest::collection::vec((-0.3..0.3f64, 0.0..0.3f64, 0.0..1.0f64, 4.0..7.0f64), n),
-            (-0.4..0.4f64, -0.4..0.4f64, 0.2..1.0f64),
-            Just((r, mass)),
-        )
-            .prop_map(move |(per_cable, (px, py, depth), (r, mass))| {
-                let cables: Vec<SagCable> = per_cable
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &(jitter, height, weight, log_ea))| {
-                        let angle = (k as f64 + jitter) * std::f64::consts::TAU / n as f64;
-                        SagCable {
-                            exit: Vector3::new(r * angle.cos(), r * angle.sin(), height * r),
-                            ea: 10f64.powf(log_ea),
-                            weight,
-                        }
-                    })
-                    .collect();
-                (
-                    cables,
-                    mass * 9.81,
-                    Vector3::new(px * r, py * r, -depth * r),
-                    r,
-                )
-            })
-    })
-}
 
 /// The least-norm tensions `U^T (U U^T)^-1 (W z)` for unit directions `u` (the distribution
 /// when no limit is active).
@@ -57,7 +27,7 @@ proptest! {
 
     #[test]
     fn the_state_holds_the_platform_and_the_forward_kinematics_finds_the_pose(
-        (cables, weight, p, r) in robot()
+        (cables, weight, p, r) in sag_robot(0.4)
     ) {
         let model = SagModel::new(&cables, weight).unwrap();
         let pose = match model.inverse_kinematics(&p) {

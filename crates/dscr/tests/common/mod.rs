@@ -261,3 +261,39 @@ pub fn winch_robot() -> impl Strategy<Value = (Robot, Vector3<f64>)> {
             (Robot::new("winches", cables).unwrap(), p)
         })
 }
+
+/// A random robot for the sag model: 3 to 8 exit points around a circle of radius `r` (3 to
+/// 30 m) at heights up to 0.3 r, a pose below them and horizontally within `reach` r of the
+/// centre, the platform's weight (N) of a mass of 0.5 to 30 kg, and per cable a weight of 0 to
+/// 1 N/m and an EA of 1e4 to 1e7 N. Gives the cables, the weight, the pose and `r`.
+pub fn sag_robot(
+    reach: f64,
+) -> impl Strategy<Value = (Vec<dscr::sag::SagCable>, f64, Vector3<f64>, f64)> {
+    (3usize..=8, 3.0..30.0f64, 0.5..30.0f64).prop_flat_map(move |(n, r, mass)| {
+        (
+            proptest::collection::vec((-0.3..0.3f64, 0.0..0.3f64, 0.0..1.0f64, 4.0..7.0f64), n),
+            (-reach..reach, -reach..reach, 0.2..1.0f64),
+            Just((r, mass)),
+        )
+            .prop_map(move |(per_cable, (px, py, depth), (r, mass))| {
+                let cables = per_cable
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &(jitter, height, weight, log_ea))| {
+                        let angle = (k as f64 + jitter) * TAU / n as f64;
+                        dscr::sag::SagCable {
+                            exit: Vector3::new(r * angle.cos(), r * angle.sin(), height * r),
+                            ea: 10f64.powf(log_ea),
+                            weight,
+                        }
+                    })
+                    .collect();
+                (
+                    cables,
+                    mass * 9.81,
+                    Vector3::new(px * r, py * r, -depth * r),
+                    r,
+                )
+            })
+    })
+}
