@@ -87,6 +87,10 @@ class Robot:
         Failing rows are NaN; ``return_errors=True`` returns (L, errors)."""
     def motor_angles(self, P: ArrayLike, *, return_errors: bool = False) -> Any:
         """Motor angles (degrees) at positions P (m); shapes as ``ik``."""
+    def tensions(self, P: ArrayLike, *, return_errors: bool = False) -> Any:
+        """Cable tensions (N) holding the platform at positions P (m), as ``dscr ik --tensions``:
+        ``(T, feasible)``, T (n,) or (N, n), feasible a bool or an (N,) bool array; with
+        ``return_errors=True`` ``(T, feasible, errors)``. Needs ``[platform] mass``."""
     def readings_from_motor_angles(self, M: ArrayLike, *, return_errors: bool = False) -> Any:
         """Length readings (m) from motor angles M (degrees), (n,) or (N, n)."""
     def fk(

@@ -243,6 +243,62 @@ impl PyRobot {
         })
     }
 
+    /// The cable tensions (N) that hold the platform at positions `P` (m), as
+    /// `dscr ik --tensions`: a tuple `(T, feasible)`, `T` of shape (n,) or (N, n) and
+    /// `feasible` a bool or an (N,) bool array (every tension within its cable's
+    /// `min_tension` and `max_tension`). The minimum 2-norm distribution, whose infeasible
+    /// rows are no error (`feasible` False); for cables that sag and stretch the sag model's
+    /// tensions at the end effector, where a position no tensions hold is a NaN row. Needs the
+    /// robot file's `[platform] mass` (else `ValueError`); failures as `ik`, and with
+    /// `return_errors=True` the result is `(T, feasible, errors)`.
+    #[pyo3(signature = (P, *, return_errors = false))]
+    #[allow(non_snake_case)]
+    fn tensions<'py>(
+        &self,
+        py: Python<'py>,
+        P: &Bound<'py, PyAny>,
+        return_errors: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = &self.robot;
+        robot.gravity_force().map_err(|e| value_error(&e))?;
+        let sag = dscr::sag::SagModel::for_robot(robot).map_err(|e| value_error(&e))?;
+        let n = robot.cable_count();
+        let (view, rows, single) = convert::table(py, P, 3, "P")?;
+        let values = view.values()?;
+        // Each row: the n tensions, then 1 or 0 for feasible.
+        let (out, errors) = py.detach(|| {
+            fill_rows(values, 3, n + 1, rows, |p, out| {
+                let (tensions, flag) = out.split_at_mut(n);
+                let position = Vector3::new(p[0], p[1], p[2]);
+                let feasible = robot.model_tensions_into(sag.as_ref(), &position, tensions)?;
+                flag.fill(if feasible { 1.0 } else { 0.0 });
+                Ok(())
+            })
+        });
+        let mut tensions = Vec::with_capacity(rows * n);
+        let mut feasible = Vec::with_capacity(rows);
+        for row in out.chunks_exact(n + 1) {
+            let (t, flag) = row.split_at(n);
+            tensions.extend_from_slice(t);
+            feasible.push(flag.first().is_some_and(|&f| f == 1.0));
+        }
+        let result = finish_rows(py, tensions, n, errors, single, return_errors)?;
+        let feasible: Bound<'py, PyAny> = if single {
+            pyo3::types::PyBool::new(py, feasible.first().copied().unwrap_or(false))
+                .to_owned()
+                .into_any()
+        } else {
+            convert::array1_of(py, feasible)
+        };
+        let parts = if return_errors {
+            let (tensions, errors): (Bound<'py, PyAny>, Bound<'py, PyAny>) = result.extract()?;
+            vec![tensions, feasible, errors]
+        } else {
+            vec![result, feasible]
+        };
+        Ok(pyo3::types::PyTuple::new(py, parts)?.into_any())
+    }
+
     /// Length readings (m) from motor angles `M` (degrees), (n,) or (N, n), through each
     /// cable's spool; shapes and failures as `ik`.
     #[pyo3(signature = (M, *, return_errors = false))]

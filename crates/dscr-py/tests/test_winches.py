@@ -133,3 +133,31 @@ def test_ik_of_sagging_cables_equals_the_cli(cli, poses, tmp_path):
     chords = np.linalg.norm(poses[:, None, :] - robot.anchors[None], axis=2)
     assert np.nanmax(np.abs(L - chords)) > 1e-4
     assert np.nanmedian(np.abs(L - chords)) < 0.01
+
+
+def test_tensions_equal_the_cli(cli, poses, tmp_path):
+    # The statics of a 2 kg platform on straight cables, and the sag model's tensions.
+    straight = dscr.Robot.aras_cam().to_toml() + "\n[platform]\nmass = 2.0\n"
+    far = np.vstack([poses[:20], [[4.5, 0.0, -2.0]]])  # the last: a cable would push
+    for text in (straight, SAGGING):
+        robot = dscr.Robot.from_toml(text)
+        robot_file = tmp_path / "robot.toml"
+        robot_file.write_text(text)
+        stdin = "x,y,z\n" + "".join(",".join(repr(float(v)) for v in p) + "\n" for p in far)
+        rows = run(cli, robot_file, "ik", "--tensions", stdin=stdin)
+        T, feasible = robot.tensions(far)
+        np.testing.assert_array_equal(T, values(rows, ["t1", "t2", "t3", "t4"]))
+        assert list(feasible) == [r["feasible"] == "true" for r in rows]
+        # The tensions hold the weight: straight, along the chords.
+        if text is straight:
+            u = robot.anchors[None] - far[:, None, :]
+            u /= np.linalg.norm(u, axis=2)[..., None]
+            net = (T[..., None] * u).sum(axis=1)
+            np.testing.assert_allclose(net, np.tile([0.0, 0.0, 2.0 * 9.81], (len(far), 1)), atol=1e-9)
+            assert not feasible[-1] and feasible[:-1].all()
+        else:
+            assert np.isnan(T[-1]).all() and not feasible[-1]
+    single, ok = dscr.Robot.from_toml(straight).tensions([0.0, 0.0, -2.0])
+    assert single.shape == (4,) and ok is True
+    with pytest.raises(ValueError, match="platform"):
+        dscr.Robot.aras_cam().tensions([0.0, 0.0, -2.0])

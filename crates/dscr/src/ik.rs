@@ -76,6 +76,38 @@ impl Robot {
         Ok(Some(pose))
     }
 
+    /// The cable tensions (N) that hold the platform at `position` (m), written into
+    /// `tensions` (one per cable), and whether every one is within its cable's limits: with
+    /// `sag` the robot's sag model ([`SagModel::for_robot`](crate::sag::SagModel::for_robot)),
+    /// the tensions at the end effector of its inverse kinematics; otherwise the minimum 2-norm
+    /// distribution ([`Robot::tension_distribution`]), whose infeasible answer is no error.
+    /// What `dscr ik --tensions` and the Python module's `Robot.tensions` give.
+    pub fn model_tensions_into(
+        &self,
+        sag: Option<&crate::sag::SagModel>,
+        position: &Vector3<f64>,
+        tensions: &mut [f64],
+    ) -> Result<bool> {
+        if tensions.len() != self.cable_count() {
+            return Err(Error::CableCount {
+                expected: self.cable_count(),
+                found: tensions.len(),
+            });
+        }
+        match sag {
+            Some(model) => {
+                let pose = model.inverse_kinematics(position)?;
+                tensions.copy_from_slice(pose.tensions());
+                Ok(pose.margin >= 0.0)
+            }
+            None => {
+                let distribution = self.tension_distribution(position)?;
+                tensions.copy_from_slice(distribution.tensions());
+                Ok(distribution.feasible())
+            }
+        }
+    }
+
     /// Motor angles (degrees) at `position` (m), one per cable, through each cable's pulley
     /// and spool model ([`crate::winch`]): the angles whose
     /// [`Robot::readings_from_motor_angles`] are the readings of

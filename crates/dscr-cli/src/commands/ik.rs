@@ -38,6 +38,7 @@ pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
     let added: Vec<&str> = added.iter().map(String::as_str).collect();
     let mut lengths = vec![0.0; n];
     let mut angles = vec![0.0; n];
+    let mut forces = vec![0.0; n];
     csv_table::process(io, &needed, &added, |xyz| {
         let position = Vector3::from_column_slice(xyz);
         let pose = robot
@@ -53,16 +54,10 @@ pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
             cells.extend(angles.iter().map(|&m| number::format(m)));
         }
         if tensions {
-            let (t, feasible) = match &pose {
-                Some(pose) => (pose.tensions().to_vec(), pose.margin >= 0.0),
-                None => {
-                    let d = robot
-                        .tension_distribution(&position)
-                        .map_err(|e| e.to_string())?;
-                    (d.tensions().to_vec(), d.feasible())
-                }
-            };
-            cells.extend(t.iter().map(|&t| number::format(t)));
+            let feasible = robot
+                .model_tensions_into(sag.as_ref(), &position, &mut forces)
+                .map_err(|e| e.to_string())?;
+            cells.extend(forces.iter().map(|&t| number::format(t)));
             cells.push(feasible.to_string());
         }
         Ok(cells)
