@@ -47,7 +47,11 @@ pub struct Io {
 /// The forward-kinematics method and its settings, shared by `fk` and `track`.
 #[derive(Debug, clap::Args)]
 pub struct FkArgs {
-    /// Forward-kinematics method.
+    /// Forward-kinematics method. The first four are the paper's straight cables; sag models
+    /// cables that sag under their weight and stretch under their tension (the elastic
+    /// catenary, docs/methods.md, "Sag and stretch") and needs a robot file with `[platform]
+    /// mass` and the cables' `ea` and `mass_per_length` (or `weight`). On such a robot the
+    /// straight-cable methods flag every row straight-cable-model.
     #[arg(long, short, default_value = "nonlinear", value_parser = method_names())]
     pub method: String,
     /// Anchor-uncertainty radius R (m): the consistency check's allowance on every length
@@ -147,8 +151,12 @@ pub enum Command {
     /// above which it does not look), straight-cable-model (cables run over pulleys and the
     /// method's model is the straight cable's: a closed form whose iteration to the pulley
     /// model did not converge, or geometric, whose region is of straight shells corrected at
-    /// the estimate; the position may be off by up to about the pulley radius)); error. The
-    /// residuals are always against the full model, pulleys included. With --method geometric also volume (m^3) of the intersection
+    /// the estimate; the position may be off by up to about the pulley radius; or any
+    /// straight-cable method on a robot whose cables sag and stretch), other-equilibrium (sag:
+    /// a start 5 % of the span away found another equilibrium for the same readings)); error.
+    /// The residuals are always against the full model, pulleys included; for sag,
+    /// residual_rms is the RMS of the cables' catenary misses (m) and residual_max the largest
+    /// miss or the platform's motion under the force left out of equilibrium (m). With --method geometric also volume (m^3) of the intersection
     /// of the shells, its guaranteed bounding box xmin, xmax, ymin, ymax, zmin, zmax (m), and
     /// max_error, the largest distance from the estimate to the region: the worst-case error
     /// when every anchor is within R (m), and model_error (m; 0 without pulleys): how far the
@@ -173,7 +181,8 @@ pub enum Command {
     /// numbers l1..ln, or an array `lengths`, or numbers m1..mn; the output is the object with x, y, z,
     /// residual_rms, residual_max, condition (null when infinite), iterations, converged and
     /// warnings (a list of codes) added, or an `error` string. Each sample is warm-started
-    /// from the previous solution, with a cold start when that fails or there is none. A bad
+    /// from the previous solution (sag: one Newton solve from there, without the check for
+    /// other equilibria), with a cold start when that fails or there is none. A bad
     /// line gives an output line with the error in its place and the stream goes on; the
     /// command stops at the end of the input, and quietly when the output pipe closes. Memory
     /// stays constant however long it runs. Exit status 1 when some lines failed.

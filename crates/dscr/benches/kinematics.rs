@@ -84,7 +84,10 @@ fn kinematics(c: &mut Criterion) {
     group.throughput(Throughput::Elements(POSES as u64));
     bench_ik(&mut group, &robot, &poses);
     // Geometric takes hundreds of times longer than the others: it has its own group below.
-    for method in Method::ALL.into_iter().filter(|&m| m != Method::Geometric) {
+    for method in Method::STRAIGHT_CABLE
+        .into_iter()
+        .filter(|&m| m != Method::Geometric)
+    {
         let solver = method
             .solver(&robot, FkOptions::for_robot(&robot))
             .expect("every method works on the built-in robot");
@@ -188,7 +191,10 @@ fn geometric(c: &mut Criterion) {
 /// Sag forward kinematics (issue 14: under 20 us per solve) on the built-in robot with a 2 kg
 /// platform and 2 mm steel cable (0.015 kg/m, EA 200 kN), from the straight-cable solution of
 /// the same readings; and the per-cable step of an inverse kinematics with a tension criterion
-/// (one cable hung with a given horizontal force) and the catenary with its Jacobian.
+/// (one cable hung with a given horizontal force) and the catenary with its Jacobian; the
+/// `sag` method as `Method::Sag` solves (`fk-method`: straight start and the equilibrium
+/// check; `fk-method-warm`: from the straight solution, as a tracker starts) and the inverse
+/// kinematics with the tension criterion (`ik`, issue 14: under 20 us).
 fn sag(c: &mut Criterion) {
     use dscr::catenary::{ElasticCatenary, EndForces, Span};
     use dscr::sag::{SagCable, SagModel};
@@ -223,6 +229,49 @@ fn sag(c: &mut Criterion) {
         b.iter(|| {
             for (lengths, start) in &cases {
                 let _ = black_box(model.solve(black_box(lengths), black_box(start)));
+            }
+        });
+    });
+    // The whole method (`Method::Sag`: the straight-cable start, the six extra starts of the
+    // equilibrium check, the diagnostics) on the same robot as a robot file gives it, and the
+    // inverse kinematics with the tension criterion at the poses.
+    let steel = dscr::CableMaterial::default()
+        .with_ea(ea)
+        .and_then(|m| m.with_mass_per_length(0.015))
+        .expect("a valid material");
+    let sagging = Robot::new(
+        "ARAS-CAM on steel",
+        robot
+            .cables()
+            .iter()
+            .map(|c| c.clone().with_material(steel))
+            .collect(),
+    )
+    .expect("a valid robot")
+    .with_platform(dscr::Platform::new(mass).expect("a valid mass"));
+    let method = Method::Sag
+        .solver(&sagging, FkOptions::for_robot(&sagging))
+        .expect("sag works on a sagging robot");
+    group.bench_function("fk-method", |b| {
+        b.iter(|| {
+            for (lengths, _) in &cases {
+                let _ = black_box(method.solve(black_box(lengths)));
+            }
+        });
+    });
+    group.bench_function("fk-method-warm", |b| {
+        b.iter(|| {
+            for (lengths, start) in &cases {
+                let _ = black_box(method.solve_near(black_box(lengths), black_box(start)));
+            }
+        });
+    });
+    let all = poses(&robot);
+    group.throughput(Throughput::Elements(all.len() as u64));
+    group.bench_function("ik", |b| {
+        b.iter(|| {
+            for p in &all {
+                let _ = black_box(model.inverse_kinematics(black_box(p)));
             }
         });
     });

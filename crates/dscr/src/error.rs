@@ -955,6 +955,15 @@ pub enum Error {
         /// The first cable with a pulley, from 1.
         cable: usize,
     },
+    /// The sag forward kinematics ([`crate::fk::Sag`]) asked of a robot whose file does not
+    /// describe sagging cables: `missing` names the keys to add.
+    #[error(
+        "method sag needs {missing} in the robot file (the sag model is the platform's weight held by cables that sag and stretch)"
+    )]
+    SagModelMissing {
+        /// The robot-file keys that are missing.
+        missing: &'static str,
+    },
     /// The sag inverse kinematics did not reach the vertical equilibrium.
     #[error(
         "the sag inverse kinematics at ({}, {}, {}) did not reach the vertical equilibrium in {iterations} iterations ({} N left over)",

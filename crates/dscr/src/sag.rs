@@ -451,6 +451,32 @@ impl SagModel {
         (mean, if weight > 0.0 { weight } else { 1.0 })
     }
 
+    /// A solution's residuals in metres, for the forward-kinematics method
+    /// ([`crate::fk::Sag`]): the RMS over the cables of `|r_i|` (m), the largest component of
+    /// any `r_i` (m), and `|S^-1 r_eq|` (m), how far the force left out of equilibrium would
+    /// move the platform (`S` its stiffness, module docs); `None` where the system has no
+    /// value there.
+    pub(crate) fn residuals_in_metres(
+        &self,
+        lengths: &[f64],
+        solution: &SagSolution,
+    ) -> Option<(f64, f64, f64)> {
+        let state = State {
+            p: solution.position,
+            f: solution.forces,
+        };
+        let mut ev = self.evaluate(lengths, &state)?;
+        let (mut sum, mut largest) = (0.0, 0.0_f64);
+        for r in ev.r.iter_mut().take(self.count) {
+            sum += r.norm_squared();
+            largest = largest.max(r.amax());
+            // Without the span misses, the step is the force residual's alone.
+            *r = Vector2::zeros();
+        }
+        let (dp, _, _) = self.newton_step(&state, &ev)?;
+        Some(((sum / self.count as f64).sqrt(), largest, dp.norm()))
+    }
+
     /// The straight-cable statics start at `position` (module docs): each cable's force on the
     /// end effector (N). Fails when a cable is vertical there.
     pub fn start_forces(

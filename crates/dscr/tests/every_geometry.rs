@@ -322,7 +322,7 @@ fn every_method_finds_the_right_root_or_says_why_on_every_geometry() {
         "| method | poses | within 1 mm | off, flagged | errors | geometric: truth in its bounds | failures |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- |");
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         let mut sum = Tally::default();
         for (_, t) in tallies.iter().filter(|((m, _), _)| *m == method.name()) {
             sum.poses += t.poses;
@@ -359,7 +359,7 @@ fn check_case(case: &Case, tallies: &mut BTreeMap<(&'static str, Family), Tally>
     let span = robot.span();
     let options = FkOptions::for_robot(robot);
     let radius = options.anchor_radius();
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         let tally = tallies.entry((method.name(), case.family)).or_default();
         let solver: Result<Box<dyn ForwardKinematics>, dscr::Error> = match method {
             // The centroid to 1 % of R: this test checks bounds and warnings, not accuracy.
@@ -470,7 +470,7 @@ fn every_method_flags_the_mirror_of_a_vertical_plane() {
     let truth = Vector3::new(0.0, 1.0, -2.0);
     let mirror = Vector3::new(0.0, -1.0, -2.0);
     let lengths = robot.inverse_kinematics(&truth).unwrap();
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         let solver = method.solver(&robot, FkOptions::for_robot(&robot)).unwrap();
         let solution = solver.solve(&lengths).unwrap();
         assert!(

@@ -530,7 +530,7 @@ fn nearly_coplanar_anchors_keep_least_squares_exact_and_stable() {
 #[test]
 fn wrong_length_count_is_a_cable_count_error() {
     let robot = robots::aras_cam();
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         let s = solver(method, &robot);
         for lengths in [&[5.0; 3][..], &[5.0; 5][..], &[][..]] {
             assert_eq!(
@@ -551,7 +551,7 @@ fn invalid_length_names_the_cable() {
     let good = robot
         .inverse_kinematics(&Vector3::new(0.5, -1.0, -2.0))
         .unwrap();
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         let s = solver(method, &robot);
         for cable in 0..4 {
             for bad in [f64::NAN, -0.5, f64::INFINITY, f64::NEG_INFINITY] {
@@ -654,7 +654,7 @@ fn lengths_no_position_has_are_errors_not_nan() {
         other => panic!("nonlinear: {other:?}"),
     }
     // Zero lengths are valid readings that no pose has either.
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         assert!(solver(method, &robot).solve(&[0.0; 4]).is_err(), "{method}");
     }
 }
@@ -927,16 +927,20 @@ fn methods_by_name() {
         ("least-squares", Method::LeastSquares),
         ("nonlinear", Method::Nonlinear),
         ("geometric", Method::Geometric),
+        ("sag", Method::Sag),
     ] {
         assert_eq!(name.parse::<Method>(), Ok(method));
         assert_eq!(method.to_string(), name);
-        assert_eq!(solver(method, &robot).method(), method);
+        if method != Method::Sag {
+            assert_eq!(solver(method, &robot).method(), method);
+        }
     }
-    assert_eq!(Method::ALL.len(), 4);
+    assert_eq!(Method::ALL.len(), 5);
+    assert_eq!(&Method::ALL[..4], &Method::STRAIGHT_CABLE[..]);
     match "newton".parse::<Method>() {
         Err(e @ Error::UnknownMethod { .. }) => assert_eq!(
             e.to_string(),
-            "unknown method `newton`; expected one of: conventional, least-squares, nonlinear, geometric"
+            "unknown method `newton`; expected one of: conventional, least-squares, nonlinear, geometric, sag"
         ),
         other => panic!("{other:?}"),
     }

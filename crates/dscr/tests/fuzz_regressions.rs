@@ -20,7 +20,7 @@ fn out_of_range<T: std::fmt::Debug>(result: dscr::Result<T>) -> bool {
 fn huge_readings_are_out_of_range_for_every_method() {
     let robot = robots::aras_cam();
     for reading in [1e10, 1e200, 1e300, f64::MAX] {
-        for method in Method::ALL {
+        for method in Method::STRAIGHT_CABLE {
             let solver = method
                 .solver(&robot, dscr::fk::FkOptions::for_robot(&robot))
                 .expect("the built-in robot suits every method");

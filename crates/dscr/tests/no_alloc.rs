@@ -101,7 +101,7 @@ fn a_solve_allocates_nothing() {
         let options = FkOptions::for_robot(&robot)
             .with_anchor_radius(0.05)
             .unwrap();
-        for method in Method::ALL {
+        for method in Method::STRAIGHT_CABLE {
             let solver = method.solver(&robot, options).unwrap();
             for lengths in [&readings, &noisy] {
                 let (count, solution) = allocations(|| solver.solve(lengths));
@@ -188,6 +188,52 @@ fn a_sag_solve_allocates_nothing() {
     let (count, hung) = allocations(|| cable.hang_with_horizontal_force(span, 30.0));
     assert_eq!(count, 0);
     assert!(hung.is_ok());
+}
+
+/// The sag inverse kinematics and the `sag` forward-kinematics method (its straight-cable
+/// start, the multi-start check and the diagnostics), cold and warm, allocate nothing.
+#[test]
+fn the_sag_method_and_inverse_kinematics_allocate_nothing() {
+    use dscr::fk::ForwardKinematics;
+    use dscr::sag::SagModel;
+    use dscr::{Cable, CableMaterial, Platform};
+    let steel = CableMaterial::default()
+        .with_ea(200e3)
+        .unwrap()
+        .with_mass_per_length(0.015)
+        .unwrap();
+    let truth = Vector3::new(0.3, -0.4, -3.0);
+    for n in 3..=8 {
+        let cables: Vec<Cable> = robot(n, 0.4)
+            .cables()
+            .iter()
+            .map(|c| {
+                Cable::clone(c)
+                    .with_material(steel)
+                    .with_length_offset(0.01)
+            })
+            .collect();
+        let robot = Robot::new("steel circle", cables)
+            .unwrap()
+            .with_platform(Platform::new(2.0).unwrap());
+        let model = SagModel::for_robot(&robot).unwrap().unwrap();
+        let (count, pose) = allocations(|| model.inverse_kinematics(&truth));
+        assert_eq!(count, 0, "sag inverse kinematics, {n} cables");
+        let pose = pose.unwrap();
+        let solver = Method::Sag
+            .solver(&robot, FkOptions::for_robot(&robot))
+            .unwrap();
+        let (count, solution) = allocations(|| solver.solve(pose.readings()));
+        assert_eq!(count, 0, "sag method, {n} cables");
+        assert!((solution.unwrap().position - truth).norm() < 1e-9);
+        let start = truth + Vector3::new(0.01, 0.02, -0.01);
+        let (count, solution) = allocations(|| solver.solve_near(pose.readings(), &start));
+        assert_eq!(count, 0, "sag method warm, {n} cables");
+        assert!((solution.unwrap().position - truth).norm() < 1e-9);
+        let (count, result) = allocations(|| solver.solve(&pose.readings()[1..]));
+        assert!(result.is_err());
+        assert_eq!(count, 0, "sag method failing, {n} cables");
+    }
 }
 
 #[test]

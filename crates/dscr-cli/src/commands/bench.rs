@@ -98,7 +98,7 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
     });
     results.push(Measurement::new("ik", "ik", n, (ns, solves), robot));
     let options = FkOptions::for_robot(robot);
-    for method in Method::ALL {
+    for method in Method::STRAIGHT_CABLE {
         let solver = match method.solver(robot, options) {
             Ok(solver) => solver,
             // The geometric method needs an anchor radius; a robot without one skips it.
@@ -146,12 +146,13 @@ pub fn run(robot: &dscr::Robot, json: bool, poses: usize, seconds: f64) -> Resul
     }
     tasks::track_task(robot, budget, &mut results)?;
     tasks::statics_task(robot, &truths, budget, &mut results)?;
+    tasks::sag_tasks(robot, &truths, budget, &mut results)?;
     print(&results, json)?;
     Ok(Outcome::Success)
 }
 
 /// Failed solves and the largest position error (m) over all poses.
-fn accuracy(
+pub(super) fn accuracy(
     solver: &dyn ForwardKinematics,
     readings: &[f64],
     truths: &[Vector3<f64>],

@@ -25,6 +25,9 @@ pub(crate) struct CableGeometry {
     pulleys: Vec<Option<Pulley>>,
     /// Whether any cable has a pulley: the straight-cable loops skip the model.
     has_pulleys: bool,
+    /// Whether the robot's cables sag or stretch ([`crate::sag::SagModel::for_robot`]): every
+    /// solution of a straight-cable method carries [`Warning::StraightCableModel`].
+    sagging: bool,
     workspace: Option<Workspace>,
     /// Where the end effector can be, relative to `origin`.
     pub(crate) region: AdmissibleRegion,
@@ -166,6 +169,8 @@ impl CableGeometry {
             offsets: robot.cables().iter().map(|c| c.length_offset).collect(),
             pulleys: robot.cables().iter().map(|c| c.pulley).collect(),
             has_pulleys: robot.has_pulleys(),
+            sagging: robot.platform().is_some()
+                && robot.cables().iter().any(|c| !c.material.is_ideal()),
             workspace: robot.workspace().copied(),
             region: robot.admissible_region().relative_to(&origin),
             span: robot.span(),
@@ -258,6 +263,15 @@ impl CableGeometry {
             pulleys: vec![None; self.pulleys.len()],
             has_pulleys: false,
             ..self.clone()
+        }
+    }
+
+    /// The same geometry for a method that models the sag itself: its solutions do not carry
+    /// [`Warning::StraightCableModel`] for the sag.
+    pub(crate) fn modelling_sag(self) -> Self {
+        Self {
+            sagging: false,
+            ..self
         }
     }
 
@@ -559,7 +573,8 @@ impl CableGeometry {
                 .with_if(Warning::InconsistentLengths, e.max_abs > limit)
                 .with_if(Warning::OutsideWorkspace, outside)
                 .with_if(Warning::AboveAnchors, above)
-                .with_if(Warning::NotConverged, !converged),
+                .with_if(Warning::NotConverged, !converged)
+                .with_if(Warning::StraightCableModel, self.sagging),
             region: None,
         })
     }

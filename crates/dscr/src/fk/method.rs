@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::fk::options::FkOptions;
 use crate::fk::solution::FkSolution;
-use crate::fk::{Conventional, Geometric, LeastSquares, Nonlinear};
+use crate::fk::{Conventional, Geometric, LeastSquares, Nonlinear, Sag};
 use crate::robot::Robot;
 
 /// Forward kinematics: end-effector position from cable-length readings.
@@ -122,18 +122,31 @@ pub enum Method {
     Nonlinear,
     /// [`Geometric`]: centroid of the intersection of the cables' shells (Section IV-B).
     Geometric,
+    /// [`Sag`]: cables that sag and stretch (the elastic catenary), for a robot with a
+    /// platform and cable materials.
+    Sag,
 }
 
 impl Method {
     /// Every method, in the order of the paper and the CLI's help.
-    pub const ALL: [Method; 4] = [
+    pub const ALL: [Method; 5] = [
+        Method::Conventional,
+        Method::LeastSquares,
+        Method::Nonlinear,
+        Method::Geometric,
+        Method::Sag,
+    ];
+
+    /// The methods of the straight-cable model (the paper's), which every robot allows:
+    /// [`Method::ALL`] without [`Method::Sag`], which needs a platform and cable materials.
+    pub const STRAIGHT_CABLE: [Method; 4] = [
         Method::Conventional,
         Method::LeastSquares,
         Method::Nonlinear,
         Method::Geometric,
     ];
 
-    const NAMES: &'static str = "conventional, least-squares, nonlinear, geometric";
+    const NAMES: &'static str = "conventional, least-squares, nonlinear, geometric, sag";
 
     /// The method's name in the CLI and in reports.
     pub fn name(self) -> &'static str {
@@ -142,13 +155,17 @@ impl Method {
             Method::LeastSquares => "least-squares",
             Method::Nonlinear => "nonlinear",
             Method::Geometric => "geometric",
+            Method::Sag => "sag",
         }
     }
 
     /// A solver of this method for `robot`: the only place a solver is made from a
     /// [`Method`]. The geometric method takes its tolerance and home correction from
     /// `options`, and a home pose it cannot map fails here
-    /// ([`Error::EmptyHomeIntersection`]) rather than at every solve.
+    /// ([`Error::EmptyHomeIntersection`]) rather than at every solve. The sag method needs
+    /// a robot with a platform and cable materials ([`Error::SagModelMissing`]); on such a
+    /// robot the straight-cable methods' solutions carry
+    /// [`Warning::StraightCableModel`](crate::fk::Warning::StraightCableModel).
     ///
     /// # Example
     ///
@@ -172,6 +189,7 @@ impl Method {
                 solver.home_offset()?;
                 Box::new(solver)
             }
+            Method::Sag => Box::new(Sag::with_options(robot, options)?),
         })
     }
 }

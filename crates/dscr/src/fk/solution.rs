@@ -51,11 +51,22 @@ pub enum Warning {
     /// straight shells whose lengths are corrected at the estimate, and the pulley model's
     /// region lies between the straight shells' regions with `R -+`
     /// [`FeasibleRegion::model_error`].
+    ///
+    /// The straight-cable methods also carry it on every solution for a robot whose cables
+    /// sag or stretch (a `[platform]` and cable materials: [`crate::sag::SagModel::for_robot`]):
+    /// they ignore the sag and the stretch, which move the end effector by millimetres to
+    /// centimetres on a laboratory robot; `sag` ([`Sag`](crate::fk::Sag)) models them.
     StraightCableModel,
+    /// `sag` only: the sag forward kinematics, started again from six points a distance away
+    /// ([`Sag`](crate::fk::Sag)), found another equilibrium for the same readings (sagging
+    /// cables can hold the platform at several positions with the same unstrained lengths).
+    /// The position is the one reached from the straight-cable estimate; the other may be
+    /// the true one.
+    OtherEquilibrium,
 }
 
 impl Warning {
-    const ALL: [Warning; 8] = [
+    const ALL: [Warning; 9] = [
         Warning::NearSingular,
         Warning::InconsistentLengths,
         Warning::OutsideWorkspace,
@@ -64,6 +75,7 @@ impl Warning {
         Warning::AboveAnchors,
         Warning::TruncatedRegion,
         Warning::StraightCableModel,
+        Warning::OtherEquilibrium,
     ];
 
     /// Short machine-readable code, as in the CLI's `warning` column.
@@ -77,10 +89,11 @@ impl Warning {
             Warning::AboveAnchors => "above-anchors",
             Warning::TruncatedRegion => "truncated-region",
             Warning::StraightCableModel => "straight-cable-model",
+            Warning::OtherEquilibrium => "other-equilibrium",
         }
     }
 
-    fn bit(self) -> u8 {
+    fn bit(self) -> u16 {
         1 << (self as u8)
     }
 }
@@ -106,7 +119,7 @@ impl Serialize for Warnings {
 
 /// A set of [`Warning`]s, stored without allocation; serialises as the list of their codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Warnings(u8);
+pub struct Warnings(u16);
 
 impl Warnings {
     /// No warning.

@@ -79,8 +79,18 @@ impl SagPose {
 }
 
 impl SagModel {
-    /// The unstrained lengths and end forces that hold the platform at `position` (m), with the
-    /// tension criterion of the [module docs](self); allocates nothing.
+    /// The unstrained lengths and end forces that hold the platform at `position` (m), with a
+    /// tension criterion; allocates nothing.
+    ///
+    /// A pose gives 3 equations (the equilibrium) for the cables' states, each cable spanning
+    /// its fixed `(x_i, h_i)` being one curve of end forces with its unstrained length, so
+    /// `n - 3` choices remain. The criterion: (1) the minimum 2-norm tensions `t_i` within the
+    /// limits ([`crate::statics`]) along the chords that hold the platform and half of each
+    /// cable's weight (`W + sum_i w_i |A_i - P| / 2`), whose horizontal parts
+    /// `H0_i = t_i x_i / |A_i - P|` are in horizontal equilibrium; (2) the horizontal forces
+    /// `H_i = s H0_i`, in horizontal equilibrium for any scale `s`, with `s` the root of the
+    /// vertical equilibrium `sum_i V_i(s H0_i) = W` (Newton on `s` from 1). Weightless cables
+    /// give `s = 1`: the straight statics with Hooke's law. It is continuous in the pose.
     ///
     /// Fails where no tensions within the limits hold the platform
     /// ([`Error::NoTensionDistribution`], naming the cables that would go slack or over),

@@ -278,3 +278,71 @@ pub(super) fn statics_task<'a>(
     });
     Ok(())
 }
+
+/// The sag model's inverse kinematics (the tension criterion) and forward kinematics
+/// (`--method sag`, with its multi-start check) at the random poses, on the robot's own sag
+/// model or, for a robot without one, on its anchors with a 2 kg platform on 2 mm steel cable
+/// (0.015 kg/m, EA 200 kN). `failures` counts the poses without readings (a cable would go
+/// slack) for ik, and the solves that fail or miss their pose for fk; `max_error_m` is fk's
+/// largest distance from the pose.
+pub(super) fn sag_tasks<'a>(
+    robot: &'a dscr::Robot,
+    poses: &[Vector3<f64>],
+    budget: Duration,
+    results: &mut Vec<Measurement<'a>>,
+) -> Result<()> {
+    use dscr::sag::SagModel;
+    use dscr::{CableMaterial, Platform};
+    let sagging = match SagModel::for_robot(robot)? {
+        Some(_) => robot.clone(),
+        None => {
+            let steel = CableMaterial::default()
+                .with_ea(200e3)?
+                .with_mass_per_length(0.015)?;
+            let cables = robot
+                .cables()
+                .iter()
+                .map(|c| c.clone().with_material(steel))
+                .collect();
+            dscr::Robot::new(robot.name(), cables)?.with_platform(
+                robot
+                    .platform()
+                    .copied()
+                    .map_or_else(|| Platform::new(2.0), Ok)?,
+            )
+        }
+    };
+    let Some(model) = SagModel::for_robot(&sagging)? else {
+        bail!("the sag bench's robot has no sag model");
+    };
+    let n = robot.cable_count();
+    let mut held = Vec::new();
+    let mut readings = Vec::new();
+    for p in poses {
+        if let Ok(pose) = model.inverse_kinematics(p) {
+            held.push(*p);
+            readings.extend_from_slice(pose.readings());
+        }
+    }
+    if held.is_empty() {
+        bail!("no random pose of the workspace has sag readings");
+    }
+    let timing = repeat(budget, poses.len(), |k| {
+        let _ = black_box(model.inverse_kinematics(black_box(&poses[k])));
+    });
+    results.push(Measurement {
+        failures: (poses.len() - held.len()) as u64,
+        ..Measurement::new("sag-ik", "tension-criterion", n, timing, robot)
+    });
+    let solver = Method::Sag.solver(&sagging, FkOptions::for_robot(&sagging))?;
+    let (failures, max_error) = super::accuracy(solver.as_ref(), &readings, &held, n);
+    let timing = repeat(budget, held.len(), |k| {
+        let _ = black_box(solver.solve(black_box(&readings[k * n..(k + 1) * n])));
+    });
+    results.push(Measurement {
+        failures,
+        max_error_m: max_error,
+        ..Measurement::new("sag-fk", "sag", n, timing, robot)
+    });
+    Ok(())
+}
