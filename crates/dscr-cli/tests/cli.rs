@@ -308,6 +308,8 @@ fn bench_json_reports_every_task() {
         ("calibrate", "schur"),
         ("track", "nonlinear"),
         ("statics", "min-2-norm"),
+        ("sag-ik", "tension-criterion"),
+        ("sag-fk", "sag"),
     ]
     .iter()
     .map(|(t, m)| (t.to_string(), m.to_string()))
@@ -329,6 +331,12 @@ fn bench_json_reports_every_task() {
     // The built-in robot holds a 2 kg platform at every pose of its workspace.
     assert_eq!(lines[15]["n"], 4);
     assert_eq!(lines[15]["failures"], 0);
+    // On steel cable too every pose has sag readings, and the sag method recovers it.
+    for v in &lines[16..18] {
+        assert_eq!(v["n"], 4);
+        assert_eq!(v["failures"], 0, "{v}");
+        assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 1e-9), "{v}");
+    }
     let track = &lines[14];
     assert_eq!(track["failures"], 0);
     assert!(
