@@ -195,3 +195,66 @@ fn sag_refuses_bad_readings_naming_the_cable() {
         Err(Error::InvalidCableLength { cable: 2, .. })
     ));
 }
+
+/// On the built-in robot with a 2 kg camera on 2 mm steel cable, every pose of a grid over its
+/// workspace box is recovered to round-off from its sag readings, without another
+/// equilibrium from the six extra starts, and the straight cables are 0.1 mm to a few cm off.
+#[test]
+fn the_steel_camera_robot_is_recovered_over_its_workspace() {
+    let steel = CableMaterial::default()
+        .with_ea(2e5)
+        .unwrap()
+        .with_mass_per_length(0.015)
+        .unwrap();
+    let builtin = dscr::robots::aras_cam();
+    let robot = Robot::new(
+        "steel",
+        builtin
+            .cables()
+            .iter()
+            .map(|c| c.clone().with_material(steel))
+            .collect(),
+    )
+    .unwrap()
+    .with_platform(Platform::new(2.0).unwrap());
+    let model = SagModel::for_robot(&robot).unwrap().unwrap();
+    let options = FkOptions::for_robot(&robot);
+    let sag = Method::Sag.solver(&robot, options).unwrap();
+    let straight = Method::Nonlinear.solver(&robot, options).unwrap();
+    let w = builtin.workspace_or_default();
+    let mut poses = 0;
+    let mut offs: Vec<(f64, Vector3<f64>)> = Vec::new();
+    for i in 0..=8 {
+        for j in 0..=6 {
+            for k in 0..=4 {
+                let t = Vector3::new(i as f64 / 8.0, j as f64 / 6.0, k as f64 / 4.0);
+                let p = w.min + (w.max - w.min).component_mul(&t);
+                let Ok(pose) = model.inverse_kinematics(&p) else {
+                    continue;
+                };
+                poses += 1;
+                let solution = sag.solve(pose.readings()).unwrap();
+                assert!((solution.position - p).norm() < 1e-9, "{p}: {solution:?}");
+                assert!(
+                    !solution.warnings.contains(Warning::OtherEquilibrium),
+                    "{p}: {solution:?}"
+                );
+                if let Ok(s) = straight.solve(pose.readings()) {
+                    offs.push(((s.position - p).norm(), p));
+                }
+            }
+        }
+    }
+    assert!(poses > 250, "{poses} poses");
+    offs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let quantile = |q: f64| offs[((offs.len() - 1) as f64 * q) as usize];
+    eprintln!(
+        "{poses} poses, straight-cable error: min {:?}, median {:?}, p90 {:?}, max {:?}",
+        quantile(0.0),
+        quantile(0.5),
+        quantile(0.9),
+        quantile(1.0)
+    );
+    assert!(quantile(0.0).0 > 1e-4);
+    assert!(quantile(1.0).0 < 0.5);
+}
