@@ -71,6 +71,10 @@ pub struct FkArgs {
         allow_negative_numbers = true
     )]
     pub condition_limit: f64,
+    /// sag: solve each row again from six starts 5 % of the robot's span away and flag
+    /// other-equilibrium when one ends at another equilibrium (about ten times the time).
+    #[arg(long)]
+    pub check_equilibria: bool,
     #[command(flatten)]
     pub geometric: GeometricArgs,
 }
@@ -152,8 +156,9 @@ pub enum Command {
     /// method's model is the straight cable's: a closed form whose iteration to the pulley
     /// model did not converge, or geometric, whose region is of straight shells corrected at
     /// the estimate; the position may be off by up to about the pulley radius; or any
-    /// straight-cable method on a robot whose cables sag and stretch), other-equilibrium (sag:
-    /// a start 5 % of the span away found another equilibrium for the same readings)); error.
+    /// straight-cable method on a robot whose cables sag and stretch), other-equilibrium (sag
+    /// with --check-equilibria: a start 5 % of the span away found another equilibrium for
+    /// the same readings)); error.
     /// The residuals are always against the full model, pulleys included; for sag,
     /// residual_rms is the RMS of the cables' catenary misses (m) and residual_max the largest
     /// miss or the platform's motion under the force left out of equilibrium (m). With --method geometric also volume (m^3) of the intersection
@@ -181,8 +186,8 @@ pub enum Command {
     /// numbers l1..ln, or an array `lengths`, or numbers m1..mn; the output is the object with x, y, z,
     /// residual_rms, residual_max, condition (null when infinite), iterations, converged and
     /// warnings (a list of codes) added, or an `error` string. Each sample is warm-started
-    /// from the previous solution (sag: one Newton solve from there, without the check for
-    /// other equilibria), with a cold start when that fails or there is none. A bad
+    /// from the previous solution (sag: one Newton solve from there, without
+    /// --check-equilibria), with a cold start when that fails or there is none. A bad
     /// line gives an output line with the error in its place and the stream goes on; the
     /// command stops at the end of the input, and quietly when the output pipe closes. Memory
     /// stays constant however long it runs. Exit status 1 when some lines failed.

@@ -310,6 +310,7 @@ fn bench_json_reports_every_task() {
         ("statics", "min-2-norm"),
         ("sag-ik", "tension-criterion"),
         ("sag-fk", "sag"),
+        ("sag-fk-checked", "sag"),
     ]
     .iter()
     .map(|(t, m)| (t.to_string(), m.to_string()))
@@ -332,7 +333,7 @@ fn bench_json_reports_every_task() {
     assert_eq!(lines[15]["n"], 4);
     assert_eq!(lines[15]["failures"], 0);
     // On steel cable too every pose has sag readings, and the sag method recovers it.
-    for v in &lines[16..18] {
+    for v in &lines[16..19] {
         assert_eq!(v["n"], 4);
         assert_eq!(v["failures"], 0, "{v}");
         assert!(v["max_error_m"].as_f64().is_some_and(|e| e < 1e-9), "{v}");

@@ -112,6 +112,31 @@ fn ik_then_fk_method_sag_comes_back_to_the_positions() {
         assert_eq!(row[column(&header, "warning")], "", "{row:?}");
         assert_eq!(row[column(&header, "error")], "");
     }
+    // The check for other equilibria finds none there, and counts its extra starts' steps.
+    let out = run(
+        &[
+            "--robot",
+            &robot,
+            "fk",
+            "--method",
+            "sag",
+            "--check-equilibria",
+        ],
+        &csv,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (checked_header, checked) = table(&stdout(&out));
+    for (row, plain) in checked.iter().zip(&rows) {
+        assert_eq!(row[column(&checked_header, "warning")], "", "{row:?}");
+        assert_eq!(
+            row[column(&checked_header, "x")],
+            plain[column(&header, "x")]
+        );
+        assert!(
+            value(&checked_header, row, "iterations") > value(&header, plain, "iterations"),
+            "{row:?}"
+        );
+    }
     // The straight cables on the same readings miss by millimetres and say why.
     let out = run(&["--robot", &robot, "fk", "--method", "nonlinear"], &csv);
     assert!(out.status.success(), "{}", stderr(&out));

@@ -197,8 +197,8 @@ fn sag_refuses_bad_readings_naming_the_cable() {
 }
 
 /// On the built-in robot with a 2 kg camera on 2 mm steel cable, every pose of a grid over its
-/// workspace box is recovered to round-off from its sag readings, without another
-/// equilibrium from the six extra starts, and the straight cables are 0.1 mm to a few cm off.
+/// workspace box is recovered to round-off from its sag readings, and the check for other
+/// equilibria (six extra starts) finds none, and the straight cables are 0.1 mm to a few cm off.
 #[test]
 fn the_steel_camera_robot_is_recovered_over_its_workspace() {
     let steel = CableMaterial::default()
@@ -219,7 +219,9 @@ fn the_steel_camera_robot_is_recovered_over_its_workspace() {
     .with_platform(Platform::new(2.0).unwrap());
     let model = SagModel::for_robot(&robot).unwrap().unwrap();
     let options = FkOptions::for_robot(&robot);
-    let sag = Method::Sag.solver(&robot, options).unwrap();
+    let sag = Method::Sag
+        .solver(&robot, options.with_equilibrium_check(true))
+        .unwrap();
     let straight = Method::Nonlinear.solver(&robot, options).unwrap();
     let w = builtin.workspace_or_default();
     let mut poses = 0;

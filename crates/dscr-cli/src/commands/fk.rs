@@ -42,7 +42,9 @@ impl Settings {
         }
         Ok(Self {
             method: args.method.parse()?,
-            options: options.with_home_correction(!args.geometric.no_home_correction),
+            options: options
+                .with_home_correction(!args.geometric.no_home_correction)
+                .with_equilibrium_check(args.check_equilibria),
             anchor_radius: args.anchor_radius,
         })
     }

@@ -42,6 +42,7 @@ pub struct FkOptions {
     max_iterations: u32,
     tolerance: Option<f64>,
     home_correction: bool,
+    equilibrium_check: bool,
 }
 
 impl FkOptions {
@@ -55,6 +56,7 @@ impl FkOptions {
             max_iterations: DEFAULT_MAX_ITERATIONS,
             tolerance: None,
             home_correction: true,
+            equilibrium_check: false,
         }
     }
 
@@ -90,6 +92,15 @@ impl FkOptions {
     /// default.
     pub fn with_home_correction(mut self, on: bool) -> Self {
         self.home_correction = on;
+        self
+    }
+
+    /// `sag` only: whether each cold solve is repeated from six starts
+    /// [`SAG_CHECK_SPREAD`](crate::fk::SAG_CHECK_SPREAD) of the robot's span away, to flag
+    /// [`OtherEquilibrium`](crate::fk::Warning::OtherEquilibrium) when one of them ends at
+    /// another equilibrium; off by default (it costs about ten times the solve).
+    pub fn with_equilibrium_check(mut self, on: bool) -> Self {
+        self.equilibrium_check = on;
         self
     }
 
@@ -134,6 +145,11 @@ impl FkOptions {
     /// default.
     pub fn tolerance(&self) -> Option<f64> {
         self.tolerance
+    }
+
+    /// Whether `sag` checks for other equilibria ([`FkOptions::with_equilibrium_check`]).
+    pub fn equilibrium_check(&self) -> bool {
+        self.equilibrium_check
     }
 
     /// Whether the geometric method adds the home correction.

@@ -24,13 +24,17 @@ pub const SAG_CHECK_SPREAD: f64 = 0.05;
 /// A solve subtracts each cable's `length_offset` from its reading (the encoder reads the
 /// unstrained length plus the offset), starts from the straight-cable [`Nonlinear`] solution
 /// of the same readings (millimetres to centimetres from the sagging pose; its position is
-/// used even when it warns, its best fit when it finds the readings inconsistent, and the
-/// centre of the workspace box, [`Robot::workspace_or_default`], when it fails), and solves
-/// by [`SagModel::solve_checked`]: Newton's method from there, and again from six starts
-/// [`SAG_CHECK_SPREAD`] of the span away along each axis, which flags
-/// [`Warning::OtherEquilibrium`] when one of them ends at another equilibrium. The position
-/// is the equilibrium reached from the straight-cable estimate (or, when that solve does not
-/// converge, from the first extra start that does).
+/// used whatever its residuals: its consistency check is off for the start), and solves the
+/// sag system by Newton's method from there ([`SagModel::solve`], about 3 steps on the
+/// built-in robot with steel cable); when that fails or does not converge, it solves again
+/// from the centre of the workspace box ([`Robot::workspace_or_default`]).
+///
+/// With [`FkOptions::with_equilibrium_check`] each solve is [`SagModel::solve_checked`]
+/// instead: again from six starts [`SAG_CHECK_SPREAD`] of the span away along each axis,
+/// which flags [`Warning::OtherEquilibrium`] when one of them ends at another equilibrium.
+/// The position is still the equilibrium reached from the straight-cable estimate. The check
+/// is off by default because it costs about ten times the solve (the extra starts take about
+/// 8 Newton steps each), which would put the method over its 20 us budget.
 ///
 /// The solution's numbers:
 ///
@@ -43,10 +47,9 @@ pub const SAG_CHECK_SPREAD: f64 = 0.05;
 ///   round-off for exact readings;
 /// - `condition`: that of the straight Jacobian (the unit vectors from the end effector to
 ///   the exit points, the chords) at the solution, as for the straight-cable methods, so that
-///   [`FkOptions::condition_limit`] means the same; the sag itself makes the pose better
-///   conditioned, not worse;
-/// - `iterations`: Newton steps over all seven starts; `converged`: the first solve's (or
-///   the extra start's that gave the position).
+///   [`FkOptions::condition_limit`] means the same;
+/// - `iterations`: Newton steps (over all seven starts with the check); `converged`: whether
+///   the solve that gave the position met its tolerance.
 ///
 /// A solve allocates nothing. [`ForwardKinematics::solve_near`] starts from the given
 /// position alone (one Newton solve, no check of other equilibria: a stream's previous pose
@@ -86,8 +89,8 @@ pub struct Sag {
     geometry: CableGeometry,
     /// Where a solve starts when the straight-cable solver finds nothing (m).
     fallback: Vector3<f64>,
-    /// Distance of the extra starts (m).
-    spread: f64,
+    /// Distance of the extra starts (m) when other equilibria are looked for.
+    spread: Option<f64>,
 }
 
 impl Sag {
@@ -114,12 +117,18 @@ impl Sag {
             },
         })?;
         let sag_options = SagOptions::default().with_max_iterations(options.max_iterations())?;
+        // The straight cables miss sagging readings by up to centimetres, more than a
+        // straight-cable consistency check allows: the start takes their best admissible fit
+        // whatever its residuals.
+        let lenient = options.with_length_tolerance(robot.span())?;
         Ok(Self {
             model: model.with_options(sag_options),
-            straight: Nonlinear::with_options(robot, options)?,
+            straight: Nonlinear::with_options(robot, lenient)?,
             geometry: CableGeometry::new(robot, options).modelling_sag(),
             fallback: robot.workspace_or_default().centre(),
-            spread: SAG_CHECK_SPREAD * robot.span(),
+            spread: options
+                .equilibrium_check()
+                .then_some(SAG_CHECK_SPREAD * robot.span()),
         })
     }
 
@@ -149,6 +158,14 @@ impl Sag {
             }
         }
         Ok(lengths)
+    }
+
+    /// The sag solve from `start` (m), with the check for other equilibria when it is on.
+    fn solve_from(&self, lengths: &[f64], start: &Vector3<f64>) -> Result<SagSolution> {
+        match self.spread {
+            Some(spread) => self.model.solve_checked(lengths, start, spread),
+            None => self.model.solve(lengths, start),
+        }
     }
 
     /// The straight-cable start for `readings` (module docs).
@@ -200,14 +217,17 @@ impl ForwardKinematics for Sag {
     fn solve(&self, readings: &[f64]) -> Result<FkSolution> {
         let lengths = self.unstrained(readings)?;
         let lengths = lengths.get(..readings.len()).unwrap_or(&[]);
-        let start = self.start(readings);
-        let solution = self
-            .model
-            .solve_checked(lengths, &start, self.spread)
-            .or_else(|_| {
-                self.model
-                    .solve_checked(lengths, &self.fallback, self.spread)
-            })?;
+        let first = self.solve_from(lengths, &self.start(readings));
+        if let Ok(solution) = &first
+            && solution.converged
+        {
+            return self.finish(readings, lengths, solution);
+        }
+        let solution = match (first, self.solve_from(lengths, &self.fallback)) {
+            (_, Ok(second)) if second.converged => second,
+            (Ok(first), _) | (Err(_), Ok(first)) => first,
+            (Err(e), Err(_)) => return Err(e),
+        };
         self.finish(readings, lengths, &solution)
     }
 

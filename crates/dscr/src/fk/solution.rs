@@ -198,9 +198,12 @@ pub struct FkSolution {
     pub position: Vector3<f64>,
     /// RMS over all cables of the length residual `l_i(P) - l_i` (m; `l_i(P)` the cable's
     /// model length, `|P - A_i|` for a straight cable, over the pulley with one), with the nominal
-    /// anchors and the offset-corrected lengths.
+    /// anchors and the offset-corrected lengths. For `sag` ([`Sag`](crate::fk::Sag)): the RMS
+    /// over the cables of the distance by which each catenary misses the end effector (m).
     pub residual_rms: f64,
-    /// Largest absolute length residual over all cables (m).
+    /// Largest absolute length residual over all cables (m). For `sag`: the largest span
+    /// miss, or how far the force left out of equilibrium would move the platform (m),
+    /// whichever is larger.
     pub residual_max: f64,
     /// Condition number (no unit) of the matrix `J` of unit cable directions of the cables the method
     /// used, at `position`: how much length errors can grow into position errors. It is

@@ -280,7 +280,7 @@ pub(super) fn statics_task<'a>(
 }
 
 /// The sag model's inverse kinematics (the tension criterion) and forward kinematics
-/// (`--method sag`, with its multi-start check) at the random poses, on the robot's own sag
+/// (`--method sag`, and with its check for other equilibria, `sag-fk-checked`) at the random poses, on the robot's own sag
 /// model or, for a robot without one, on its anchors with a 2 kg platform on 2 mm steel cable
 /// (0.015 kg/m, EA 200 kN). `failures` counts the poses without readings (a cable would go
 /// slack) for ik, and the solves that fail or miss their pose for fk; `max_error_m` is fk's
@@ -334,15 +334,18 @@ pub(super) fn sag_tasks<'a>(
         failures: (poses.len() - held.len()) as u64,
         ..Measurement::new("sag-ik", "tension-criterion", n, timing, robot)
     });
-    let solver = Method::Sag.solver(&sagging, FkOptions::for_robot(&sagging))?;
-    let (failures, max_error) = super::accuracy(solver.as_ref(), &readings, &held, n);
-    let timing = repeat(budget, held.len(), |k| {
-        let _ = black_box(solver.solve(black_box(&readings[k * n..(k + 1) * n])));
-    });
-    results.push(Measurement {
-        failures,
-        max_error_m: max_error,
-        ..Measurement::new("sag-fk", "sag", n, timing, robot)
-    });
+    let options = FkOptions::for_robot(&sagging);
+    for (task, check) in [("sag-fk", false), ("sag-fk-checked", true)] {
+        let solver = Method::Sag.solver(&sagging, options.with_equilibrium_check(check))?;
+        let (failures, max_error) = super::accuracy(solver.as_ref(), &readings, &held, n);
+        let timing = repeat(budget, held.len(), |k| {
+            let _ = black_box(solver.solve(black_box(&readings[k * n..(k + 1) * n])));
+        });
+        results.push(Measurement {
+            failures,
+            max_error_m: max_error,
+            ..Measurement::new(task, "sag", n, timing, robot)
+        });
+    }
     Ok(())
 }
