@@ -72,7 +72,7 @@ pub struct FkArgs {
     )]
     pub condition_limit: f64,
     /// sag: solve each row again from six starts 5 % of the robot's span away and flag
-    /// other-equilibrium when one ends at another equilibrium (about ten times the time).
+    /// other-equilibrium when one ends at another equilibrium (about eight times the time).
     #[arg(long)]
     pub check_equilibria: bool,
     #[command(flatten)]

@@ -98,7 +98,7 @@ impl FkOptions {
     /// `sag` only: whether each cold solve is repeated from six starts
     /// [`SAG_CHECK_SPREAD`](crate::fk::SAG_CHECK_SPREAD) of the robot's span away, to flag
     /// [`OtherEquilibrium`](crate::fk::Warning::OtherEquilibrium) when one of them ends at
-    /// another equilibrium; off by default (it costs about ten times the solve).
+    /// another equilibrium; off by default (it costs about eight times the solve).
     pub fn with_equilibrium_check(mut self, on: bool) -> Self {
         self.equilibrium_check = on;
         self

@@ -33,7 +33,7 @@ pub const SAG_CHECK_SPREAD: f64 = 0.05;
 /// instead: again from six starts [`SAG_CHECK_SPREAD`] of the span away along each axis,
 /// which flags [`Warning::OtherEquilibrium`] when one of them ends at another equilibrium.
 /// The position is still the equilibrium reached from the straight-cable estimate. The check
-/// is off by default because it costs about ten times the solve (the extra starts take about
+/// is off by default because it costs about eight times the solve (the extra starts take about
 /// 8 Newton steps each), which would put the method over its 20 us budget.
 ///
 /// The solution's numbers:
