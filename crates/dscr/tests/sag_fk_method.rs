@@ -260,3 +260,45 @@ fn the_steel_camera_robot_is_recovered_over_its_workspace() {
     assert!(quantile(0.0).0 > 1e-4);
     assert!(quantile(1.0).0 < 0.5);
 }
+
+/// Regression (13 of `dscr bench`'s 10,000 poses): near the workspace's low-tension corners the
+/// straight cables miss the sag readings by more than their consistency limit (1 cm), the
+/// straight `nonlinear` rejects them, and the sag solve had started from its far best fit and
+/// not converged. The start now takes the straight cables' fit whatever its residuals.
+#[test]
+fn readings_the_straight_cables_call_inconsistent_are_solved() {
+    let steel = CableMaterial::default()
+        .with_ea(2e5)
+        .unwrap()
+        .with_mass_per_length(0.015)
+        .unwrap();
+    let robot = Robot::new(
+        "steel",
+        dscr::robots::aras_cam()
+            .cables()
+            .iter()
+            .map(|c| c.clone().with_material(steel))
+            .collect(),
+    )
+    .unwrap()
+    .with_platform(Platform::new(2.0).unwrap());
+    let model = SagModel::for_robot(&robot).unwrap().unwrap();
+    let options = FkOptions::for_robot(&robot);
+    for p in [
+        Vector3::new(2.444096910092064, 1.877363246489625, -2.7293261186996114),
+        Vector3::new(2.5248161992969376, -2.2484830356935026, -2.6229666570757346),
+    ] {
+        let pose = model.inverse_kinematics(&p).unwrap();
+        assert!(matches!(
+            Method::Nonlinear
+                .solver(&robot, options)
+                .unwrap()
+                .solve(pose.readings()),
+            Err(Error::InconsistentLengths { .. })
+        ));
+        let solution = Sag::new(&robot).unwrap().solve(pose.readings()).unwrap();
+        assert!(solution.converged, "{solution:?}");
+        assert!((solution.position - p).norm() < 1e-9, "{solution:?}");
+        assert!(solution.iterations < 10, "{solution:?}");
+    }
+}
