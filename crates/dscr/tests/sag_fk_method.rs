@@ -82,6 +82,14 @@ proptest! {
         prop_assert!(solution.residual_max <= 1e-10 * r, "{solution:?}");
         prop_assert!(!solution.warnings.contains(Warning::StraightCableModel));
         prop_assert!(!solution.warnings.contains(Warning::NotConverged));
+        // The check for other equilibria keeps the position it reached first.
+        let checked = Method::Sag
+            .solver(&robot, options.with_equilibrium_check(true))
+            .unwrap()
+            .solve(readings)
+            .unwrap();
+        prop_assert!((checked.position - p).norm() <= 1e-9 * r, "{checked:?}");
+        prop_assert!(checked.iterations >= solution.iterations);
         // Warm from a point 1 % of the size away, as a tracker starts.
         let near = sag.solve_near(readings, &(p + Vector3::new(0.01, -0.01, 0.01) * r)).unwrap();
         prop_assert!((near.position - p).norm() <= 1e-9 * r, "{near:?}");
