@@ -420,3 +420,24 @@ fn a_sensitivity_map_of_a_robot_with_pulleys_includes_the_pulley_radii() {
         "{got} vs {expected}"
     );
 }
+
+#[test]
+fn bench_runs_on_a_robot_with_pulleys_without_the_sag_lines() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = write(dir.path(), "winches.toml", &example_robot_file());
+    let out = on(&robot, &["bench", "--json", "--seconds", "0.01"], "");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let tasks: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect();
+    assert!(tasks.iter().any(|t| t["method"] == "nonlinear"), "{text}");
+    // The sag model takes no pulleys: no sag lines, and no failure for it.
+    assert!(
+        tasks
+            .iter()
+            .all(|t| !t["task"].as_str().unwrap_or("").starts_with("sag")),
+        "{text}"
+    );
+}

@@ -282,7 +282,8 @@ pub(super) fn statics_task<'a>(
 /// The sag model's inverse kinematics (the tension criterion) and forward kinematics
 /// (`--method sag`, and with its check for other equilibria, `sag-fk-checked`) at the random poses, on the robot's own sag
 /// model or, for a robot without one, on its anchors with a 2 kg platform on 2 mm steel cable
-/// (0.015 kg/m, EA 200 kN). `failures` counts the poses without readings (a cable would go
+/// (0.015 kg/m, EA 200 kN); none for a robot with pulleys (the sag model takes none yet) or
+/// where no pose is held. `failures` counts the poses without readings (a cable would go
 /// slack) for ik, and the solves that fail or miss their pose for fk; `max_error_m` is fk's
 /// largest distance from the pose.
 pub(super) fn sag_tasks<'a>(
@@ -293,6 +294,10 @@ pub(super) fn sag_tasks<'a>(
 ) -> Result<()> {
     use dscr::sag::SagModel;
     use dscr::{CableMaterial, Platform};
+    // The sag model takes no pulleys yet: a robot with pulleys has no sag lines.
+    if robot.has_pulleys() {
+        return Ok(());
+    }
     let sagging = match SagModel::for_robot(robot)? {
         Some(_) => robot.clone(),
         None => {
@@ -325,7 +330,8 @@ pub(super) fn sag_tasks<'a>(
         }
     }
     if held.is_empty() {
-        bail!("no random pose of the workspace has sag readings");
+        // Every pose leaves a cable slack: nothing to time.
+        return Ok(());
     }
     let timing = repeat(budget, poses.len(), |k| {
         let _ = black_box(model.inverse_kinematics(black_box(&poses[k])));
