@@ -13,7 +13,7 @@ import numpy.typing as npt
 
 __version__: str
 METHODS: List[str]
-"""The forward-kinematics methods: "conventional", "least-squares", "nonlinear", "geometric"."""
+"""The forward-kinematics methods: "conventional", "least-squares", "nonlinear", "geometric", "sag"."""
 WARNING_CODES: List[str]
 """The codes a solution's warnings can have ("near-singular", "inconsistent-lengths", ...)."""
 
@@ -104,6 +104,7 @@ class Robot:
         tolerance: Optional[float] = None,
         home_correction: bool = True,
         max_iterations: Optional[int] = None,
+        check_equilibria: bool = False,
         motor_angles: bool = False,
     ) -> "FkSolution":
         """Forward kinematics: positions (m) from readings L (m), (n,) or (N, n), in parallel.
@@ -198,6 +199,7 @@ class Tracker:
         tolerance: Optional[float] = None,
         home_correction: bool = True,
         max_iterations: Optional[int] = None,
+        check_equilibria: bool = False,
         motor_angles: bool = False,
     ) -> None: ...
     def update(self, lengths_row: ArrayLike) -> Dict[str, Any]:

@@ -15,16 +15,9 @@ use crate::robot::PyRobot;
 const BLOCK_ROWS: usize = 4096;
 
 /// The codes a solution's warnings can have, in the order the library lists them.
-pub const WARNING_CODES: [&str; 8] = [
-    "near-singular",
-    "inconsistent-lengths",
-    "outside-workspace",
-    "not-converged",
-    "ambiguous-mirror",
-    "above-anchors",
-    "truncated-region",
-    "straight-cable-model",
-];
+pub fn warning_codes() -> Vec<&'static str> {
+    dscr::fk::Warning::ALL.iter().map(|w| w.code()).collect()
+}
 
 /// The keyword options of `Robot.fk` and `Tracker`, as the CLI's `fk` flags.
 pub struct FkSettings<'a> {
@@ -35,6 +28,7 @@ pub struct FkSettings<'a> {
     pub tolerance: Option<f64>,
     pub home_correction: bool,
     pub max_iterations: Option<u32>,
+    pub check_equilibria: bool,
 }
 
 /// An option the library refused, named by its keyword: the library's setting names are the
@@ -78,7 +72,9 @@ pub fn solver(
     if let Some(k) = settings.max_iterations {
         options = options.with_max_iterations(k).map_err(option_error)?;
     }
-    let options = options.with_home_correction(settings.home_correction);
+    let options = options
+        .with_home_correction(settings.home_correction)
+        .with_equilibrium_check(settings.check_equilibria);
     method.solver(robot, options).map_err(|e| {
         PyValueError::new_err(format!("method {method} cannot be used on this robot: {e}"))
     })
@@ -367,10 +363,11 @@ impl PyFkSolution {
 
     /// (N,) bool: whether each row carries the warning `code` (one of `dscr.WARNING_CODES`).
     fn has_warning<'py>(&self, py: Python<'py>, code: &str) -> PyResult<Bound<'py, PyAny>> {
-        if !WARNING_CODES.contains(&code) {
+        let codes = warning_codes();
+        if !codes.contains(&code) {
             return Err(PyValueError::new_err(format!(
                 "code must be one of {} (got {code:?})",
-                WARNING_CODES.join(", ")
+                codes.join(", ")
             )));
         }
         Ok(array1_of(
@@ -461,7 +458,8 @@ impl PyTracker {
     #[new]
     #[pyo3(signature = (robot, method = "nonlinear", *, anchor_radius = None,
         length_tolerance = None, condition_limit = dscr::fk::DEFAULT_CONDITION_LIMIT,
-        tolerance = None, home_correction = true, max_iterations = None, motor_angles = false))]
+        tolerance = None, home_correction = true, max_iterations = None, check_equilibria = false,
+        motor_angles = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: PyRef<'_, PyRobot>,
@@ -472,6 +470,7 @@ impl PyTracker {
         tolerance: Option<f64>,
         home_correction: bool,
         max_iterations: Option<u32>,
+        check_equilibria: bool,
         motor_angles: bool,
     ) -> PyResult<Self> {
         let settings = FkSettings {
@@ -482,6 +481,7 @@ impl PyTracker {
             tolerance,
             home_correction,
             max_iterations,
+            check_equilibria,
         };
         let solver = solver(&robot.robot, &settings)?;
         let method = solver.method();

@@ -31,7 +31,7 @@ fn dscr_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("RobotFileError", m.py().get_type::<RobotFileError>())?;
     m.add("METHODS", dscr::fk::Method::ALL.map(|m| m.name()).to_vec())?;
-    m.add("WARNING_CODES", fk::WARNING_CODES.to_vec())?;
+    m.add("WARNING_CODES", fk::warning_codes())?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<fk::PyFkSolution>()?;
     m.add_class::<fk::PyTracker>()?;

@@ -324,14 +324,17 @@ impl PyRobot {
     /// Forward kinematics: end-effector positions (m) from cable-length readings `L` (m),
     /// (n,) or (N, n), solved in parallel without the GIL; returns an `FkSolution` (always a
     /// batch: N = 1 for a single row). `method` is one of "conventional", "least-squares",
-    /// "nonlinear", "geometric"; the options are the CLI's: `anchor_radius` (m),
+    /// "nonlinear", "geometric", "sag" (cables that sag and stretch: the robot file's
+    /// `[platform]` and cable materials); the options are the CLI's: `anchor_radius` (m),
     /// `length_tolerance` (m), `condition_limit` (no unit, default 100), `tolerance` (m,
     /// geometric centroid accuracy), `home_correction` (geometric), `max_iterations`
-    /// (nonlinear). `motor_angles=True` reads `L` as motor angles (degrees). A row that cannot
+    /// (nonlinear), `check_equilibria` (sag: solve again from six starts, warning
+    /// `other-equilibrium` when one finds another). `motor_angles=True` reads `L` as motor angles (degrees). A row that cannot
     /// be solved (or does not converge) is a NaN position with its message in `errors`.
     #[pyo3(signature = (L, method = "nonlinear", *, anchor_radius = None, length_tolerance = None,
         condition_limit = dscr::fk::DEFAULT_CONDITION_LIMIT, tolerance = None,
-        home_correction = true, max_iterations = None, motor_angles = false))]
+        home_correction = true, max_iterations = None, check_equilibria = false,
+        motor_angles = false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn fk(
         &self,
@@ -344,6 +347,7 @@ impl PyRobot {
         tolerance: Option<f64>,
         home_correction: bool,
         max_iterations: Option<u32>,
+        check_equilibria: bool,
         motor_angles: bool,
     ) -> PyResult<fk::PyFkSolution> {
         let settings = FkSettings {
@@ -354,6 +358,7 @@ impl PyRobot {
             tolerance,
             home_correction,
             max_iterations,
+            check_equilibria,
         };
         let solver = fk::solver(&self.robot, &settings)?;
         let n = self.robot.cable_count();

@@ -161,3 +161,23 @@ def test_tensions_equal_the_cli(cli, poses, tmp_path):
     assert single.shape == (4,) and ok is True
     with pytest.raises(ValueError, match="platform"):
         dscr.Robot.aras_cam().tensions([0.0, 0.0, -2.0])
+
+
+@pytest.mark.parametrize("check", [False, True])
+def test_sag_fk_equals_the_cli_and_finds_the_pose(cli, poses, tmp_path, check):
+    robot = dscr.Robot.from_toml(SAGGING)
+    robot_file = tmp_path / "sagging.toml"
+    robot_file.write_text(SAGGING)
+    P = poses[:40]
+    L = robot.ik(P)
+    sol = robot.fk(L, method="sag", check_equilibria=check)
+    np.testing.assert_allclose(sol.positions, P, rtol=0, atol=1e-9)
+    args = ["fk", "--method", "sag"] + (["--check-equilibria"] if check else [])
+    stdin = "l1,l2,l3,l4\n" + "".join(",".join(repr(float(v)) for v in row) + "\n" for row in L)
+    rows = run(cli, robot_file, *args, stdin=stdin)
+    np.testing.assert_array_equal(sol.positions, values(rows, ["x", "y", "z"]))
+    np.testing.assert_array_equal(sol.residual_rms, values(rows, ["residual_rms"])[:, 0])
+    # The straight model on the same readings says it ignores the sag.
+    straight = robot.fk(L, method="nonlinear")
+    assert all("straight-cable-model" in w for w, e in zip(straight.warnings, straight.errors) if e is None)
+    assert "other-equilibrium" in dscr.WARNING_CODES and "sag" in dscr.METHODS

@@ -66,7 +66,8 @@ pub enum Warning {
 }
 
 impl Warning {
-    const ALL: [Warning; 9] = [
+    /// Every warning, in the order of their codes in the CLI's `warning` column.
+    pub const ALL: [Warning; 9] = [
         Warning::NearSingular,
         Warning::InconsistentLengths,
         Warning::OutsideWorkspace,
