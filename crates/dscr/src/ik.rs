@@ -28,6 +28,7 @@ impl Robot {
     /// assert!((lengths[0] - 29f64.sqrt()).abs() < 1e-15);
     /// # Ok::<(), dscr::Error>(())
     /// ```
+    #[inline]
     pub fn inverse_kinematics_into(
         &self,
         position: &Vector3<f64>,
@@ -55,6 +56,7 @@ impl Robot {
     /// the unstrained lengths of its inverse kinematics, whose state is returned; otherwise
     /// (`sag` `None`) they are [`Robot::inverse_kinematics_into`]'s. What `dscr ik` and the
     /// Python module's `Robot.ik` give.
+    #[inline]
     pub fn model_readings_into(
         &self,
         sag: Option<&crate::sag::SagModel>,
