@@ -214,8 +214,7 @@ impl PyRobot {
         P: &Bound<'py, PyAny>,
         return_errors: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let sag = dscr::sag::SagModel::for_robot(&self.robot)
-            .map_err(|e| crate::convert::value_error(&e))?;
+        let sag = self.sag_model()?;
         self.rows_through(py, P, "P", return_errors, |robot, p, out| {
             robot.model_readings_into(sag.as_ref(), p, out).map(|_| ())
         })
@@ -232,8 +231,7 @@ impl PyRobot {
         return_errors: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         // As `dscr ik`: for cables that sag, the angles of the sag model's readings.
-        let sag = dscr::sag::SagModel::for_robot(&self.robot)
-            .map_err(|e| crate::convert::value_error(&e))?;
+        let sag = self.sag_model()?;
         self.rows_through(py, P, "P", return_errors, |robot, p, out| match &sag {
             Some(model) => {
                 let pose = model.inverse_kinematics(p)?;
@@ -261,7 +259,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let robot = &self.robot;
         robot.gravity_force().map_err(|e| value_error(&e))?;
-        let sag = dscr::sag::SagModel::for_robot(robot).map_err(|e| value_error(&e))?;
+        let sag = self.sag_model()?;
         let n = robot.cable_count();
         let (view, rows, single) = convert::table(py, P, 3, "P")?;
         let values = view.values()?;
@@ -564,6 +562,11 @@ impl PyRobot {
         }))
     }
 
+    /// The robot's sag model ([`dscr::sag::SagModel::for_robot`]), `None` for straight cables:
+    /// what `ik`, `motor_angles` and `tensions` go through, as `dscr ik` does.
+    fn sag_model(&self) -> PyResult<Option<dscr::sag::SagModel>> {
+        dscr::sag::SagModel::for_robot(&self.robot).map_err(|e| value_error(&e))
+    }
     /// Positions `P` (m) through `f`, which fills one row of n values per position.
     fn rows_through<'py>(
         &self,

@@ -100,7 +100,7 @@ impl Robot {
             Some(model) => {
                 let pose = model.inverse_kinematics(position)?;
                 tensions.copy_from_slice(pose.tensions());
-                Ok(pose.margin >= 0.0)
+                Ok(pose.within_limits())
             }
             None => {
                 let distribution = self.tension_distribution(position)?;

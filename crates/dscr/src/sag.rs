@@ -431,12 +431,13 @@ impl SagModel {
         Ok(())
     }
 
-    fn check_position(position: &Vector3<f64>) -> Result<()> {
+    /// An error naming the position as `what` unless it is finite.
+    fn check_position(position: &Vector3<f64>, what: &'static str) -> Result<()> {
         if position.iter().all(|c| c.is_finite()) {
             Ok(())
         } else {
             Err(Error::NonFinitePosition {
-                what: "start position",
+                what,
                 position: (*position).into(),
             })
         }
@@ -488,7 +489,7 @@ impl SagModel {
         position: &Vector3<f64>,
     ) -> Result<[EndForces; MAX_SAG_CABLES]> {
         self.check_lengths(lengths)?;
-        Self::check_position(position)?;
+        Self::check_position(position, "start position")?;
         self.start_forces_unchecked(lengths, position)
     }
 
@@ -707,7 +708,7 @@ impl SagModel {
     /// start where a cable is vertical.
     pub fn solve(&self, lengths: &[f64], start: &Vector3<f64>) -> Result<SagSolution> {
         self.check_lengths(lengths)?;
-        Self::check_position(start)?;
+        Self::check_position(start, "start position")?;
         let forces = self.start_forces_unchecked(lengths, start)?;
         Ok(self.solve_state(
             lengths,
@@ -727,7 +728,7 @@ impl SagModel {
         forces: &[EndForces],
     ) -> Result<SagSolution> {
         self.check_lengths(lengths)?;
-        Self::check_position(start)?;
+        Self::check_position(start, "start position")?;
         if forces.len() != self.count {
             return Err(Error::CableCount {
                 expected: self.count,

@@ -54,9 +54,16 @@ pub fn run(robot: &dscr::Robot, io: &Io, tensions: bool) -> Result<Outcome> {
             cells.extend(angles.iter().map(|&m| number::format(m)));
         }
         if tensions {
-            let feasible = robot
-                .model_tensions_into(sag.as_ref(), &position, &mut forces)
-                .map_err(|e| e.to_string())?;
+            // The sag model's state is at hand: its tensions, without solving it again.
+            let feasible = match &pose {
+                Some(pose) => {
+                    forces.copy_from_slice(pose.tensions());
+                    pose.within_limits()
+                }
+                None => robot
+                    .model_tensions_into(None, &position, &mut forces)
+                    .map_err(|e| e.to_string())?,
+            };
             cells.extend(forces.iter().map(|&t| number::format(t)));
             cells.push(feasible.to_string());
         }

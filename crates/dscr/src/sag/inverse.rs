@@ -57,6 +57,11 @@ pub struct SagPose {
 }
 
 impl SagPose {
+    /// Whether every tension is within its cable's limits ([`SagPose::margin`] not negative).
+    pub fn within_limits(&self) -> bool {
+        self.margin >= 0.0
+    }
+
     /// Each cable's unstrained length `L0` (m), cable 1 first.
     pub fn unstrained_lengths(&self) -> &[f64] {
         self.unstrained.get(..self.count).unwrap_or(&[])
@@ -120,12 +125,7 @@ impl SagModel {
     ///
     /// [`ElasticCatenary::hang_with_horizontal_force`]: crate::catenary::ElasticCatenary::hang_with_horizontal_force
     pub fn inverse_kinematics(&self, position: &Vector3<f64>) -> Result<SagPose> {
-        if !position.iter().all(|c| c.is_finite()) {
-            return Err(Error::NonFinitePosition {
-                what: "position",
-                position: (*position).into(),
-            });
-        }
+        Self::check_position(position, "position")?;
         let n = self.count;
         let mut spans = [Span {
             horizontal: 0.0,
